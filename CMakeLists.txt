@@ -1,0 +1,70 @@
+cmake_minimum_required(VERSION 3.20)
+project(vct LANGUAGES CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(VCT_BUILD_TESTS "Build the GoogleTest unit tests" ON)
+
+# Blender 3.4 from Debian runs the system Python 3.11: build the module for exactly that interpreter.
+set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python the module is built for")
+find_package(Python3 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+find_package(Threads REQUIRED)
+
+# Shaders are embedded into the library (so the installed add-on needs no shader path);
+# VCT_SHADER_DIR at run time loads them from disk instead, for shader development.
+file(GLOB VCT_SHADER_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/shaders/*)
+set(VCT_EMBEDDED_SHADERS ${CMAKE_BINARY_DIR}/generated/embedded_shaders.cpp)
+add_custom_command(
+  OUTPUT ${VCT_EMBEDDED_SHADERS}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${VCT_EMBEDDED_SHADERS} -DSHADER_DIR=${CMAKE_SOURCE_DIR}/shaders
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  DEPENDS ${VCT_SHADER_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
+  COMMENT "Embedding shaders")
+
+add_library(vct_core STATIC
+  native/src/egl_context.cpp
+  native/src/render_thread.cpp
+  native/src/shader_library.cpp
+  native/src/gl_resources.cpp
+  native/src/gpu_timer.cpp
+  native/src/scene.cpp
+  native/src/gpu_scene.cpp
+  native/src/renderer.cpp
+  native/src/shadow_pass.cpp
+  native/src/geometry_pass.cpp
+  native/src/deferred_pass.cpp
+  ${VCT_EMBEDDED_SHADERS})
+target_include_directories(vct_core PUBLIC native/src shaders)
+target_compile_definitions(vct_core PUBLIC GLM_FORCE_XYZW_ONLY VCT_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
+target_link_libraries(vct_core PUBLIC glm::glm PkgConfig::EPOXY PkgConfig::EGL Threads::Threads)
+target_compile_options(vct_core PRIVATE -Wall -Wextra)
+
+pybind11_add_module(vct_native native/python/module.cpp)
+target_link_libraries(vct_native PRIVATE vct_core)
+set_target_properties(vct_native PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+
+if(VCT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_executable(vct_unit_tests tests/native/test_math.cpp tests/native/test_shader_library.cpp)
+  target_link_libraries(vct_unit_tests PRIVATE vct_core GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(vct_unit_tests)
+endif()
+
+# The add-on zip for Preferences -> Add-ons: addon/ as package "vct" with the native module inside.
+add_custom_target(addon_zip
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DBIN=${CMAKE_BINARY_DIR}
+          -DMODULE=$<TARGET_FILE:vct_native> -P ${CMAKE_SOURCE_DIR}/cmake/addon_zip.cmake
+  DEPENDS vct_native
+  COMMENT "Packing build/vct-addon.zip")

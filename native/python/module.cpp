@@ -1,0 +1,361 @@
+// vct_native: the Python face of the renderer (docs/native-api.md). numpy arrays in, copied into the
+// scene model; every GL call runs on the module's own render thread.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <cstring>
+#include <memory>
+
+#include "render_thread.h"
+#include "renderer.h"
+
+namespace py = pybind11;
+using namespace vct;
+
+namespace {
+
+glm::vec3 to_vec3(const py::handle& o, const char* what) {
+  auto seq = py::cast<std::vector<float>>(o);
+  if (seq.size() != 3) throw py::value_error(std::string(what) + " must have 3 components");
+  return {seq[0], seq[1], seq[2]};
+}
+
+py::tuple from_vec3(const glm::vec3& v) { return py::make_tuple(v.x, v.y, v.z); }
+
+glm::mat4 to_mat4(const py::handle& o, const char* what) {
+  auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
+    throw py::value_error(std::string(what) + " must be a 4x4 matrix");
+  glm::mat4 m(1.0f);
+  auto r = a.unchecked<2>();
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) m[col][row] = static_cast<float>(r(row, col));
+  return m;
+}
+
+py::array_t<double> from_mat4(const glm::mat4& m) {
+  py::array_t<double> a({4, 4});
+  auto w = a.mutable_unchecked<2>();
+  for (int row = 0; row < 4; ++row)
+    for (int col = 0; col < 4; ++col) w(row, col) = m[col][row];
+  return a;
+}
+
+template <class T>
+py::array_t<T, py::array::c_style | py::array::forcecast> as_array(const py::handle& o, int cols,
+                                                                    const char* what) {
+  auto a = py::array_t<T, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!a) throw py::value_error(std::string(what) + " must be a numeric array");
+  if (cols > 0 && !(a.ndim() == 2 && a.shape(1) == cols) && !(a.ndim() == 1 && a.shape(0) == 0))
+    throw py::value_error(std::string(what) + " must have shape [N, " + std::to_string(cols) + "]");
+  if (cols == 0 && a.ndim() != 1) throw py::value_error(std::string(what) + " must be 1-D");
+  return a;
+}
+
+Texture to_texture(const py::object& o, bool srgb, const char* what) {
+  Texture t;
+  if (o.is_none()) return t;
+  auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(o);
+  if (!a || a.ndim() != 3 || (a.shape(2) != 4 && a.shape(2) != 3) || a.shape(0) < 1 || a.shape(1) < 1)
+    throw py::value_error(std::string(what) + " must be a float array [H, W, 4] (or [H, W, 3])");
+  if (a.shape(0) > 16384 || a.shape(1) > 16384)
+    throw py::value_error(std::string(what) + " is larger than 16384 pixels");
+  t.height = static_cast<int>(a.shape(0));
+  t.width = static_cast<int>(a.shape(1));
+  t.srgb = srgb;
+  const size_t n = static_cast<size_t>(t.width) * t.height;
+  t.rgba.resize(n * 4);
+  const float* src = a.data();
+  const size_t c = static_cast<size_t>(a.shape(2));
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < 4; ++k) t.rgba[i * 4 + k] = k < c ? src[i * c + k] : 1.0f;
+  return t;
+}
+
+// The Python Scene: the model plus a revision bumped on every change.
+struct PyScene {
+  std::shared_ptr<Scene> scene = std::make_shared<Scene>();
+  void touch() { ++scene->revision; }
+};
+
+struct PyRenderer {
+  std::unique_ptr<RenderThread> thread;
+  std::unique_ptr<Renderer> renderer;
+
+  PyRenderer() {
+    py::gil_scoped_release release;
+    thread = std::make_unique<RenderThread>();
+    thread->run([this] { renderer = std::make_unique<Renderer>(); });
+  }
+  ~PyRenderer() {
+    if (thread) {
+      py::gil_scoped_release release;
+      thread->run([this] { renderer.reset(); });  // GL objects die on the thread that owns them
+      thread.reset();
+    }
+  }
+};
+
+const char* filter_name(ShadowFilter f) {
+  switch (f) {
+    case ShadowFilter::None: return "none";
+    case ShadowFilter::Pcf: return "pcf";
+    default: return "pcss";
+  }
+}
+ShadowFilter parse_filter(const std::string& s) {
+  if (s == "none") return ShadowFilter::None;
+  if (s == "pcf") return ShadowFilter::Pcf;
+  if (s == "pcss") return ShadowFilter::Pcss;
+  throw py::value_error("shadow_filter must be 'none', 'pcf' or 'pcss', not '" + s + "'");
+}
+const char* view_name(DebugView v) {
+  switch (v) {
+    case DebugView::Direct: return "direct";
+    case DebugView::Albedo: return "albedo";
+    case DebugView::Normal: return "normal";
+    case DebugView::Depth: return "depth";
+    default: return "full";
+  }
+}
+DebugView parse_view(const std::string& s) {
+  if (s == "full") return DebugView::Full;
+  if (s == "direct") return DebugView::Direct;
+  if (s == "albedo") return DebugView::Albedo;
+  if (s == "normal") return DebugView::Normal;
+  if (s == "depth") return DebugView::Depth;
+  throw py::value_error("debug_view must be one of full, direct, albedo, normal, depth; not '" + s + "'");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(vct_native, m) {
+  m.doc() = "VCT renderer core (voxel cone tracing, OpenGL 4.5 through EGL)";
+  static py::exception<ContextError> context_error(m, "ContextError", PyExc_RuntimeError);
+  py::register_exception<ShaderError>(m, "ShaderError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ContextError& e) {
+      context_error(e.what());
+    } catch (const std::invalid_argument& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
+
+  py::class_<Material>(m, "Material")
+      .def(py::init([](py::object kd, py::object ks, float ns, float f0, py::object emission,
+                       py::object base_color_texture, bool base_color_srgb,
+                       py::object specular_texture, py::object normal_texture,
+                       float normal_strength) {
+             Material mat;
+             mat.kd = to_vec3(kd, "kd");
+             mat.ks = to_vec3(ks, "ks");
+             mat.emission = to_vec3(emission, "emission");
+             if (!std::isfinite(ns) || !std::isfinite(f0) || !std::isfinite(normal_strength))
+               throw py::value_error("Material: ns, f0 and normal_strength must be finite");
+             for (const glm::vec3* v : {&mat.kd, &mat.ks, &mat.emission})
+               if (!std::isfinite(v->x) || !std::isfinite(v->y) || !std::isfinite(v->z))
+                 throw py::value_error("Material: colours must be finite");
+             mat.ns = ns;
+             mat.f0 = f0;
+             mat.base_color = to_texture(base_color_texture, base_color_srgb, "base_color_texture");
+             mat.specular = to_texture(specular_texture, false, "specular_texture");
+             mat.normal_map = to_texture(normal_texture, false, "normal_texture");
+             mat.normal_strength = normal_strength;
+             return mat;
+           }),
+           py::arg("kd") = py::make_tuple(0.8, 0.8, 0.8), py::arg("ks") = py::make_tuple(1, 1, 1),
+           py::arg("ns") = 32.0f, py::arg("f0") = 0.04f,
+           py::arg("emission") = py::make_tuple(0, 0, 0), py::arg("base_color_texture") = py::none(),
+           py::arg("base_color_srgb") = false, py::arg("specular_texture") = py::none(),
+           py::arg("normal_texture") = py::none(), py::arg("normal_strength") = 1.0f)
+      .def_property_readonly("kd", [](const Material& s) { return from_vec3(s.kd); })
+      .def_property_readonly("ks", [](const Material& s) { return from_vec3(s.ks); })
+      .def_readonly("ns", &Material::ns)
+      .def_readonly("f0", &Material::f0)
+      .def_property_readonly("emission", [](const Material& s) { return from_vec3(s.emission); });
+
+  py::class_<Light>(m, "Light")
+      .def(py::init([](py::object position, py::object direction, py::object intensity, float fov,
+                       float cone_cos, float cone_smooth, py::object profile_axis,
+                       float profile_power, float radius, bool distant, float ortho_extent,
+                       bool cast_shadow) {
+             Light l;
+             l.position = to_vec3(position, "position");
+             l.direction = to_vec3(direction, "direction");
+             l.intensity = to_vec3(intensity, "intensity");
+             l.profile_axis = profile_axis.is_none() ? l.direction : to_vec3(profile_axis, "profile_axis");
+             l.fov = fov;
+             l.cone_cos = cone_cos;
+             l.cone_smooth = cone_smooth;
+             l.profile_power = profile_power;
+             l.radius = radius;
+             l.distant = distant;
+             l.ortho_extent = ortho_extent;
+             l.cast_shadow = cast_shadow;
+             validate(l);
+             return l;
+           }),
+           py::arg("position") = py::make_tuple(0, 0, 0),
+           py::arg("direction") = py::make_tuple(0, 0, -1),
+           py::arg("intensity") = py::make_tuple(1, 1, 1), py::arg("fov") = 1.5707964f,
+           py::arg("cone_cos") = -2.0f, py::arg("cone_smooth") = 0.0f,
+           py::arg("profile_axis") = py::none(), py::arg("profile_power") = 0.0f,
+           py::arg("radius") = 0.0f, py::arg("distant") = false, py::arg("ortho_extent") = 1.0f,
+           py::arg("cast_shadow") = true)
+      .def_property_readonly("position", [](const Light& l) { return from_vec3(l.position); })
+      .def_property_readonly("direction", [](const Light& l) { return from_vec3(l.direction); })
+      .def_property_readonly("intensity", [](const Light& l) { return from_vec3(l.intensity); })
+      .def_property_readonly("profile_axis", [](const Light& l) { return from_vec3(l.profile_axis); })
+      .def_readonly("fov", &Light::fov)
+      .def_readonly("cone_cos", &Light::cone_cos)
+      .def_readonly("cone_smooth", &Light::cone_smooth)
+      .def_readonly("profile_power", &Light::profile_power)
+      .def_readonly("radius", &Light::radius)
+      .def_readonly("distant", &Light::distant)
+      .def_readonly("ortho_extent", &Light::ortho_extent)
+      .def_readonly("cast_shadow", &Light::cast_shadow);
+
+  py::class_<Camera>(m, "Camera")
+      .def(py::init([](py::object view, py::object projection, float near_plane, float far_plane,
+                       bool ortho) {
+             Camera c;
+             c.view = to_mat4(view, "view");
+             c.projection = to_mat4(projection, "projection");
+             c.near_plane = near_plane;
+             c.far_plane = far_plane;
+             c.ortho = ortho;
+             validate(c);
+             return c;
+           }),
+           py::arg("view"), py::arg("projection"), py::arg("near") = 0.1f, py::arg("far") = 100.0f,
+           py::arg("ortho") = false)
+      .def_property_readonly("view", [](const Camera& c) { return from_mat4(c.view); })
+      .def_property_readonly("projection", [](const Camera& c) { return from_mat4(c.projection); })
+      .def_readonly("near", &Camera::near_plane)
+      .def_readonly("far", &Camera::far_plane)
+      .def_readonly("ortho", &Camera::ortho);
+
+  py::class_<Settings>(m, "Settings")
+      .def(py::init<>())
+      .def_readwrite("shadow_map_size", &Settings::shadow_map_size)
+      .def_property(
+          "shadow_filter", [](const Settings& s) { return filter_name(s.shadow_filter); },
+          [](Settings& s, const std::string& v) { s.shadow_filter = parse_filter(v); })
+      .def_readwrite("pcss_light_size_scale", &Settings::pcss_light_size_scale)
+      .def_readwrite("shadow_bias_constant", &Settings::shadow_bias_constant)
+      .def_readwrite("shadow_bias_normal", &Settings::shadow_bias_normal)
+      .def_readwrite("normal_mapping", &Settings::normal_mapping)
+      .def_property(
+          "debug_view", [](const Settings& s) { return view_name(s.debug_view); },
+          [](Settings& s, const std::string& v) { s.debug_view = parse_view(v); })
+      .def_readwrite("film_transparent", &Settings::film_transparent);
+
+  py::class_<PyScene>(m, "Scene")
+      .def(py::init<>())
+      .def("add_material",
+           [](PyScene& s, const Material& mat) {
+             s.scene->materials.push_back(mat);
+             s.touch();
+             return static_cast<int>(s.scene->materials.size()) - 1;
+           })
+      .def(
+          "add_mesh",
+          [](PyScene& s, py::object positions, py::object normals, py::object uvs, py::object indices,
+             py::object material_ids) {
+            auto p = as_array<float>(positions, 3, "positions");
+            auto n = as_array<float>(normals, 3, "normals");
+            auto uv = as_array<float>(uvs, 2, "uvs");
+            auto idx = as_array<int64_t>(indices, 3, "indices");
+            auto mid = as_array<int32_t>(material_ids, 0, "material_ids");
+            Mesh mesh;
+            const size_t nv = p.ndim() == 2 ? static_cast<size_t>(p.shape(0)) : 0;
+            const size_t nn = n.ndim() == 2 ? static_cast<size_t>(n.shape(0)) : 0;
+            const size_t nuv = uv.ndim() == 2 ? static_cast<size_t>(uv.shape(0)) : 0;
+            const size_t nt = idx.ndim() == 2 ? static_cast<size_t>(idx.shape(0)) : 0;
+            mesh.positions.resize(nv);
+            std::memcpy(mesh.positions.data(), p.data(), nv * sizeof(glm::vec3));
+            mesh.normals.resize(nn);
+            std::memcpy(mesh.normals.data(), n.data(), nn * sizeof(glm::vec3));
+            mesh.uvs.resize(nuv);
+            if (nuv) std::memcpy(mesh.uvs.data(), uv.data(), nuv * sizeof(glm::vec2));
+            mesh.triangles.resize(nt);
+            const int64_t* ip = idx.data();
+            for (size_t i = 0; i < nt * 3; ++i) {
+              if (ip[i] < 0 || ip[i] >= static_cast<int64_t>(nv))
+                throw py::value_error("add_mesh: index " + std::to_string(ip[i]) + " at triangle " +
+                                      std::to_string(i / 3) + " is outside 0.." +
+                                      std::to_string(nv ? nv - 1 : 0));
+              (&mesh.triangles[i / 3].x)[i % 3] = static_cast<uint32_t>(ip[i]);
+            }
+            mesh.material_ids.assign(mid.data(), mid.data() + mid.shape(0));
+            validate(mesh, s.scene->materials.size());
+            s.scene->meshes.push_back(std::move(mesh));
+            s.touch();
+            return static_cast<int>(s.scene->meshes.size()) - 1;
+          },
+          py::arg("positions"), py::arg("normals"), py::arg("uvs"), py::arg("indices"),
+          py::arg("material_ids"))
+      .def("add_light",
+           [](PyScene& s, const Light& l) {
+             validate(l);
+             s.scene->lights.push_back(l);  // lights are re-sent every frame: no re-upload needed
+             return static_cast<int>(s.scene->lights.size()) - 1;
+           })
+      .def("clear_lights", [](PyScene& s) { s.scene->lights.clear(); })
+      .def_property(
+          "world_color", [](const PyScene& s) { return from_vec3(s.scene->world_color); },
+          [](PyScene& s, py::object v) {
+            glm::vec3 c = to_vec3(v, "world_color");
+            if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
+              throw py::value_error("world_color must be finite");
+            s.scene->world_color = c;
+          })
+      .def_property(
+          "camera", [](const PyScene& s) { return s.scene->camera; },
+          [](PyScene& s, const Camera& c) { s.scene->camera = c; })
+      .def_property_readonly("triangle_count", [](const PyScene& s) { return s.scene->triangle_count(); })
+      .def_property_readonly("light_count", [](const PyScene& s) { return s.scene->lights.size(); })
+      .def_property_readonly("material_count", [](const PyScene& s) { return s.scene->materials.size(); })
+      .def_property_readonly("mesh_count", [](const PyScene& s) { return s.scene->meshes.size(); })
+      .def("bounds", [](const PyScene& s) -> py::object {
+        glm::vec3 lo, hi;
+        if (!s.scene->bounds(lo, hi)) return py::none();
+        return py::make_tuple(from_vec3(lo), from_vec3(hi));
+      });
+
+  py::class_<PyRenderer>(m, "Renderer")
+      .def(py::init<>())
+      .def("info",
+           [](PyRenderer& r) {
+             py::gil_scoped_release release;
+             auto info = r.thread->run([&] { return r.renderer->info(); });
+             info["device"] = r.thread->context_description();
+             return info;
+           })
+      .def(
+          "render",
+          [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height) {
+            RenderResult res;
+            {
+              py::gil_scoped_release release;
+              std::shared_ptr<Scene> scene = s.scene;
+              res = r.thread->run([&] { return r.renderer->render(*scene, settings, width, height); });
+            }
+            py::array_t<float> img({res.height, res.width, 4});
+            std::memcpy(img.mutable_data(), res.rgba.data(), res.rgba.size() * sizeof(float));
+            py::dict stats;
+            stats["timings_ms"] = res.timings_ms;
+            stats["cpu_ms"] = res.cpu_ms;
+            stats["memory_bytes"] = res.memory_bytes;
+            stats["triangles"] = res.triangles;
+            stats["lights"] = res.lights;
+            stats["shadow_maps"] = res.shadow_maps;
+            stats["uploaded"] = res.uploaded;
+            return py::make_tuple(img, stats);
+          },
+          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"));
+}

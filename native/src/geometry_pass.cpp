@@ -1,0 +1,59 @@
+#include "passes.h"
+
+namespace vct {
+
+void GBuffer::resize(int w, int h) {
+  if (w == width && h == height && fbo) return;
+  width = w;
+  height = h;
+  auto make = [&](GLenum format) {
+    GlTexture t = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(t.get(), 1, format, w, h);
+    glTextureParameteri(t.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTextureParameteri(t.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    return t;
+  };
+  // Spec Figure 5.10 (material index widened to 16 bits: Blender scenes exceed 256 materials).
+  albedo = make(GL_SRGB8_ALPHA8);
+  normal = make(GL_RG16_SNORM);
+  material = make(GL_R16UI);
+  depth = make(GL_DEPTH_COMPONENT32F);
+  fbo = make_framebuffer();
+  glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT0, albedo.get(), 0);
+  glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT1, normal.get(), 0);
+  glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT2, material.get(), 0);
+  glNamedFramebufferTexture(fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
+  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
+  glNamedFramebufferDrawBuffers(fbo.get(), 3, bufs);
+  if (glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+    throw std::runtime_error("G-buffer framebuffer incomplete");
+  bytes = static_cast<size_t>(w) * h * (4 + 4 + 2 + 4);
+  check_gl("G-buffer allocation");
+}
+
+GeometryPass::GeometryPass(const ShaderLibrary& shaders)
+    : program_(shaders.build_program({{GL_VERTEX_SHADER, "gbuffer.vert"},
+                                      {GL_FRAGMENT_SHADER, "gbuffer.frag"}})) {}
+
+void GeometryPass::execute(const GpuScene& scene, GBuffer& g) {
+  glBindFramebuffer(GL_FRAMEBUFFER, g.fbo.get());
+  glViewport(0, 0, g.width, g.height);
+  glEnable(GL_FRAMEBUFFER_SRGB);  // albedo is stored sRGB-encoded for precision in the darks
+  const float zero[4] = {0, 0, 0, 0};
+  const GLuint zero_u[4] = {0, 0, 0, 0};
+  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 0, zero);
+  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 1, zero);
+  glClearNamedFramebufferuiv(g.fbo.get(), GL_COLOR, 2, zero_u);
+  const float far_depth = 0.0f;  // reversed Z
+  glClearNamedFramebufferfv(g.fbo.get(), GL_DEPTH, 0, &far_depth);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);
+  glUseProgram(program_.get());
+  scene.draw_all(true, 0);
+  glDisable(GL_FRAMEBUFFER_SRGB);
+  check_gl("geometry pass");
+}
+
+}  // namespace vct

@@ -1,0 +1,187 @@
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+
+#include "passes.h"
+
+namespace vct {
+namespace {
+
+struct Vertex {
+  float position[3];
+  float normal[3];
+  float uv[2];
+};
+
+// Uploads a texture with a full mip chain; sRGB-encoded sources go to an sRGB format so that the
+// sampler decodes them, linear ones to RGBA16F (clamped to its range).
+GlTexture upload_texture(const Texture& t, size_t* bytes) {
+  GlTexture tex = make_texture(GL_TEXTURE_2D);
+  int levels = 1 + static_cast<int>(std::floor(std::log2(std::max(t.width, t.height))));
+  size_t texels = static_cast<size_t>(t.width) * t.height;
+  if (t.srgb) {
+    std::vector<uint8_t> px(texels * 4);
+    for (size_t i = 0; i < px.size(); ++i) {
+      float v = t.rgba[i];
+      if (!(v >= 0.0f)) v = 0.0f;  // NaN too
+      px[i] = static_cast<uint8_t>(std::lround(std::min(v, 1.0f) * 255.0f));
+    }
+    glTextureStorage2D(tex.get(), levels, GL_SRGB8_ALPHA8, t.width, t.height);
+    glTextureSubImage2D(tex.get(), 0, 0, 0, t.width, t.height, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
+    *bytes += texels * 4 * 4 / 3;
+  } else {
+    std::vector<float> px(t.rgba);
+    for (float& v : px) v = std::isfinite(v) ? std::clamp(v, -65504.0f, 65504.0f) : 0.0f;
+    glTextureStorage2D(tex.get(), levels, GL_RGBA16F, t.width, t.height);
+    glTextureSubImage2D(tex.get(), 0, 0, 0, t.width, t.height, GL_RGBA, GL_FLOAT, px.data());
+    *bytes += texels * 8 * 4 / 3;
+  }
+  glGenerateTextureMipmap(tex.get());
+  glTextureParameteri(tex.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+  glTextureParameteri(tex.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_S, GL_REPEAT);
+  glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_T, GL_REPEAT);
+  glTextureParameterf(tex.get(), GL_TEXTURE_MAX_ANISOTROPY, 8.0f);
+  return tex;
+}
+
+interop::GpuMaterial to_gpu(const Material& m) {
+  interop::GpuMaterial g{};
+  g.kd = glm::vec4(glm::clamp(m.kd, 0.0f, 1.0f), 0.0f);
+  g.ks_ns = glm::vec4(glm::clamp(m.ks, 0.0f, 1.0f), std::clamp(m.ns, 1.0f, 1.0e5f));
+  g.emission_f0 = glm::vec4(glm::clamp(m.emission, 0.0f, 65504.0f), std::clamp(m.f0, 0.0f, 1.0f));
+  g.textures = glm::ivec4(!m.base_color.empty(), !m.specular.empty(), !m.normal_map.empty(), 0);
+  g.normal_strength = glm::vec4(m.normal_strength, 0.0f, 0.0f, 0.0f);
+  return g;
+}
+
+}  // namespace
+
+void GpuScene::upload(const Scene& scene, const Settings& settings) {
+  (void)settings;
+  // Materials: slot 0 is the default (id -1), scene material i is slot i + 1.
+  materials.clear();
+  textures.clear();
+  texture_bytes = 0;
+  materials.push_back(to_gpu(Material{}));
+  textures.emplace_back();
+  for (const Material& m : scene.materials) {
+    materials.push_back(to_gpu(m));
+    MaterialTextures t;
+    if (!m.base_color.empty()) t.base_color = upload_texture(m.base_color, &texture_bytes);
+    if (!m.specular.empty()) t.specular = upload_texture(m.specular, &texture_bytes);
+    if (!m.normal_map.empty()) t.normal_map = upload_texture(m.normal_map, &texture_bytes);
+    textures.push_back(std::move(t));
+  }
+  upload_buffer(material_buffer, material_capacity, materials.data(),
+                materials.size() * sizeof(interop::GpuMaterial));
+
+  // Geometry: one vertex buffer; triangles bucketed by material so each material is one draw.
+  size_t vertex_count = 0;
+  for (const Mesh& m : scene.meshes) vertex_count += m.positions.size();
+  std::vector<Vertex> verts;
+  verts.reserve(vertex_count);
+  std::vector<std::vector<uint32_t>> buckets(materials.size());
+  triangles = 0;
+  for (const Mesh& m : scene.meshes) {
+    const auto base = static_cast<uint32_t>(verts.size());
+    for (size_t i = 0; i < m.positions.size(); ++i) {
+      Vertex v{};
+      std::memcpy(v.position, &m.positions[i], sizeof(v.position));
+      glm::vec3 n = m.normals[i];
+      float len = glm::length(n);
+      n = len > 1e-20f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);  // zero-length normals are guarded
+      std::memcpy(v.normal, &n, sizeof(v.normal));
+      if (!m.uvs.empty()) std::memcpy(v.uv, &m.uvs[i], sizeof(v.uv));
+      verts.push_back(v);
+    }
+    for (size_t t = 0; t < m.triangles.size(); ++t) {
+      const glm::uvec3 tri = m.triangles[t];
+      // Zero-area triangles rasterise to nothing and only cost time: skip them.
+      glm::vec3 e = glm::cross(m.positions[tri.y] - m.positions[tri.x],
+                               m.positions[tri.z] - m.positions[tri.x]);
+      if (!(glm::dot(e, e) > 0.0f)) continue;
+      auto& b = buckets[static_cast<size_t>(m.material_ids[t] + 1)];
+      b.push_back(base + tri.x);
+      b.push_back(base + tri.y);
+      b.push_back(base + tri.z);
+      ++triangles;
+    }
+  }
+  std::vector<uint32_t> index_data;
+  index_data.reserve(triangles * 3);
+  draws.clear();
+  for (size_t mi = 0; mi < buckets.size(); ++mi) {
+    if (buckets[mi].empty()) continue;
+    draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(index_data.size()),
+                     static_cast<uint32_t>(buckets[mi].size())});
+    index_data.insert(index_data.end(), buckets[mi].begin(), buckets[mi].end());
+  }
+  has_geometry = scene.bounds(bounds_lo, bounds_hi);
+  vertex_bytes = verts.size() * sizeof(Vertex);
+  index_bytes = index_data.size() * sizeof(uint32_t);
+  vertices = make_buffer(vertex_bytes, verts.data());
+  indices = make_buffer(index_bytes, index_data.data());
+  if (!vao) {
+    GLuint id = 0;
+    glCreateVertexArrays(1, &id);
+    vao.reset(id);
+    glEnableVertexArrayAttrib(id, 0);
+    glEnableVertexArrayAttrib(id, 1);
+    glEnableVertexArrayAttrib(id, 2);
+    glVertexArrayAttribFormat(id, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
+    glVertexArrayAttribFormat(id, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
+    glVertexArrayAttribFormat(id, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
+    glVertexArrayAttribBinding(id, 0, 0);
+    glVertexArrayAttribBinding(id, 1, 0);
+    glVertexArrayAttribBinding(id, 2, 0);
+  }
+  glVertexArrayVertexBuffer(vao.get(), 0, vertices.get(), 0, sizeof(Vertex));
+  glVertexArrayElementBuffer(vao.get(), indices.get());
+  check_gl("scene upload");
+}
+
+void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
+  lights.clear();
+  frustums.clear();
+  glm::vec3 lo = bounds_lo, hi = bounds_hi;
+  if (!has_geometry) lo = hi = glm::vec3(0.0f);
+  int layer = 0;
+  for (const Light& l : scene.lights) {
+    LightFrustum fr = light_frustum(l, lo, hi);
+    interop::GpuLight g{};
+    g.view_proj = fr.view_proj;
+    g.position_radius = glm::vec4(l.position, l.radius);
+    g.direction_fov = glm::vec4(glm::normalize(l.direction), fr.half_size);
+    bool shadowed = l.cast_shadow && settings.shadow_filter != ShadowFilter::None && has_geometry;
+    g.intensity = glm::vec4(l.intensity, shadowed ? 1.0f : 0.0f);
+    g.cone = glm::vec4(l.cone_cos, std::max(l.cone_smooth, 0.0f), l.profile_power, l.distant ? 1.0f : 0.0f);
+    float axis_len = glm::length(l.profile_axis);
+    g.profile_axis = glm::vec4(axis_len > 0 ? l.profile_axis / axis_len : glm::vec3(0, 0, -1), 0.0f);
+    g.shadow = glm::vec4(shadowed ? static_cast<float>(layer) : -1.0f, settings.shadow_bias_constant,
+                         settings.shadow_bias_normal, 1.0f / static_cast<float>(settings.shadow_map_size));
+    g.clip = glm::vec4(fr.near_plane, fr.far_plane, 0.0f, 0.0f);
+    if (shadowed) ++layer;
+    lights.push_back(g);
+    frustums.push_back(fr);
+  }
+  upload_buffer(light_buffer, light_capacity, lights.data(), lights.size() * sizeof(interop::GpuLight));
+}
+
+void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform) const {
+  glBindVertexArray(vao.get());
+  for (const DrawRange& d : draws) {
+    if (bind_material_textures) {
+      const MaterialTextures& t = textures[d.material];
+      glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
+      glBindTextureUnit(VCT_TEX_SPECULAR, t.specular.get());
+      glBindTextureUnit(VCT_TEX_NORMAL_MAP, t.normal_map.get());
+    }
+    if (material_uniform >= 0) glUniform1ui(material_uniform, d.material);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
+                   reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
+  }
+}
+
+}  // namespace vct

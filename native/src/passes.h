@@ -1,0 +1,96 @@
+// The frame's passes (spec Figure 5.2): shadow -> geometry -> deferred. Each is a small unit with
+// declared inputs and outputs and one execute(); its GPU resources are created once and resized
+// when the settings or the scene need it.
+#pragma once
+#include <vector>
+
+#include "gl_resources.h"
+#include "interop.h"
+#include "scene.h"
+#include "shader_library.h"
+
+namespace vct {
+
+// The scene as uploaded to the GPU: one interleaved vertex buffer, triangles grouped by material
+// (one draw per material), material and light tables.
+struct GpuScene {
+  struct DrawRange {
+    uint32_t material = 0;
+    uint32_t first_index = 0;
+    uint32_t index_count = 0;
+  };
+  struct MaterialTextures {
+    GlTexture base_color, specular, normal_map;
+  };
+  GlVertexArray vao;
+  GlBuffer vertices, indices;
+  std::vector<DrawRange> draws;
+  std::vector<interop::GpuMaterial> materials;  // [0] is the default material (id -1)
+  std::vector<MaterialTextures> textures;
+  GlBuffer material_buffer;
+  size_t material_capacity = 0;
+  std::vector<interop::GpuLight> lights;
+  std::vector<LightFrustum> frustums;
+  GlBuffer light_buffer;
+  size_t light_capacity = 0;
+  glm::vec3 bounds_lo{0.0f}, bounds_hi{0.0f};
+  bool has_geometry = false;
+  size_t triangles = 0;
+  size_t vertex_bytes = 0, index_bytes = 0, texture_bytes = 0;
+  uint64_t revision = ~0ull;
+  uint64_t scene_id = 0;
+
+  void upload(const Scene& scene, const Settings& settings);  // geometry, materials, textures
+  void upload_lights(const Scene& scene, const Settings& settings);
+  void draw_all(bool bind_material_textures, GLint material_uniform) const;
+};
+
+class ShadowPass {
+ public:
+  explicit ShadowPass(const ShaderLibrary& shaders);
+  // Output: one depth layer per light that casts a shadow (a 2D array; nothing when no light does).
+  void execute(const GpuScene& scene, const Settings& settings);
+  GLuint depth_array() const { return depth_.get(); }
+  size_t memory_bytes() const { return bytes_; }
+  int layers() const { return layers_; }
+
+ private:
+  GlProgram program_;
+  GlTexture depth_;
+  GlFramebuffer fbo_;
+  GlBuffer ubo_;
+  int size_ = 0, layers_ = 0;
+  size_t bytes_ = 0;
+};
+
+struct GBuffer {
+  GlTexture albedo, normal, material, depth;
+  GlFramebuffer fbo;
+  int width = 0, height = 0;
+  size_t bytes = 0;
+  void resize(int w, int h);
+};
+
+class GeometryPass {
+ public:
+  explicit GeometryPass(const ShaderLibrary& shaders);
+  void execute(const GpuScene& scene, GBuffer& gbuffer);
+
+ private:
+  GlProgram program_;
+};
+
+class DeferredPass {
+ public:
+  explicit DeferredPass(const ShaderLibrary& shaders);
+  // Output: the lit image (RGBA32F) in target.
+  void execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
+               GLuint target_fbo, int width, int height);
+
+ private:
+  GlProgram program_;
+  GlVertexArray empty_vao_;
+  GlSampler compare_sampler_, depth_sampler_, point_sampler_;
+};
+
+}  // namespace vct

@@ -1,0 +1,139 @@
+#include "renderer.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace vct {
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+Renderer::Renderer()
+    : shadow_pass_(shaders_),
+      geometry_pass_(shaders_),
+      deferred_pass_(shaders_),
+      frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)) {
+  // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  check_gl("renderer setup");
+}
+
+std::map<std::string, std::string> Renderer::info() const {
+  auto str = [](GLenum e) {
+    const GLubyte* s = glGetString(e);
+    return std::string(s ? reinterpret_cast<const char*>(s) : "");
+  };
+  GLint max3d = 0, max2d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max2d);
+  return {{"vendor", str(GL_VENDOR)},
+          {"renderer", str(GL_RENDERER)},
+          {"version", str(GL_VERSION)},
+          {"glsl", str(GL_SHADING_LANGUAGE_VERSION)},
+          {"max_3d_texture_size", std::to_string(max3d)},
+          {"max_texture_size", std::to_string(max2d)},
+          {"conservative_raster",
+           (epoxy_has_gl_extension("GL_NV_conservative_raster") ||
+            epoxy_has_gl_extension("GL_INTEL_conservative_rasterization"))
+               ? "1"
+               : "0"}};
+}
+
+RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height) {
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (width < 1 || height < 1 || width > max_size || height > max_size)
+    throw std::invalid_argument("render: image size " + std::to_string(width) + "x" +
+                                std::to_string(height) + " outside 1.." + std::to_string(max_size));
+  validate(settings);
+  validate(scene.camera);
+  RenderResult result;
+  auto t0 = Clock::now();
+  // Re-upload only when the scene changed (or is another scene object).
+  if (gpu_scene_.revision != scene.revision || gpu_scene_.scene_id != scene.id) {
+    gpu_scene_.upload(scene, settings);
+    gpu_scene_.revision = scene.revision;
+    gpu_scene_.scene_id = scene.id;
+    result.uploaded = true;
+  }
+  gpu_scene_.upload_lights(scene, settings);
+  glFinish();
+  result.cpu_ms["upload"] = ms_since(t0);
+
+  if (width != color_w_ || height != color_h_ || !color_) {
+    color_ = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(color_.get(), 1, GL_RGBA32F, width, height);
+    color_fbo_ = make_framebuffer();
+    glNamedFramebufferTexture(color_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+    color_w_ = width;
+    color_h_ = height;
+    check_gl("output allocation");
+  }
+  gbuffer_.resize(width, height);
+
+  // Frame constants.
+  const Camera& cam = scene.camera;
+  glm::mat4 proj = reversed_z_projection(cam.projection, cam.near_plane, cam.far_plane, cam.ortho);
+  interop::FrameUniforms fu{};
+  fu.view_proj = proj * cam.view;
+  fu.inv_view_proj = glm::inverse(fu.view_proj);
+  glm::mat4 cam_to_world = glm::inverse(cam.view);
+  fu.camera_position = glm::vec4(glm::vec3(cam_to_world[3]), cam.ortho ? 1.0f : 0.0f);
+  fu.camera_forward = glm::vec4(-glm::normalize(glm::vec3(cam_to_world[2])), 0.0f);
+  fu.world_color = glm::vec4(glm::clamp(scene.world_color, 0.0f, 65504.0f),
+                             settings.film_transparent ? 0.0f : 1.0f);
+  fu.counts = glm::ivec4(static_cast<int>(gpu_scene_.lights.size()),
+                         static_cast<int>(settings.shadow_filter),
+                         static_cast<int>(settings.debug_view), settings.normal_mapping ? 1 : 0);
+  glm::vec3 extent = gpu_scene_.bounds_hi - gpu_scene_.bounds_lo;
+  fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
+                               static_cast<float>(width), static_cast<float>(height));
+  glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
+  glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
+
+  auto t1 = Clock::now();
+  timers_.begin("shadow");
+  shadow_pass_.execute(gpu_scene_, settings);
+  timers_.end("shadow");
+  timers_.begin("geometry");
+  geometry_pass_.execute(gpu_scene_, gbuffer_);
+  timers_.end("geometry");
+  timers_.begin("deferred");
+  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_fbo_.get(), width, height);
+  timers_.end("deferred");
+  timers_.resolve();
+  result.cpu_ms["passes"] = ms_since(t1);
+
+  auto t2 = Clock::now();
+  result.width = width;
+  result.height = height;
+  result.rgba.resize(static_cast<size_t>(width) * height * 4);
+  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, result.rgba.data());
+  check_gl("read back");
+  // Last line of defence: nothing non-finite leaves the renderer.
+  for (float& v : result.rgba)
+    if (!std::isfinite(v)) v = 0.0f;
+  result.cpu_ms["readback"] = ms_since(t2);
+
+  result.timings_ms = timers_.last_ms();
+  result.triangles = gpu_scene_.triangles;
+  result.lights = gpu_scene_.lights.size();
+  result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
+  result.memory_bytes = {{"vertices", gpu_scene_.vertex_bytes},
+                         {"indices", gpu_scene_.index_bytes},
+                         {"textures", gpu_scene_.texture_bytes},
+                         {"shadow_maps", shadow_pass_.memory_bytes()},
+                         {"gbuffer", gbuffer_.bytes},
+                         {"output", static_cast<size_t>(width) * height * 16}};
+  return result;
+}
+
+}  // namespace vct

@@ -1,0 +1,44 @@
+// The renderer: owns the GPU scene and the passes; render() runs one frame in the order of the
+// spec's Figure 5.2 and reads the image back. Runs on the render thread only.
+#pragma once
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gpu_timer.h"
+#include "passes.h"
+
+namespace vct {
+
+struct RenderResult {
+  int width = 0, height = 0;
+  std::vector<float> rgba;  // row 0 = bottom
+  std::map<std::string, double> timings_ms;    // GPU time per pass (this frame)
+  std::map<std::string, double> cpu_ms;        // CPU wall time per stage
+  std::map<std::string, size_t> memory_bytes;  // per resource
+  size_t triangles = 0, lights = 0, shadow_maps = 0;
+  bool uploaded = false;  // whether this frame re-uploaded the scene
+};
+
+class Renderer {
+ public:
+  Renderer();
+  RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
+  std::map<std::string, std::string> info() const;
+
+ private:
+  ShaderLibrary shaders_;
+  GpuScene gpu_scene_;
+  ShadowPass shadow_pass_;
+  GeometryPass geometry_pass_;
+  DeferredPass deferred_pass_;
+  GBuffer gbuffer_;
+  GlTexture color_;
+  GlFramebuffer color_fbo_;
+  int color_w_ = 0, color_h_ = 0;
+  GlBuffer frame_ubo_;
+  GpuTimers timers_;
+};
+
+}  // namespace vct

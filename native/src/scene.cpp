@@ -1,0 +1,157 @@
+#include "scene.h"
+
+#include <glm/gtc/matrix_transform.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <stdexcept>
+
+namespace vct {
+namespace {
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+uint64_t Scene::next_id() {
+  static std::atomic<uint64_t> counter{1};
+  return counter++;
+}
+
+size_t Scene::triangle_count() const {
+  size_t n = 0;
+  for (const auto& m : meshes) n += m.triangles.size();
+  return n;
+}
+
+bool Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
+  bool any = false;
+  lo = glm::vec3(INFINITY);
+  hi = glm::vec3(-INFINITY);
+  for (const auto& m : meshes)
+    for (const auto& p : m.positions) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+      any = true;
+    }
+  return any;
+}
+
+void validate(const Mesh& mesh, size_t material_count) {
+  if (mesh.normals.size() != mesh.positions.size())
+    throw std::invalid_argument("mesh: normals must have one row per position");
+  if (!mesh.uvs.empty() && mesh.uvs.size() != mesh.positions.size())
+    throw std::invalid_argument("mesh: uvs must be empty or have one row per position");
+  if (mesh.material_ids.size() != mesh.triangles.size())
+    throw std::invalid_argument("mesh: material_ids must have one entry per triangle");
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    if (!finite(mesh.positions[i]) || !finite(mesh.normals[i]))
+      throw std::invalid_argument("mesh: vertex " + std::to_string(i) +
+                                  " has a NaN or infinite position or normal");
+  const auto n = static_cast<uint32_t>(mesh.positions.size());
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    if (tri.x >= n || tri.y >= n || tri.z >= n)
+      throw std::invalid_argument("mesh: triangle " + std::to_string(t) +
+                                  " indexes a vertex out of range");
+    int mid = mesh.material_ids[t];
+    if (mid < -1 || mid >= static_cast<int>(material_count))
+      throw std::invalid_argument("mesh: triangle " + std::to_string(t) + " has material id " +
+                                  std::to_string(mid) + " but the scene has " +
+                                  std::to_string(material_count) + " materials");
+  }
+}
+
+void validate(const Light& l) {
+  if (!finite(l.position) || !finite(l.direction) || !finite(l.intensity) || !finite(l.profile_axis))
+    throw std::invalid_argument("light: position, direction, intensity and axis must be finite");
+  if (glm::length(l.direction) < 1e-6f) throw std::invalid_argument("light: direction is zero");
+  if (l.intensity.x < 0 || l.intensity.y < 0 || l.intensity.z < 0)
+    throw std::invalid_argument("light: intensity must not be negative");
+  if (!(l.fov > 1e-4f && l.fov < 3.05f))
+    throw std::invalid_argument("light: fov must be in (0, 3.05) radians (a perspective shadow map)");
+  if (!(l.radius >= 0.0f) || !std::isfinite(l.radius))
+    throw std::invalid_argument("light: radius must be >= 0");
+  if (l.distant && !(l.ortho_extent > 0.0f && std::isfinite(l.ortho_extent)))
+    throw std::invalid_argument("light: a distant light needs ortho_extent > 0");
+}
+
+void validate(const Camera& c) {
+  if (!(c.near_plane > 0.0f) || !(c.far_plane > c.near_plane) || !std::isfinite(c.far_plane))
+    throw std::invalid_argument("camera: need 0 < near < far (finite)");
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (!std::isfinite(c.view[i][j]) || !std::isfinite(c.projection[i][j]))
+        throw std::invalid_argument("camera: matrices must be finite");
+}
+
+void validate(const Settings& s) {
+  if (s.shadow_map_size < 16 || s.shadow_map_size > 8192)
+    throw std::invalid_argument("settings: shadow_map_size must be in [16, 8192]");
+  if (!(s.pcss_light_size_scale >= 0.0f) || !std::isfinite(s.pcss_light_size_scale))
+    throw std::invalid_argument("settings: pcss_light_size_scale must be >= 0");
+  if (!std::isfinite(s.shadow_bias_constant) || !std::isfinite(s.shadow_bias_normal))
+    throw std::invalid_argument("settings: shadow biases must be finite");
+}
+
+glm::mat4 reversed_z_projection(const glm::mat4& gl, float n, float f, bool ortho) {
+  // glm is column-major: m[col][row]. Keep rows 0, 1 and 3; rebuild row 2 so that depth is 1 at
+  // the near plane and 0 at the far plane (glClipControl ZERO_TO_ONE, GL_GREATER).
+  glm::mat4 p = gl;
+  if (ortho) {
+    p[0][2] = 0.0f;
+    p[1][2] = 0.0f;
+    p[2][2] = 1.0f / (f - n);
+    p[3][2] = f / (f - n);
+  } else {
+    p[0][2] = 0.0f;
+    p[1][2] = 0.0f;
+    p[2][2] = n / (f - n);
+    p[3][2] = n * f / (f - n);
+  }
+  return p;
+}
+
+LightFrustum light_frustum(const Light& l, const glm::vec3& lo, const glm::vec3& hi) {
+  LightFrustum out;
+  glm::vec3 fwd = glm::normalize(l.direction);
+  glm::vec3 up = std::abs(fwd.z) < 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+  glm::vec3 corners[8];
+  for (int i = 0; i < 8; ++i)
+    corners[i] = glm::vec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);
+  glm::vec3 center = 0.5f * (lo + hi);
+  float radius = std::max(0.5f * glm::length(hi - lo), 1e-4f);
+  if (l.distant) {
+    // An orthographic "spot at infinity" covering the scene's bounding sphere.
+    float e = std::max(l.ortho_extent, radius);
+    glm::vec3 eye = center - fwd * (radius * 1.01f + 1e-3f);
+    glm::mat4 view = glm::lookAt(eye, center, up);
+    float n = 0.0f, f = 2.0f * radius * 1.01f + 2e-3f;
+    glm::mat4 proj(1.0f);
+    proj[0][0] = 1.0f / e;
+    proj[1][1] = 1.0f / e;
+    proj = reversed_z_projection(proj, n, f, true);
+    out.view_proj = proj * view;
+    out.near_plane = n;
+    out.far_plane = f;
+    out.half_size = e;
+    return out;
+  }
+  // Depth range fitted to the scene along the light's axis, so precision is spent where geometry is.
+  float tmax = 0.0f;
+  for (const auto& c : corners) tmax = std::max(tmax, glm::dot(c - l.position, fwd));
+  float f = std::max(tmax * 1.01f, 1e-3f);
+  float tmin = f;
+  for (const auto& c : corners) tmin = std::min(tmin, glm::dot(c - l.position, fwd));
+  // Near plane: in front of the nearest geometry, never tighter than 1e-4 of the range.
+  float n = std::max(std::min(tmin * 0.99f, f * 0.5f), f * 1e-4f);
+  glm::mat4 view = glm::lookAt(l.position, l.position + fwd, up);
+  glm::mat4 proj = glm::perspective(l.fov, 1.0f, n, f);
+  proj = reversed_z_projection(proj, n, f, false);
+  out.view_proj = proj * view;
+  out.near_plane = n;
+  out.far_plane = f;
+  out.half_size = std::tan(0.5f * l.fov);
+  return out;
+}
+
+}  // namespace vct

@@ -1,0 +1,108 @@
+// The renderer's scene model: plain data, filled by the Python module, validated before upload.
+#pragma once
+#include <glm/glm.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace vct {
+
+struct Texture {
+  int width = 0, height = 0;
+  std::vector<float> rgba;  // linear (or sRGB-encoded when srgb), row 0 = bottom
+  bool srgb = false;
+  bool empty() const { return width == 0 || height == 0; }
+};
+
+struct Material {
+  glm::vec3 kd{0.8f};
+  glm::vec3 ks{1.0f};
+  float ns = 32.0f;
+  float f0 = 0.04f;
+  glm::vec3 emission{0.0f};
+  Texture base_color;
+  Texture specular;
+  Texture normal_map;
+  float normal_strength = 1.0f;
+};
+
+struct Mesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+  std::vector<glm::vec2> uvs;  // empty or one per vertex
+  std::vector<glm::uvec3> triangles;
+  std::vector<int32_t> material_ids;  // one per triangle, -1 = default material
+};
+
+// A spotlight, the one light type of the renderer (spec 5.3.3); Blender's lights map onto it.
+struct Light {
+  glm::vec3 position{0.0f};
+  glm::vec3 direction{0.0f, 0.0f, -1.0f};
+  glm::vec3 intensity{1.0f};  // W/sr (distant: W/m^2)
+  float fov = 1.5707964f;     // full angle of the square shadow frustum
+  float cone_cos = -2.0f;     // < -1: no cone
+  float cone_smooth = 0.0f;
+  glm::vec3 profile_axis{0.0f, 0.0f, -1.0f};
+  float profile_power = 0.0f;
+  float radius = 0.0f;
+  bool distant = false;
+  float ortho_extent = 1.0f;
+  bool cast_shadow = true;
+};
+
+struct Camera {
+  glm::mat4 view{1.0f};
+  glm::mat4 projection{1.0f};  // OpenGL convention (Blender's); row 2 is rebuilt for reversed Z
+  float near_plane = 0.1f;
+  float far_plane = 100.0f;
+  bool ortho = false;
+};
+
+enum class ShadowFilter { None = 0, Pcf = 1, Pcss = 2 };
+enum class DebugView { Full = 0, Direct = 1, Albedo = 2, Normal = 3, Depth = 4 };
+
+struct Settings {
+  int shadow_map_size = 1024;
+  ShadowFilter shadow_filter = ShadowFilter::Pcss;
+  float pcss_light_size_scale = 1.0f;
+  float shadow_bias_constant = 1.0f;  // shadow-map texels
+  float shadow_bias_normal = 1.0f;    // shadow-map texels
+  bool normal_mapping = true;
+  DebugView debug_view = DebugView::Full;
+  bool film_transparent = false;
+};
+
+struct Scene {
+  std::vector<Material> materials;
+  std::vector<Mesh> meshes;
+  std::vector<Light> lights;
+  glm::vec3 world_color{0.05f};
+  Camera camera;
+  uint64_t revision = 0;  // bumped on every geometry/material change: the renderer re-uploads
+  const uint64_t id = next_id();  // tells scenes apart (addresses get reused)
+  static uint64_t next_id();
+
+  size_t triangle_count() const;
+  // Bounds of all mesh vertices; false if the scene has no geometry.
+  bool bounds(glm::vec3& lo, glm::vec3& hi) const;
+};
+
+// Throws std::invalid_argument with a message naming the offending item.
+void validate(const Mesh& mesh, size_t material_count);
+void validate(const Light& light);
+void validate(const Camera& camera);
+void validate(const Settings& settings);
+
+// Reversed-Z, zero-to-one projection (spec 5.3.2) from an OpenGL projection's x/y rows.
+glm::mat4 reversed_z_projection(const glm::mat4& gl_projection, float near_plane, float far_plane,
+                                bool ortho);
+// A light's shadow frustum fitted to the scene bounds.
+struct LightFrustum {
+  glm::mat4 view_proj{1.0f};  // world -> shadow clip (reversed Z, zero-to-one)
+  float near_plane = 0.0f, far_plane = 1.0f;  // depth range along the light's axis
+  float half_size = 1.0f;  // tan(fov/2) (perspective) or the ortho half extent (distant)
+};
+LightFrustum light_frustum(const Light& light, const glm::vec3& lo, const glm::vec3& hi);
+
+}  // namespace vct

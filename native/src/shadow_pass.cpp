@@ -1,0 +1,58 @@
+#include <algorithm>
+
+#include "passes.h"
+
+namespace vct {
+
+ShadowPass::ShadowPass(const ShaderLibrary& shaders)
+    : program_(shaders.build_program({{GL_VERTEX_SHADER, "shadow.vert"},
+                                      {GL_FRAGMENT_SHADER, "shadow.frag"}})),
+      fbo_(make_framebuffer()),
+      ubo_(make_buffer(sizeof(interop::ShadowPassUniforms), nullptr)) {}
+
+void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
+  int needed = 0;
+  for (const auto& l : scene.lights)
+    if (l.shadow.x >= 0.0f) ++needed;
+  // Allocate exactly the layers the scene's shadowed lights need, at the chosen size.
+  if (needed != layers_ || settings.shadow_map_size != size_) {
+    depth_.reset();
+    bytes_ = 0;
+    layers_ = needed;
+    size_ = settings.shadow_map_size;
+    if (needed > 0) {
+      depth_ = make_texture(GL_TEXTURE_2D_ARRAY);
+      glTextureStorage3D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, size_, size_, needed);
+      check_gl("shadow map allocation");
+      bytes_ = static_cast<size_t>(size_) * size_ * needed * 4;
+    }
+  }
+  if (needed == 0) return;
+  glUseProgram(program_.get());
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
+  glViewport(0, 0, size_, size_);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);  // reversed Z
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);  // Blender surfaces are double-sided
+  glClearDepth(0.0);
+  glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_SHADOW_PASS, ubo_.get());
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const interop::GpuLight& l = scene.lights[i];
+    if (l.shadow.x < 0.0f) continue;
+    glNamedFramebufferTextureLayer(fbo_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0,
+                                   static_cast<GLint>(l.shadow.x));
+    glClear(GL_DEPTH_BUFFER_BIT);
+    interop::ShadowPassUniforms u{};
+    u.view_proj = l.view_proj;
+    bool distant = l.cone.w > 0.5f;
+    u.position_distant = glm::vec4(glm::vec3(l.position_radius), distant ? 1.0f : 0.0f);
+    u.direction_texel = glm::vec4(glm::vec3(l.direction_fov), 2.0f * l.direction_fov.w / size_);
+    u.bias = glm::vec4(l.shadow.y, l.shadow.z, 0.0f, 0.0f);
+    glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+    scene.draw_all(false, -1);
+  }
+  check_gl("shadow pass");
+}
+
+}  // namespace vct

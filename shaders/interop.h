@@ -1,0 +1,107 @@
+// Shared by the C++ renderer and every GLSL shader: each buffer layout and binding slot exists once.
+// Only vec4/mat4/ivec4/uvec4 members, so std140/std430 and the C++ layout are identical.
+#ifndef VCT_INTEROP_H
+#define VCT_INTEROP_H
+
+#ifdef __cplusplus
+#include <cstdint>
+#include <glm/glm.hpp>
+namespace vct::interop {
+using vec4 = glm::vec4;
+using mat4 = glm::mat4;
+using ivec4 = glm::ivec4;
+using uvec4 = glm::uvec4;
+#define VCT_BEGIN_UBO(Name, slot) struct Name {
+#define VCT_END_UBO(instance) };
+#define VCT_BEGIN_SSBO(Name, slot) struct Name {
+#define VCT_END_SSBO(instance) };
+#else
+#define VCT_BEGIN_UBO(Name, slot) layout(std140, binding = slot) uniform Name {
+#define VCT_END_UBO(instance) } instance;
+#define VCT_BEGIN_SSBO(Name, slot) layout(std430, binding = slot) readonly buffer Name {
+#define VCT_END_SSBO(instance) } instance;
+#endif
+
+// ---- binding slots ----
+#define VCT_UBO_FRAME 0
+#define VCT_UBO_SHADOW_PASS 1
+#define VCT_SSBO_LIGHTS 0
+#define VCT_SSBO_MATERIALS 1
+
+#define VCT_TEX_BASE_COLOR 0
+#define VCT_TEX_SPECULAR 1
+#define VCT_TEX_NORMAL_MAP 2
+#define VCT_TEX_GBUFFER_ALBEDO 3
+#define VCT_TEX_GBUFFER_NORMAL 4
+#define VCT_TEX_GBUFFER_MATERIAL 5
+#define VCT_TEX_GBUFFER_DEPTH 6
+#define VCT_TEX_SHADOW_COMPARE 7
+#define VCT_TEX_SHADOW_DEPTH 8
+
+// ---- enumerations ----
+#define VCT_SHADOW_NONE 0
+#define VCT_SHADOW_PCF 1
+#define VCT_SHADOW_PCSS 2
+
+#define VCT_DEBUG_FULL 0
+#define VCT_DEBUG_DIRECT 1
+#define VCT_DEBUG_ALBEDO 2
+#define VCT_DEBUG_NORMAL 3
+#define VCT_DEBUG_DEPTH 4
+
+#define VCT_PCSS_BLOCKER_TAPS 16
+#define VCT_PCSS_FILTER_TAPS 16
+
+// One spotlight as the shaders see it (spec 5.3.3, 5.3.5).
+struct GpuLight {
+  mat4 view_proj;          // world -> shadow clip space (reversed Z, zero-to-one)
+  vec4 position_radius;    // xyz: position (distant: unused), w: light size (m; distant: tan of angular radius)
+  vec4 direction_fov;      // xyz: shadow-frustum forward axis, w: tan(fov/2) (distant: ortho half extent)
+  vec4 intensity;          // rgb: W/sr (distant: W/m^2), w: 1 if it casts a shadow
+  vec4 cone;               // x: cos half cone (< -1: none), y: smooth width, z: profile power, w: 1 if distant
+  vec4 profile_axis;       // xyz: axis of the cosine profile
+  vec4 shadow;             // x: shadow layer, y: constant bias (texels), z: normal bias (texels), w: 1/shadow size
+  vec4 clip;               // x: near, y: far of the shadow frustum (distant: depth range), zw: unused
+};
+
+// One material (spec 5.3.5 eq. 5.1-5.2), indexed by the G-buffer's material index.
+struct GpuMaterial {
+  vec4 kd;                 // rgb diffuse albedo, a: unused
+  vec4 ks_ns;              // rgb specular colour, a: Phong exponent
+  vec4 emission_f0;        // rgb emitted radiance, a: Schlick F0
+  ivec4 textures;          // x: base colour, y: specular, z: normal map present (0/1), w: unused
+  vec4 normal_strength;    // x: normal map strength
+};
+
+VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
+  mat4 view_proj;          // world -> clip (reversed Z)
+  mat4 inv_view_proj;      // clip -> world, to rebuild positions from depth
+  vec4 camera_position;    // xyz: camera position (ortho: a point on the near plane), w: 1 if ortho
+  vec4 camera_forward;     // xyz: view direction (ortho rays), w: unused
+  vec4 world_color;        // rgb: background radiance, a: film alpha of the background
+  ivec4 counts;            // x: light count, y: shadow filter, z: debug view, w: normal mapping on
+  vec4 shadow_params;      // x: PCSS light size scale, y: scene scale (m), z: viewport width, w: height
+VCT_END_UBO(frame)
+
+VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)
+  mat4 view_proj;
+  vec4 position_distant;   // xyz: light position, w: 1 if distant
+  vec4 direction_texel;    // xyz: light forward, w: texel footprint factor (2 tan(fov/2) / size or 2 extent / size)
+  vec4 bias;               // x: constant bias (texels), y: normal-offset bias (texels)
+VCT_END_UBO(shadow_pass)
+
+#ifdef __cplusplus
+static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
+static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 5 * 16, "FrameUniforms layout");
+}  // namespace vct::interop
+#else
+VCT_BEGIN_SSBO(LightBuffer, VCT_SSBO_LIGHTS)
+  GpuLight items[];
+VCT_END_SSBO(lights)
+VCT_BEGIN_SSBO(MaterialBuffer, VCT_SSBO_MATERIALS)
+  GpuMaterial items[];
+VCT_END_SSBO(materials)
+#endif
+
+#endif

@@ -1,0 +1,88 @@
+// Shadow-map visibility (spec 5.3.3): hardware PCF and PCSS (Fernando 2005) with 16 Poisson blocker
+// taps and 16 Poisson filter taps, rotated per fragment by interleaved gradient noise (Listing 3).
+// Shadow maps hold reversed depth: larger is closer to the light.
+
+layout(binding = VCT_TEX_SHADOW_COMPARE) uniform sampler2DArrayShadow shadow_compare;
+layout(binding = VCT_TEX_SHADOW_DEPTH) uniform sampler2DArray shadow_depth;
+
+const vec2 POISSON16[16] = vec2[](
+  vec2(-0.94201624, -0.39906216), vec2(0.94558609, -0.76890725),
+  vec2(-0.09418410, -0.92938870), vec2(0.34495938, 0.29387760),
+  vec2(-0.91588581, 0.45771432), vec2(-0.81544232, -0.87912464),
+  vec2(-0.38277543, 0.27676845), vec2(0.97484398, 0.75648379),
+  vec2(0.44323325, -0.97511554), vec2(0.53742981, -0.47373420),
+  vec2(-0.26496911, -0.41893023), vec2(0.79197514, 0.19090188),
+  vec2(-0.24188840, 0.99706507), vec2(-0.81409955, 0.91437590),
+  vec2(0.19984126, 0.78641367), vec2(0.14383161, -0.14100790));
+
+mat2 random_rotation(vec3 world_position) {
+  float angle = interleaved_gradient_noise3(world_position) * 2.0 * VCT_PI;
+  float s = sin(angle), c = cos(angle);
+  return mat2(c, s, -s, c);
+}
+
+// Distance from the light along its axis for a stored depth (perspective) or the ortho depth.
+float shadow_depth_to_distance(GpuLight light, float depth) {
+  if (light.cone.w > 0.5) return (1.0 - depth) * (light.clip.y - light.clip.x) + light.clip.x;
+  return reversed_depth_to_distance(depth, light.clip.x, light.clip.y);
+}
+
+float pcf_tap(float layer, vec2 uv, float depth) {
+  return texture(shadow_compare, vec4(uv, layer, depth));
+}
+
+float shadow_visibility(GpuLight light, vec3 world_position, int filter_mode, float size_scale) {
+  if (light.intensity.w < 0.5 || filter_mode == VCT_SHADOW_NONE) return 1.0;
+  vec4 clip = light.view_proj * vec4(world_position, 1.0);
+  if (clip.w <= 0.0) return 1.0;
+  vec3 ndc = clip.xyz / clip.w;
+  vec2 uv = ndc.xy * 0.5 + 0.5;
+  float depth = ndc.z;
+  if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || depth > 1.0 || depth < 0.0)
+    return 1.0;  // outside the shadow frustum: the light's cone/frustum mask decides
+  float layer = light.shadow.x;
+  if (filter_mode == VCT_SHADOW_PCF) return pcf_tap(layer, uv, depth);
+
+  // PCSS. All sizes in shadow-map UV (0..1 across the frustum).
+  bool distant = light.cone.w > 0.5;
+  float radius = light.position_radius.w * size_scale;
+  float texel = light.shadow.w;
+  float receiver = shadow_depth_to_distance(light, depth);
+  // UV per metre across the frustum at distance t: 1 / (2 t tan(fov/2)); ortho: 1 / (2 extent).
+  float frustum_half = light.direction_fov.w;
+  float search_uv, penumbra_scale;
+  mat2 rot = random_rotation(world_position);
+  if (distant) {
+    // radius is tan(angular radius): penumbra width grows with the receiver-blocker distance.
+    search_uv = min(radius * (receiver - light.clip.x) / (2.0 * frustum_half), 0.1);
+  } else {
+    float t_search = max(light.clip.x, 0.1 * receiver);
+    search_uv = min(radius * (receiver - t_search) / (receiver * 2.0 * t_search * frustum_half), 0.1);
+  }
+  search_uv = max(search_uv, texel);
+  float blocker_sum = 0.0;
+  float blockers = 0.0;
+  for (int i = 0; i < VCT_PCSS_BLOCKER_TAPS; ++i) {
+    vec2 offset = rot * POISSON16[i] * search_uv;
+    float d = texture(shadow_depth, vec3(uv + offset, layer)).r;
+    if (d > depth) {  // reversed depth: closer to the light than the receiver
+      blocker_sum += shadow_depth_to_distance(light, d);
+      blockers += 1.0;
+    }
+  }
+  if (blockers == 0.0) return 1.0;
+  float blocker = max(blocker_sum / blockers, 1e-6);
+  float penumbra_uv;
+  if (distant) {
+    penumbra_uv = radius * max(receiver - blocker, 0.0) / (2.0 * frustum_half);
+  } else {
+    penumbra_uv = radius * max(receiver - blocker, 0.0) / blocker / (2.0 * receiver * frustum_half);
+  }
+  float filter_uv = clamp(penumbra_uv, texel, 0.1);
+  float sum = 0.0;
+  for (int i = 0; i < VCT_PCSS_FILTER_TAPS; ++i) {
+    vec2 offset = rot * POISSON16[i] * filter_uv;
+    sum += pcf_tap(layer, uv + offset, depth);
+  }
+  return sum / float(VCT_PCSS_FILTER_TAPS);
+}

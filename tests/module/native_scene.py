@@ -1,0 +1,53 @@
+"""Scene-building helpers for the native module tests."""
+import os
+import pathlib
+import sys
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+BUILD_PYTHON = pathlib.Path(os.environ.get("VCT_NATIVE_PATH", ROOT / "build" / "python"))
+if str(BUILD_PYTHON) not in sys.path:
+    sys.path.insert(0, str(BUILD_PYTHON))
+
+import vct_native as vn  # noqa: E402  (the test command builds the module first)
+
+
+def ortho_top_camera(half_size, height=10.0, center=(0.0, 0.0)):
+    """Orthographic camera at `height` looking down -Z, covering [-half, half]^2 around center."""
+    view = np.eye(4)
+    view[0, 3] = -center[0]
+    view[1, 3] = -center[1]
+    view[2, 3] = -height
+    near, far = 0.1, 2.0 * height
+    proj = np.diag([1.0 / half_size, 1.0 / half_size, -2.0 / (far - near), 1.0])
+    proj[2, 3] = -(far + near) / (far - near)
+    return vn.Camera(view, proj, near, far, True)
+
+
+def quad(scene, corners, normal, material):
+    p = np.asarray(corners, np.float32)
+    n = np.tile(np.asarray([normal], np.float32), (4, 1))
+    scene.add_mesh(p, n, np.zeros((0, 2), np.float32),
+                   np.array([[0, 1, 2], [0, 2, 3]], np.uint32),
+                   np.array([material, material], np.int32))
+
+
+def plane_scene(half=5.0, z=0.0, kd=0.8):
+    """A square diffuse plane (no specular) at height z."""
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(kd, kd, kd), ks=(0, 0, 0), f0=0.0))
+    quad(s, [[-half, -half, z], [half, -half, z], [half, half, z], [-half, half, z]], [0, 0, 1], m)
+    s.world_color = (0.0, 0.0, 0.0)
+    return s, m
+
+
+def pixel_of(x, y, half, size, center=(0.0, 0.0)):
+    """Image (row, col) whose centre sees world (x, y) under ortho_top_camera; row 0 = bottom."""
+    col = int(round(((x - center[0]) / half + 1.0) * 0.5 * size - 0.5))
+    row = int(round(((y - center[1]) / half + 1.0) * 0.5 * size - 0.5))
+    return row, col
+
+
+def world_of(row, col, half, size):
+    return ((col + 0.5) / size * 2.0 - 1.0) * half, ((row + 0.5) / size * 2.0 - 1.0) * half

@@ -1,0 +1,175 @@
+"""Direct lighting of the native renderer against closed-form radiometry (spec 5.3.5)."""
+import math
+
+import numpy as np
+import pytest
+import vct_native as vn
+from native_scene import ortho_top_camera, pixel_of, plane_scene, quad, world_of
+
+SIZE = 129
+HALF = 5.0
+
+
+def render(renderer, scene, size=SIZE, **settings):
+    st = vn.Settings()
+    for k, v in settings.items():
+        setattr(st, k, v)
+    img, stats = renderer.render(scene, st, size, size)
+    assert np.isfinite(img).all()
+    return img, stats
+
+
+def analytic(kd, intensity, light_pos, point, normal=(0.0, 0.0, 1.0)):
+    d = np.asarray(light_pos, float) - np.asarray(point, float)
+    dist = np.linalg.norm(d)
+    cos_theta = max(np.dot(d / dist, normal), 0.0)
+    return kd / math.pi * intensity * cos_theta / dist**2
+
+
+@pytest.mark.parametrize("height,offset", [(2.0, 0.0), (2.0, 1.15), (3.5, 2.0), (1.0, 0.4)])
+def test_spot_on_plane_matches_analytic_radiance(renderer, height, offset):
+    scene, _ = plane_scene(HALF)
+    power = 1000.0
+    intensity = power / (4.0 * math.pi)
+    light = (0.0, 0.0, height)
+    scene.add_light(vn.Light(position=light, direction=(0, 0, -1), intensity=(intensity,) * 3,
+                             fov=math.radians(160), cone_cos=math.cos(math.radians(75)),
+                             cone_smooth=0.0, radius=0.05))
+    scene.camera = ortho_top_camera(HALF)
+    img, _ = render(renderer, scene)
+    # Sample the pixel whose centre lies nearest (offset, 0) and compare at that exact point.
+    row, col = pixel_of(offset, 0.0, HALF, SIZE)
+    x, y = world_of(row, col, HALF, SIZE)
+    expected = analytic(0.8, intensity, light, (x, y, 0.0))
+    got = img[row, col, :3]
+    angle = math.degrees(math.atan2(math.hypot(x, y), height))
+    assert np.allclose(got, expected, rtol=0.01), (
+        f"at {angle:.1f} deg, {height} m: got {got[0]:.4f}, analytic {expected:.4f}")
+
+
+def test_radiance_follows_inverse_square_and_cosine_over_the_whole_cone(renderer):
+    scene, _ = plane_scene(HALF)
+    intensity = 50.0
+    light = (0.3, -0.2, 2.5)
+    scene.add_light(vn.Light(position=light, direction=(0, 0, -1), intensity=(intensity,) * 3,
+                             fov=math.radians(150), cone_cos=math.cos(math.radians(60)), radius=0.0))
+    scene.camera = ortho_top_camera(HALF)
+    img, _ = render(renderer, scene, shadow_filter="pcf")
+    errs = []
+    for row in range(4, SIZE - 4, 8):
+        for col in range(4, SIZE - 4, 8):
+            x, y = world_of(row, col, HALF, SIZE)
+            d = np.array([x, y, 0.0]) - light
+            cosang = -d[2] / np.linalg.norm(d)
+            if cosang < math.cos(math.radians(58)):
+                continue  # stay off the hard cone edge (pixel footprint)
+            e = analytic(0.8, intensity, light, (x, y, 0.0))
+            errs.append(abs(img[row, col, 0] - e) / e)
+    assert len(errs) > 50
+    assert max(errs) < 0.01, f"worst relative error {max(errs):.4f}"
+
+
+def test_spot_cone_cuts_off_outside_and_blend_is_smooth(renderer):
+    scene, _ = plane_scene(HALF)
+    half_angle = math.radians(30)
+    cone_cos = math.cos(half_angle)
+    scene.add_light(vn.Light(position=(0, 0, 2), direction=(0, 0, -1), intensity=(100,) * 3,
+                             fov=math.radians(70), cone_cos=cone_cos,
+                             cone_smooth=(1 - cone_cos) * 0.3))
+    scene.camera = ortho_top_camera(HALF)
+    img, _ = render(renderer, scene)
+    edge = 2.0 * math.tan(half_angle)  # 1.155 m
+    r_out, c_out = pixel_of(edge + 0.3, 0.0, HALF, SIZE)
+    assert img[r_out, c_out, 0] == 0.0
+    line = img[SIZE // 2, SIZE // 2:, 0]
+    assert (np.diff(line) <= 1e-6).all(), "radiance must fall monotonically towards the cone edge"
+
+
+def test_shadowed_points_are_dark(renderer):
+    scene, m = plane_scene(HALF)
+    # An opaque 1 m square blocker 1 m above the plane, under a light at 3 m.
+    quad(scene, [[-0.5, -0.5, 1.0], [0.5, -0.5, 1.0], [0.5, 0.5, 1.0], [-0.5, 0.5, 1.0]], [0, 0, 1], m)
+    scene.add_light(vn.Light(position=(0, 0, 3), direction=(0, 0, -1), intensity=(100,) * 3,
+                             fov=math.radians(150), radius=0.02))
+    # Look at the floor only: camera below the blocker.
+    scene.camera = ortho_top_camera(HALF, height=0.5)
+    for mode in ("pcf", "pcss"):
+        img, _ = render(renderer, scene, shadow_filter=mode)
+        # umbra: the blocker's shadow spans |x| < 0.75 at z=0; sample well inside it
+        r, c = pixel_of(0.2, 0.1, HALF, SIZE)
+        lit_r, lit_c = pixel_of(2.5, 0.0, HALF, SIZE)
+        assert img[r, c, 0] < 1e-3 * img[lit_r, lit_c, 0], mode
+        assert img[lit_r, lit_c, 0] > 0.1
+    img, _ = render(renderer, scene, shadow_filter="none")
+    assert img[r, c, 0] > 0.1, "with shadows off the point under the blocker is lit"
+
+
+def penumbra_width(img, threshold_lo=0.1, threshold_hi=0.9):
+    """Width (in pixels) of the dark-to-lit transition along the middle row, right half."""
+    line = img[SIZE // 2, SIZE // 2:, 0].astype(float)
+    lit = np.median(line[-10:])
+    v = line / lit
+    lo = np.argmax(v > threshold_lo)
+    hi = np.argmax(v > threshold_hi)
+    return hi - lo
+
+
+def blocker_scene(radius):
+    scene, m = plane_scene(HALF)
+    quad(scene, [[-0.5, -0.5, 1.0], [0.5, -0.5, 1.0], [0.5, 0.5, 1.0], [-0.5, 0.5, 1.0]], [0, 0, 1], m)
+    scene.add_light(vn.Light(position=(0, 0, 3), direction=(0, 0, -1), intensity=(100,) * 3,
+                             fov=math.radians(150), radius=radius))
+    scene.camera = ortho_top_camera(2.0, height=0.5)
+    return scene
+
+
+def test_pcss_penumbra_widens_with_light_size(renderer):
+    widths = []
+    for radius in (0.02, 0.15, 0.4):
+        img, _ = render(renderer, blocker_scene(radius), shadow_filter="pcss", shadow_map_size=2048)
+        widths.append(penumbra_width(img))
+    assert widths[0] < widths[1] < widths[2], widths
+    # Geometry: full penumbra = 2 R (d_receiver - d_blocker) / d_blocker = 2R * (3-2)/2 m = R m,
+    # 0.4 m = 12.9 px at 129 px over 4 m; a disc-shaped light's 10-90 % band is 0.69 of it: 8.9 px.
+    expected = 0.69 * 0.4 * SIZE / 4.0
+    assert 0.6 * expected < widths[2] < 1.4 * expected, (widths, expected)
+
+
+def test_pcf_edge_is_hard(renderer):
+    img, _ = render(renderer, blocker_scene(0.4), shadow_filter="pcf", shadow_map_size=2048)
+    assert penumbra_width(img) <= 3
+
+
+def test_background_is_world_color_and_transparent_film_has_zero_alpha(renderer):
+    scene, _ = plane_scene(1.0)
+    scene.world_color = (0.1, 0.2, 0.3)
+    scene.camera = ortho_top_camera(3.0)
+    img, _ = render(renderer, scene, size=32)
+    assert np.allclose(img[0, 0], [0.1, 0.2, 0.3, 1.0], atol=1e-6)
+    img, _ = render(renderer, scene, size=32, film_transparent=True)
+    assert img[0, 0, 3] == 0.0
+    assert img[16, 16, 3] == 1.0
+
+
+def test_lights_only_change_does_not_reupload_geometry(renderer):
+    scene, _ = plane_scene(HALF)
+    scene.camera = ortho_top_camera(HALF)
+    scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0))
+    _, first = render(renderer, scene, size=32)
+    scene.clear_lights()
+    scene.add_light(vn.Light(position=(1, 0, 2), intensity=(10,) * 3, fov=2.0))
+    _, second = render(renderer, scene, size=32)
+    assert first["uploaded"] and not second["uploaded"]
+    assert second["shadow_maps"] == 1
+
+
+def test_only_shadowed_lights_get_shadow_maps(renderer):
+    scene, _ = plane_scene(HALF)
+    scene.camera = ortho_top_camera(HALF)
+    _, stats = render(renderer, scene, size=16)
+    assert stats["shadow_maps"] == 0 and stats["memory_bytes"]["shadow_maps"] == 0
+    scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0, cast_shadow=False))
+    scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0))
+    _, stats = render(renderer, scene, size=16, shadow_map_size=256)
+    assert stats["shadow_maps"] == 1
+    assert stats["memory_bytes"]["shadow_maps"] == 256 * 256 * 4

@@ -1,0 +1,189 @@
+// Unit tests of the shading math the shaders run (shaders/shading_math.h is compiled here too).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "scene.h"
+#include "shading_math.h"
+
+using namespace vct;
+using namespace vct::shading;
+
+namespace {
+// RG16_SNORM quantisation, as the G-buffer stores the encoded normal.
+glm::vec2 snorm16(glm::vec2 v) {
+  auto q = [](float x) { return std::round(std::clamp(x, -1.0f, 1.0f) * 32767.0f) / 32767.0f; };
+  return {q(v.x), q(v.y)};
+}
+// Angle in double precision via atan2(|a x b|, a.b): acos of a float dot product alone is limited
+// to ~0.02 degrees near 1.
+float angle_deg(glm::vec3 a, glm::vec3 b) {
+  glm::dvec3 x = glm::normalize(glm::dvec3(a)), y = glm::normalize(glm::dvec3(b));
+  return static_cast<float>(glm::degrees(std::atan2(glm::length(glm::cross(x, y)), glm::dot(x, y))));
+}
+}  // namespace
+
+TEST(OctahedralNormals, RoundTripThroughSnorm16StaysWithinBound) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> g;
+  float worst = 0.0f;
+  for (int i = 0; i < 200000; ++i) {
+    glm::vec3 n = glm::normalize(glm::vec3(g(rng), g(rng), g(rng)));
+    glm::vec3 d = oct_decode(snorm16(oct_encode(n)));
+    worst = std::max(worst, angle_deg(n, d));
+  }
+  // oct32 (2 x 16 bit) has a worst-case error of about 0.005 degrees (Cigolle et al. 2014, Table 1).
+  EXPECT_LT(worst, 0.01f) << "worst angular error " << worst << " deg";
+}
+
+TEST(OctahedralNormals, AxesAndLowerHemisphereDecodeExactly) {
+  const glm::vec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},
+                            glm::normalize(glm::vec3(1, 1, -1)), glm::normalize(glm::vec3(-1, 1, -1))};
+  for (const auto& a : axes) EXPECT_LT(angle_deg(a, oct_decode(oct_encode(a))), 1e-3f);
+}
+
+TEST(OctahedralNormals, DegenerateInputDecodesToUnitVector) {
+  glm::vec3 d = oct_decode(oct_encode(glm::vec3(0.0f)));
+  EXPECT_TRUE(std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z));
+  EXPECT_NEAR(glm::length(d), 1.0f, 1e-5f);
+}
+
+// Reversed-Z (spec 5.3.2): project a view-space point, store its depth as float32, reconstruct.
+TEST(ReversedDepth, RoundTripKeepsRelativeDistanceError) {
+  const float n = 0.01f, f = 10000.0f;
+  glm::mat4 gl = glm::mat4(1.0f);
+  gl[0][0] = 1.0f;
+  gl[1][1] = 1.0f;
+  gl[2][3] = -1.0f;  // w = -z
+  gl[3][3] = 0.0f;
+  glm::mat4 p = reversed_z_projection(gl, n, f, false);
+  float worst = 0.0f;
+  for (float t = n; t <= f; t *= 1.01f) {
+    glm::vec4 c = p * glm::vec4(0.0f, 0.0f, -t, 1.0f);
+    float depth = c.z / c.w;  // float32 storage
+    ASSERT_GE(depth, 0.0f);
+    ASSERT_LE(depth, 1.0f + 1e-6f);
+    float back = reversed_depth_to_distance(depth, n, f);
+    worst = std::max(worst, std::abs(back - t) / t);
+  }
+  // Float reversed Z keeps a near-constant relative error across the range (~1e-6 of float32).
+  EXPECT_LT(worst, 1e-5f) << "worst relative error " << worst;
+}
+
+TEST(ReversedDepth, NearMapsToOneFarToZero) {
+  glm::mat4 gl(1.0f);
+  gl[2][3] = -1.0f;
+  gl[3][3] = 0.0f;
+  glm::mat4 p = reversed_z_projection(gl, 0.5f, 50.0f, false);
+  glm::vec4 a = p * glm::vec4(0, 0, -0.5f, 1), b = p * glm::vec4(0, 0, -50.0f, 1);
+  EXPECT_NEAR(a.z / a.w, 1.0f, 1e-6f);
+  EXPECT_NEAR(b.z / b.w, 0.0f, 1e-6f);
+  glm::mat4 o = reversed_z_projection(glm::mat4(1.0f), 1.0f, 9.0f, true);
+  EXPECT_NEAR((o * glm::vec4(0, 0, -1.0f, 1)).z, 1.0f, 1e-6f);
+  EXPECT_NEAR((o * glm::vec4(0, 0, -9.0f, 1)).z, 0.0f, 1e-6f);
+}
+
+TEST(Schlick, MatchesDefinitionAndLimits) {
+  EXPECT_FLOAT_EQ(schlick_fresnel(0.04f, 1.0f), 0.04f);
+  EXPECT_FLOAT_EQ(schlick_fresnel(0.04f, 0.0f), 1.0f);
+  EXPECT_FLOAT_EQ(schlick_fresnel(0.04f, -0.5f), 1.0f);  // clamped: back-facing light
+  for (float c = 0.0f; c <= 1.0f; c += 0.01f)
+    EXPECT_NEAR(schlick_fresnel(0.2f, c), 0.2f + 0.8f * std::pow(1.0f - c, 5.0f), 1e-6f);
+}
+
+TEST(SpotFalloff, ZeroOutsideConeOneInsideSmoothOverBlend) {
+  const glm::vec3 axis(0, 0, -1);
+  const float half = glm::radians(30.0f), cone_cos = std::cos(half);
+  const float smooth = (1.0f - cone_cos) * 0.2f;  // Blender: spot_blend = 0.2
+  auto dir = [&](float deg) {
+    float a = glm::radians(deg);
+    return glm::vec3(std::sin(a), 0.0f, -std::cos(a));
+  };
+  EXPECT_FLOAT_EQ(spot_cone_falloff(dir(0.0f), axis, cone_cos, smooth), 1.0f);
+  EXPECT_FLOAT_EQ(spot_cone_falloff(dir(31.0f), axis, cone_cos, smooth), 0.0f);
+  EXPECT_FLOAT_EQ(spot_cone_falloff(dir(30.0f), axis, cone_cos, smooth), 0.0f);
+  float prev = 1.0f;
+  for (float deg = 0.0f; deg < 30.0f; deg += 0.25f) {  // monotone towards the edge
+    float v = spot_cone_falloff(dir(deg), axis, cone_cos, smooth);
+    EXPECT_LE(v, prev + 1e-6f);
+    prev = v;
+  }
+  // Inside the blend band: Cycles' smoothstep of the cosine distance to the edge.
+  float c = std::cos(glm::radians(28.0f));
+  float t = (c - cone_cos) / smooth;
+  EXPECT_NEAR(spot_cone_falloff(dir(28.0f), axis, cone_cos, smooth), t * t * (3 - 2 * t), 1e-5f);
+  // No cone: unbounded.
+  EXPECT_FLOAT_EQ(spot_cone_falloff(dir(80.0f), axis, -2.0f, 0.0f), 1.0f);
+  // Hard edge with no blend.
+  EXPECT_FLOAT_EQ(spot_cone_falloff(dir(29.9f), axis, cone_cos, 0.0f), 1.0f);
+}
+
+TEST(EmissionProfile, IsotropicOrCosine) {
+  glm::vec3 axis(0, 0, -1), d = glm::normalize(glm::vec3(1, 0, -1));
+  EXPECT_FLOAT_EQ(emission_profile(d, axis, 0.0f), 1.0f);
+  EXPECT_NEAR(emission_profile(d, axis, 1.0f), std::sqrt(0.5f), 1e-6f);
+  EXPECT_FLOAT_EQ(emission_profile(-axis, axis, 1.0f), 0.0f);  // behind an area light
+}
+
+TEST(PhongBrdf, LambertOnlyWhenNoSpecularAndNormalIncidence) {
+  glm::vec3 n(0, 0, 1);
+  glm::vec3 f = phong_brdf(glm::vec3(0.8f), glm::vec3(0.0f), 10.0f, 0.0f, n, n, n);
+  EXPECT_NEAR(f.x, 0.8f / VCT_PI, 1e-6f);
+}
+
+TEST(PhongBrdf, DiffuseGivesUpWhatSpecularTakes) {
+  glm::vec3 n(0, 0, 1), l = glm::normalize(glm::vec3(1, 0, 1)), v(0, 0, 1);
+  float c = glm::dot(n, l);
+  // Ks = 0: pure Lambert at any angle.
+  EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(0.0f), 10.0f, 0.0f, n, l, v).x, 0.5f / VCT_PI, 1e-6f);
+  // White Ks: eq. 5.1's (1 - F) Kd (the lobe is ~0 away from the mirror direction at ns = 200).
+  float expected = (1.0f - schlick_fresnel(0.04f, c)) * 0.5f / VCT_PI;
+  EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(1.0f), 200.0f, 0.04f, n, l, v).x, expected, 1e-5f);
+}
+
+TEST(PhongBrdf, NormalisedLobeConservesEnergyAtNormalIncidence) {
+  // Integrate f * cos over the hemisphere for a white pure-specular surface (F0 = 1): <= 1.
+  glm::vec3 n(0, 0, 1);
+  for (float ns : {1.0f, 10.0f, 100.0f}) {
+    double sum = 0.0;
+    const int steps = 400;
+    for (int i = 0; i < steps; ++i)
+      for (int j = 0; j < steps; ++j) {
+        float theta = (i + 0.5f) / steps * VCT_PI / 2, phi = (j + 0.5f) / steps * 2 * VCT_PI;
+        glm::vec3 v(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+        glm::vec3 f = phong_brdf(glm::vec3(0), glm::vec3(1), ns, 1.0f, n, n, v);
+        sum += f.x * std::cos(theta) * std::sin(theta) * (VCT_PI / 2 / steps) * (2 * VCT_PI / steps);
+      }
+    EXPECT_LT(sum, 1.0 + 1e-2) << "ns=" << ns;
+    EXPECT_GT(sum, 0.5) << "ns=" << ns;
+  }
+}
+
+TEST(LightFrustum, FitsSceneAndKeepsDepthOrder) {
+  Light l;
+  l.position = glm::vec3(0, 0, 5);
+  l.direction = glm::vec3(0, 0, -1);
+  l.fov = glm::radians(90.0f);
+  LightFrustum fr = light_frustum(l, glm::vec3(-1, -1, 0), glm::vec3(1, 1, 1));
+  EXPECT_GT(fr.near_plane, 0.0f);
+  EXPECT_LE(fr.near_plane, 4.0f);
+  EXPECT_GE(fr.far_plane, 5.0f);
+  glm::vec4 a = fr.view_proj * glm::vec4(0, 0, 1, 1), b = fr.view_proj * glm::vec4(0, 0, 0, 1);
+  EXPECT_GT(a.z / a.w, b.z / b.w);  // reversed: closer is larger
+  // Distant light at any scale keeps the scene inside [0, 1] depth.
+  for (float scale : {1e-3f, 1.0f, 1e4f}) {
+    Light s;
+    s.distant = true;
+    s.direction = glm::normalize(glm::vec3(1, 1, -2));
+    LightFrustum d = light_frustum(s, glm::vec3(-scale), glm::vec3(scale));
+    for (int i = 0; i < 8; ++i) {
+      glm::vec3 c(i & 1 ? scale : -scale, i & 2 ? scale : -scale, i & 4 ? scale : -scale);
+      glm::vec4 p = d.view_proj * glm::vec4(c, 1);
+      EXPECT_GE(p.z, 0.0f);
+      EXPECT_LE(p.z, 1.0f);
+      EXPECT_LE(std::abs(p.x), 1.0f + 1e-5f);
+      EXPECT_LE(std::abs(p.y), 1.0f + 1e-5f);
+    }
+  }
+}
