@@ -37,7 +37,7 @@ vec3 light_contribution(GpuLight light, vec3 p, vec3 n, vec3 v, vec3 kd, vec3 ks
   float shape = spot_cone_falloff(to_point, light.direction_fov.xyz, light.cone.x, light.cone.y) *
                 emission_profile(to_point, light.profile_axis.xyz, light.cone.z);
   if (shape <= 0.0) return vec3(0.0);
-  float visibility = shadow_visibility(light, p, frame.counts.y, frame.shadow_params.x);
+  float visibility = shadow_visibility(light, p, n, frame.counts.y, frame.shadow_params.x);
   vec3 f = phong_brdf(kd, ks, ns, f0, n, l, v);
   return f * light.intensity.rgb * (shape * falloff * visibility * n_dot_l);
 }

@@ -31,7 +31,18 @@ float pcf_tap(float layer, vec2 uv, float depth) {
   return texture(shadow_compare, vec4(uv, layer, depth));
 }
 
-float shadow_visibility(GpuLight light, vec3 world_position, int filter_mode, float size_scale) {
+// Projects a world position into the light's shadow map: xy = uv, z = reversed depth.
+vec3 shadow_coords(GpuLight light, vec3 q) {
+  vec4 c = light.view_proj * vec4(q, 1.0);
+  vec3 ndc = c.xyz / max(c.w, 1e-30);
+  return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
+}
+
+// PCSS taps are placed on the receiver's tangent plane and re-projected, so every tap compares
+// against the receiver's own depth at that spot: a slanted receiver never shadows itself however
+// wide the kernel grows (a world-space form of receiver-plane depth bias).
+float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int filter_mode,
+                        float size_scale) {
   if (light.intensity.w < 0.5 || filter_mode == VCT_SHADOW_NONE) return 1.0;
   vec4 clip = light.view_proj * vec4(world_position, 1.0);
   if (clip.w <= 0.0) return 1.0;
@@ -43,46 +54,50 @@ float shadow_visibility(GpuLight light, vec3 world_position, int filter_mode, fl
   float layer = light.shadow.x;
   if (filter_mode == VCT_SHADOW_PCF) return pcf_tap(layer, uv, depth);
 
-  // PCSS. All sizes in shadow-map UV (0..1 across the frustum).
+  // PCSS. Kernel sizes in shadow-map UV (0..1 across the frustum).
   bool distant = light.cone.w > 0.5;
   float radius = light.position_radius.w * size_scale;
   float texel = light.shadow.w;
   float receiver = shadow_depth_to_distance(light, depth);
-  // UV per metre across the frustum at distance t: 1 / (2 t tan(fov/2)); ortho: 1 / (2 extent).
-  float frustum_half = light.direction_fov.w;
-  float search_uv, penumbra_scale;
-  mat2 rot = random_rotation(world_position);
+  float frustum_half = light.direction_fov.w;  // tan(fov/2), or the ortho half extent
+  // Metres per UV unit across the frustum at the receiver's distance.
+  float metres_per_uv = distant ? 2.0 * frustum_half : 2.0 * receiver * frustum_half;
+  float search_uv;
   if (distant) {
-    // radius is tan(angular radius): penumbra width grows with the receiver-blocker distance.
-    search_uv = min(radius * (receiver - light.clip.x) / (2.0 * frustum_half), 0.1);
+    // radius is tan(angular radius): blockers up to the near end of the depth range count.
+    search_uv = radius * (receiver - light.clip.x) / metres_per_uv;
   } else {
     float t_search = max(light.clip.x, 0.1 * receiver);
-    search_uv = min(radius * (receiver - t_search) / (receiver * 2.0 * t_search * frustum_half), 0.1);
+    search_uv = radius * (receiver - t_search) / (receiver * 2.0 * t_search * frustum_half);
   }
-  search_uv = max(search_uv, texel);
+  search_uv = clamp(search_uv, texel, 0.1);
+  vec3 tangent = normalize(abs(normal.z) < 0.999 ? cross(normal, vec3(0.0, 0.0, 1.0))
+                                                  : cross(normal, vec3(1.0, 0.0, 0.0)));
+  vec3 bitangent = cross(normal, tangent);
+  mat2 rot = random_rotation(world_position);
+
   float blocker_sum = 0.0;
   float blockers = 0.0;
   for (int i = 0; i < VCT_PCSS_BLOCKER_TAPS; ++i) {
-    vec2 offset = rot * POISSON16[i] * search_uv;
-    float d = texture(shadow_depth, vec3(uv + offset, layer)).r;
-    if (d > depth) {  // reversed depth: closer to the light than the receiver
+    vec2 o = rot * POISSON16[i] * (search_uv * metres_per_uv);
+    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
+    float d = texture(shadow_depth, vec3(tap.xy, layer)).r;
+    if (d > tap.z) {  // reversed depth: closer to the light than the receiver
       blocker_sum += shadow_depth_to_distance(light, d);
       blockers += 1.0;
     }
   }
   if (blockers == 0.0) return 1.0;
   float blocker = max(blocker_sum / blockers, 1e-6);
-  float penumbra_uv;
-  if (distant) {
-    penumbra_uv = radius * max(receiver - blocker, 0.0) / (2.0 * frustum_half);
-  } else {
-    penumbra_uv = radius * max(receiver - blocker, 0.0) / blocker / (2.0 * receiver * frustum_half);
-  }
+  // Penumbra (Fernando 2005): light size scaled by (receiver - blocker) / blocker.
+  float penumbra_uv = distant ? radius * max(receiver - blocker, 0.0) / metres_per_uv
+                              : radius * max(receiver - blocker, 0.0) / blocker / metres_per_uv;
   float filter_uv = clamp(penumbra_uv, texel, 0.1);
   float sum = 0.0;
   for (int i = 0; i < VCT_PCSS_FILTER_TAPS; ++i) {
-    vec2 offset = rot * POISSON16[i] * filter_uv;
-    sum += pcf_tap(layer, uv + offset, depth);
+    vec2 o = rot * POISSON16[i] * (filter_uv * metres_per_uv);
+    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
+    sum += pcf_tap(layer, tap.xy, tap.z);
   }
   return sum / float(VCT_PCSS_FILTER_TAPS);
 }
