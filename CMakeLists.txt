@@ -38,6 +38,7 @@ add_library(vct_core STATIC
   native/src/gl_resources.cpp
   native/src/gpu_timer.cpp
   native/src/scene.cpp
+  native/src/scene_io.cpp
   native/src/gpu_scene.cpp
   native/src/renderer.cpp
   native/src/shadow_pass.cpp
@@ -52,6 +53,9 @@ target_compile_options(vct_core PRIVATE -Wall -Wextra)
 pybind11_add_module(vct_native native/python/module.cpp)
 target_link_libraries(vct_native PRIVATE vct_core)
 set_target_properties(vct_native PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
+
+add_executable(vct_bench native/tools/vct_bench.cpp)
+target_link_libraries(vct_bench PRIVATE vct_core)
 
 if(VCT_BUILD_TESTS)
   enable_testing()

@@ -10,6 +10,7 @@
 
 #include "render_thread.h"
 #include "renderer.h"
+#include "scene_io.h"
 
 namespace py = pybind11;
 using namespace vct;
@@ -321,6 +322,16 @@ PYBIND11_MODULE(vct_native, m) {
       .def_property_readonly("light_count", [](const PyScene& s) { return s.scene->lights.size(); })
       .def_property_readonly("material_count", [](const PyScene& s) { return s.scene->materials.size(); })
       .def_property_readonly("mesh_count", [](const PyScene& s) { return s.scene->meshes.size(); })
+      .def("save", [](const PyScene& s, const std::string& path, const Settings& settings) {
+             save_scene(path, *s.scene, settings);
+           }, py::arg("path"), py::arg("settings"),
+           "Writes a binary snapshot for native/tools/vct_bench (benchmarks on machines without Blender).")
+      .def_static("load", [](const std::string& path) {
+             PyScene s;
+             Settings st;
+             load_scene(path, *s.scene, st);
+             return py::make_tuple(s, st);
+           }, py::arg("path"))
       .def("bounds", [](const PyScene& s) -> py::object {
         glm::vec3 lo, hi;
         if (!s.scene->bounds(lo, hi)) return py::none();

@@ -171,3 +171,26 @@ def test_shader_compile_error_names_file_and_line(tmp_path):
     """, VCT_SHADER_DIR=str(tmp_path))
     assert r.returncode == 0, r.stderr
     assert "shadows.glsl:10" in r.stdout, r.stdout
+
+
+def test_scene_snapshot_round_trips_and_rejects_foreign_files(renderer, tmp_path):
+    scene, m = plane_scene(5.0)
+    scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0, radius=0.1))
+    scene.camera = ortho_top_camera(5.0)
+    st = vn.Settings()
+    st.shadow_filter = "pcf"
+    path = tmp_path / "s.vctb"
+    scene.save(str(path), st)
+    loaded, st2 = vn.Scene.load(str(path))
+    assert st2.shadow_filter == "pcf" and loaded.triangle_count == scene.triangle_count
+    a, _ = renderer.render(scene, st, 32, 32)
+    b, _ = renderer.render(loaded, st2, 32, 32)
+    assert np.array_equal(a, b)
+    (tmp_path / "bad.vctb").write_bytes(b"not a scene")
+    with pytest.raises(RuntimeError, match="not a VCT scene"):
+        vn.Scene.load(str(tmp_path / "bad.vctb"))
+    bench = ROOT / "build" / "vct_bench"
+    r = subprocess.run([str(bench), str(path), "--width", "64", "--height", "64", "--frames", "2"],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert '"triangles": 2' in r.stdout

@@ -1,0 +1,78 @@
+// vct_bench SCENE.vctb [--width W] [--height H] [--frames N]
+// Replays a scene exported from Blender (docs/performance.md): times the context creation, the
+// upload and N frames, prints JSON. Runs where Blender is not installed (the GPU server).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "render_thread.h"
+#include "renderer.h"
+#include "scene_io.h"
+
+using Clock = std::chrono::steady_clock;
+static double ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N]\n");
+    return 2;
+  }
+  std::string path = argv[1];
+  int width = 1280, height = 720, frames = 10;
+  for (int i = 2; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--height")) height = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+  }
+  try {
+    auto t0 = Clock::now();
+    vct::Scene scene;
+    vct::Settings settings;
+    vct::load_scene(path, scene, settings);
+    auto t1 = Clock::now();
+    vct::RenderThread thread;
+    std::unique_ptr<vct::Renderer> renderer;
+    std::map<std::string, std::string> info;
+    thread.run([&] {
+      renderer = std::make_unique<vct::Renderer>();
+      info = renderer->info();
+    });
+    auto t2 = Clock::now();
+    std::vector<double> frame_ms;
+    vct::RenderResult first, last;
+    for (int f = 0; f < std::max(frames, 1); ++f) {
+      auto a = Clock::now();
+      vct::RenderResult r = thread.run([&] { return renderer->render(scene, settings, width, height); });
+      frame_ms.push_back(ms(a, Clock::now()));
+      if (f == 0) first = r;
+      last = std::move(r);
+    }
+    thread.run([&] { renderer.reset(); });
+    std::vector<double> steady(frame_ms.begin() + (frame_ms.size() > 1 ? 1 : 0), frame_ms.end());
+    std::sort(steady.begin(), steady.end());
+    std::printf("{\n  \"renderer\": \"%s\",\n  \"version\": \"%s\",\n  \"device\": \"%s\",\n",
+                info["renderer"].c_str(), info["version"].c_str(), thread.context_description().c_str());
+    std::printf("  \"triangles\": %zu,\n  \"lights\": %zu,\n  \"width\": %d,\n  \"height\": %d,\n",
+                last.triangles, last.lights, width, height);
+    std::printf("  \"load_ms\": %.2f,\n  \"context_and_shaders_ms\": %.2f,\n", ms(t0, t1), ms(t1, t2));
+    std::printf("  \"first_frame_ms\": %.2f,\n  \"first_upload_ms\": %.2f,\n", frame_ms[0],
+                first.cpu_ms["upload"]);
+    std::printf("  \"steady_frame_median_ms\": %.2f,\n", steady[steady.size() / 2]);
+    std::printf("  \"gpu_ms\": {");
+    bool comma = false;
+    for (const auto& [k, v] : last.timings_ms) {
+      std::printf("%s\"%s\": %.3f", comma ? ", " : "", k.c_str(), v);
+      comma = true;
+    }
+    std::printf("}\n}\n");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "vct_bench: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
