@@ -44,6 +44,8 @@ add_library(vct_core STATIC
   native/src/shadow_pass.cpp
   native/src/geometry_pass.cpp
   native/src/deferred_pass.cpp
+  native/src/voxel_grid.cpp
+  native/src/voxel_pass.cpp
   ${VCT_EMBEDDED_SHADERS})
 target_include_directories(vct_core PUBLIC native/src shaders)
 target_compile_definitions(vct_core PUBLIC GLM_FORCE_XYZW_ONLY VCT_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")

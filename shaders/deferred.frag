@@ -3,6 +3,8 @@
 #include "interop.h"
 #include "shading_math.h"
 #include "shadows.glsl"
+#include "lighting.glsl"
+#include "voxel_common.glsl"
 
 in vec2 v_ndc;
 layout(location = 0) out vec4 out_color;
@@ -11,35 +13,60 @@ layout(binding = VCT_TEX_GBUFFER_ALBEDO) uniform sampler2D gbuffer_albedo;
 layout(binding = VCT_TEX_GBUFFER_NORMAL) uniform sampler2D gbuffer_normal;
 layout(binding = VCT_TEX_GBUFFER_MATERIAL) uniform usampler2D gbuffer_material;
 layout(binding = VCT_TEX_GBUFFER_DEPTH) uniform sampler2D gbuffer_depth;
+layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D voxel_radiance;
+layout(binding = VCT_TEX_VOXEL_OPACITY) uniform sampler3D voxel_opacity;
+
+struct Indirect {
+  vec3 diffuse;    // cosine-weighted incoming radiance (sky included), to be scaled by Kd
+  vec3 specular;   // radiance along the reflection cone
+  float ao;        // 1 - distance-weighted occlusion (spec 5.3.6.12)
+  bool valid;
+};
+
+// Final gather (spec 5.3.6.9): diffuse cones over the hemisphere, one specular cone along the
+// reflection, AO from the same traces. Cones start one voxel off the surface along the normal, so
+// a surface never occludes itself at grazing cone angles.
+Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bool want_specular) {
+  Indirect r = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
+  int flags = voxel.modes.z;
+  if ((flags & VCT_GI_ON) == 0) return r;
+  bool radiance = (flags & VCT_GI_RADIANCE) != 0;
+  vec3 origin = p + n * voxel.origin_voxel.w;
+  vec3 sky = frame.world_color.rgb;
+  if (want_diffuse) {
+    int count = cone_set_size(voxel.modes.w);
+    float ratio = cone_set_ratio(count);
+    mat3 tbn = tangent_frame(n);
+    float ao = 0.0;
+    for (int i = 0; i < count; ++i) {
+      vec4 c = cone_set_cone(count, i);
+      vec3 d = normalize(tbn * c.xyz);
+      ConeResult t = radiance ? cone_trace(voxel_radiance, origin, d, ratio, voxel.trace.w)
+                              : cone_trace(voxel_opacity, origin, d, ratio, voxel.trace.w);
+      vec3 l = radiance ? t.radiance : vec3(0.0);
+      if (t.escaped) l += (1.0 - t.opacity) * sky;  // sky light through what is left
+      r.diffuse += c.w * l;
+      ao += c.w * (1.0 - t.occlusion);
+    }
+    r.ao = ao;
+  }
+  if (want_specular && radiance) {
+    // Aperture of the Phong lobe: where cos^ns falls to one half, capped by the setting.
+    float half_angle = acos(clamp(pow(0.5, 1.0 / max(ns, 1.0)), -1.0, 1.0));
+    float aperture = clamp(2.0 * half_angle, 0.005, voxel.trace2.x);
+    vec3 d = reflect(-v, n);
+    ConeResult t = cone_trace(voxel_radiance, origin, d, 2.0 * tan(0.5 * aperture), voxel.trace.w);
+    r.specular = t.radiance + (t.escaped ? (1.0 - t.opacity) * sky : vec3(0.0));
+  }
+  r.valid = true;
+  return r;
+}
 
 vec3 light_contribution(GpuLight light, vec3 p, vec3 n, vec3 v, vec3 kd, vec3 ks, float ns, float f0) {
-  bool distant = light.cone.w > 0.5;
-  vec3 to_point;
-  float falloff;
-  if (distant) {
-    to_point = light.direction_fov.xyz;
-    falloff = 1.0;
-  } else {
-    vec3 d = p - light.position_radius.xyz;
-    float dist2 = dot(d, d);
-    if (!(dist2 > 1e-12)) return vec3(0.0);
-    to_point = d * inversesqrt(dist2);
-    falloff = 1.0 / dist2;
-    // Square-frustum lights (faces of a point or area light) cover exactly their frustum.
-    if (light.cone.x < -1.0) {
-      vec4 c = light.view_proj * vec4(p, 1.0);
-      if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
-    }
-  }
-  vec3 l = -to_point;
-  float n_dot_l = dot(n, l);
-  if (n_dot_l <= 0.0) return vec3(0.0);
-  float shape = spot_cone_falloff(to_point, light.direction_fov.xyz, light.cone.x, light.cone.y) *
-                emission_profile(to_point, light.profile_axis.xyz, light.cone.z);
-  if (shape <= 0.0) return vec3(0.0);
-  float visibility = shadow_visibility(light, p, n, frame.counts.y, frame.shadow_params.x);
-  vec3 f = phong_brdf(kd, ks, ns, f0, n, l, v);
-  return f * light.intensity.rgb * (shape * falloff * visibility * n_dot_l);
+  vec3 l;
+  vec3 e = incident_light(light, p, n, frame.counts.y, frame.shadow_params.x, l);
+  if (all(equal(e, vec3(0.0)))) return vec3(0.0);
+  return phong_brdf(kd, ks, ns, f0, n, l, v) * e;
 }
 
 void main() {
@@ -63,8 +90,33 @@ void main() {
   float f0 = m.emission_f0.a;
 
   int view = frame.counts.z;
+  int flags = voxel.modes.z;
+  bool gi = (flags & VCT_GI_ON) != 0;
+  bool radiance = (flags & VCT_GI_RADIANCE) != 0;
+  bool want_diffuse = gi && (view == VCT_DEBUG_AO || view == VCT_DEBUG_INDIRECT_DIFFUSE ||
+                             ((view == VCT_DEBUG_FULL) &&
+                              ((flags & (VCT_GI_DIFFUSE | VCT_GI_AO)) != 0)));
+  bool want_specular = gi && radiance && (view == VCT_DEBUG_INDIRECT_SPECULAR ||
+                                          (view == VCT_DEBUG_FULL && (flags & VCT_GI_SPECULAR) != 0));
+  Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
+  if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
+  float n_dot_v = max(dot(n, v), 0.0);
+  float fresnel_v = schlick_fresnel(f0, n_dot_v);
+  vec3 diffuse_weight = kd * (1.0 - fresnel_v * max(ks.x, max(ks.y, ks.z)));
+  // Indirect diffuse: Kd times the cosine-weighted average incoming radiance. Without a radiance
+  // grid (AO-only GI) the sky light is attenuated by the traced ambient occlusion instead.
+  vec3 indirect_diffuse = vec3(0.0);
+  if (radiance && (flags & VCT_GI_DIFFUSE) != 0) indirect_diffuse = diffuse_weight * ind.diffuse;
+  else if (!radiance && (flags & VCT_GI_AO) != 0) indirect_diffuse = diffuse_weight * frame.world_color.rgb * ind.ao;
+  vec3 indirect_specular = fresnel_v * ks * ind.specular;
   vec3 color;
-  if (view == VCT_DEBUG_ALBEDO) {
+  if (view == VCT_DEBUG_AO) {
+    color = vec3(ind.ao);
+  } else if (view == VCT_DEBUG_INDIRECT_DIFFUSE) {
+    color = radiance ? diffuse_weight * ind.diffuse : indirect_diffuse;
+  } else if (view == VCT_DEBUG_INDIRECT_SPECULAR) {
+    color = fresnel_v * ks * ind.specular;
+  } else if (view == VCT_DEBUG_ALBEDO) {
     color = kd;
   } else if (view == VCT_DEBUG_NORMAL) {
     color = n * 0.5 + 0.5;
@@ -75,6 +127,7 @@ void main() {
     for (int i = 0; i < frame.counts.x; ++i)
       color += light_contribution(lights.items[i], p, n, v, kd, ks, ns, f0);
     color += m.emission_f0.rgb;
+    if (view == VCT_DEBUG_FULL) color += indirect_diffuse + indirect_specular;
   }
   // No NaN or Inf leaves the renderer; clamp to the float16 range the viewport uploads.
   if (any(isnan(color))) color = vec3(0.0);

@@ -25,8 +25,11 @@ using uvec4 = glm::uvec4;
 // ---- binding slots ----
 #define VCT_UBO_FRAME 0
 #define VCT_UBO_SHADOW_PASS 1
+#define VCT_UBO_VOXEL 2
 #define VCT_SSBO_LIGHTS 0
 #define VCT_SSBO_MATERIALS 1
+#define VCT_SSBO_HDR_SUMS 2
+#define VCT_SSBO_PROBES 3
 
 #define VCT_TEX_BASE_COLOR 0
 #define VCT_TEX_SPECULAR 1
@@ -37,6 +40,20 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_GBUFFER_DEPTH 6
 #define VCT_TEX_SHADOW_COMPARE 7
 #define VCT_TEX_SHADOW_DEPTH 8
+#define VCT_TEX_VOXEL_RADIANCE 9     // traced: rgb emitted radiance, a opacity (with mips)
+#define VCT_TEX_VOXEL_OPACITY 10     // traced in AO-only use (R8, with mips)
+#define VCT_TEX_VOXEL_DIRECT 11      // mip 0 of the direct emittance (bounce input)
+#define VCT_TEX_VOXEL_NORMAL 12
+#define VCT_TEX_VOXEL_ALBEDO 13
+
+#define VCT_IMG_OPACITY 0
+#define VCT_IMG_EMITTANCE 1          // r32ui: LDR moving average / CHDR max; rgba16f/rgba8 after fix-up
+#define VCT_IMG_NORMAL 2
+#define VCT_IMG_ALBEDO 3
+#define VCT_IMG_MIP_SRC 4
+#define VCT_IMG_MIP_DST 5
+#define VCT_IMG_OPACITY_DST 6
+#define VCT_IMG_DIRECT 7
 
 // ---- enumerations ----
 #define VCT_SHADOW_NONE 0
@@ -48,6 +65,30 @@ using uvec4 = glm::uvec4;
 #define VCT_DEBUG_ALBEDO 2
 #define VCT_DEBUG_NORMAL 3
 #define VCT_DEBUG_DEPTH 4
+#define VCT_DEBUG_AO 5
+#define VCT_DEBUG_INDIRECT_DIFFUSE 6
+#define VCT_DEBUG_INDIRECT_SPECULAR 7
+#define VCT_DEBUG_VOXEL_OPACITY 8
+#define VCT_DEBUG_VOXEL_EMITTANCE 9
+#define VCT_DEBUG_VOXEL_NORMAL 10
+
+#define VCT_EMITTANCE_LDR 0
+#define VCT_EMITTANCE_CHDR 1
+#define VCT_EMITTANCE_HDR 2
+
+#define VCT_RASTER_OFF 0
+#define VCT_RASTER_SOFTWARE 1
+#define VCT_RASTER_HARDWARE 2
+
+// voxel flags (VoxelUniforms.modes.z)
+#define VCT_GI_DIFFUSE 1
+#define VCT_GI_SPECULAR 2
+#define VCT_GI_AO 4
+#define VCT_GI_RADIANCE 8            // a radiance grid exists (else only opacity)
+#define VCT_GI_NORMALS 16            // voxelization writes normals and albedo (bounces)
+#define VCT_GI_ON 32
+
+#define VCT_HDR_WORDS 7              // per voxel face: R, G, B as (lo, hi) 64-bit fixed point, count
 
 #define VCT_PCSS_BLOCKER_TAPS 16
 #define VCT_PCSS_FILTER_TAPS 16
@@ -90,7 +131,19 @@ VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)
   vec4 bias;               // x: constant bias (texels), y: normal-offset bias (texels)
 VCT_END_UBO(shadow_pass)
 
+// The voxel grid (spec 5.3.6): 6 faces packed along X (Listing 6), each X*Y*Z voxels.
+VCT_BEGIN_UBO(VoxelUniforms, VCT_UBO_VOXEL)
+  ivec4 dims;              // xyz: voxels per axis (mip 0), w: mip levels
+  vec4 origin_voxel;       // xyz: world position of the grid's min corner, w: voxel size (m)
+  vec4 extent;             // xyz: grid size (m), w: 1 / longest extent
+  ivec4 modes;             // x: emittance mode, y: raster mode, z: flags (VCT_GI_*), w: diffuse cones
+  vec4 trace;              // x: step scale, y: opacity threshold, z: mip bias, w: max distance (m)
+  vec4 trace2;             // x: widest specular aperture (rad), y: AO distance (m), z: HDR fixed-point scale, w: debug mip
+  ivec4 pass;              // x: mip level being written / bounce index, y: face count, zw: unused
+VCT_END_UBO(voxel)
+
 #ifdef __cplusplus
+static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
 static_assert(sizeof(FrameUniforms) == 2 * 64 + 5 * 16, "FrameUniforms layout");

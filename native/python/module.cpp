@@ -112,23 +112,39 @@ ShadowFilter parse_filter(const std::string& s) {
   if (s == "pcss") return ShadowFilter::Pcss;
   throw py::value_error("shadow_filter must be 'none', 'pcf' or 'pcss', not '" + s + "'");
 }
-const char* view_name(DebugView v) {
-  switch (v) {
-    case DebugView::Direct: return "direct";
-    case DebugView::Albedo: return "albedo";
-    case DebugView::Normal: return "normal";
-    case DebugView::Depth: return "depth";
-    default: return "full";
+template <class E>
+struct EnumNames {
+  std::vector<std::pair<E, const char*>> names;
+  const char* what;
+  const char* name(E v) const {
+    for (const auto& [e, n] : names)
+      if (e == v) return n;
+    return names.front().second;
   }
-}
-DebugView parse_view(const std::string& s) {
-  if (s == "full") return DebugView::Full;
-  if (s == "direct") return DebugView::Direct;
-  if (s == "albedo") return DebugView::Albedo;
-  if (s == "normal") return DebugView::Normal;
-  if (s == "depth") return DebugView::Depth;
-  throw py::value_error("debug_view must be one of full, direct, albedo, normal, depth; not '" + s + "'");
-}
+  E parse(const std::string& s) const {
+    std::string all;
+    for (const auto& [e, n] : names) {
+      if (s == n) return e;
+      all += std::string(all.empty() ? "" : ", ") + n;
+    }
+    throw py::value_error(std::string(what) + " must be one of " + all + "; not '" + s + "'");
+  }
+};
+const EnumNames<DebugView> kViews{{{DebugView::Full, "full"}, {DebugView::Direct, "direct"},
+                                   {DebugView::Albedo, "albedo"}, {DebugView::Normal, "normal"},
+                                   {DebugView::Depth, "depth"}, {DebugView::AmbientOcclusion, "ao"},
+                                   {DebugView::IndirectDiffuse, "indirect_diffuse"},
+                                   {DebugView::IndirectSpecular, "indirect_specular"},
+                                   {DebugView::VoxelOpacity, "voxel_opacity"},
+                                   {DebugView::VoxelEmittance, "voxel_emittance"},
+                                   {DebugView::VoxelNormal, "voxel_normal"}},
+                                  "debug_view"};
+const EnumNames<EmittanceMode> kEmittance{{{EmittanceMode::Ldr, "ldr"}, {EmittanceMode::Chdr, "chdr"},
+                                           {EmittanceMode::Hdr, "hdr"}},
+                                          "emittance_mode"};
+const EnumNames<RasterMode> kRaster{{{RasterMode::Off, "off"}, {RasterMode::Software, "software"},
+                                     {RasterMode::Hardware, "hardware"}},
+                                    "raster_mode"};
 
 }  // namespace
 
@@ -251,9 +267,36 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("shadow_bias_normal", &Settings::shadow_bias_normal)
       .def_readwrite("normal_mapping", &Settings::normal_mapping)
       .def_property(
-          "debug_view", [](const Settings& s) { return view_name(s.debug_view); },
-          [](Settings& s, const std::string& v) { s.debug_view = parse_view(v); })
-      .def_readwrite("film_transparent", &Settings::film_transparent);
+          "debug_view", [](const Settings& s) { return kViews.name(s.debug_view); },
+          [](Settings& s, const std::string& v) { s.debug_view = kViews.parse(v); })
+      .def_readwrite("film_transparent", &Settings::film_transparent)
+      .def_readwrite("gi", &Settings::gi)
+      .def_readwrite("voxel_resolution", &Settings::voxel_resolution)
+      .def_readwrite("grid_override", &Settings::grid_override)
+      .def_property(
+          "grid_min", [](const Settings& s) { return from_vec3(s.grid_min); },
+          [](Settings& s, py::object v) { s.grid_min = to_vec3(v, "grid_min"); })
+      .def_property(
+          "grid_max", [](const Settings& s) { return from_vec3(s.grid_max); },
+          [](Settings& s, py::object v) { s.grid_max = to_vec3(v, "grid_max"); })
+      .def_property(
+          "emittance_mode", [](const Settings& s) { return kEmittance.name(s.emittance_mode); },
+          [](Settings& s, const std::string& v) { s.emittance_mode = kEmittance.parse(v); })
+      .def_property(
+          "raster_mode", [](const Settings& s) { return kRaster.name(s.raster_mode); },
+          [](Settings& s, const std::string& v) { s.raster_mode = kRaster.parse(v); })
+      .def_readwrite("indirect_diffuse", &Settings::indirect_diffuse)
+      .def_readwrite("indirect_specular", &Settings::indirect_specular)
+      .def_readwrite("ambient_occlusion", &Settings::ambient_occlusion)
+      .def_readwrite("diffuse_cones", &Settings::diffuse_cones)
+      .def_readwrite("bounces", &Settings::bounces)
+      .def_readwrite("step_scale", &Settings::step_scale)
+      .def_readwrite("opacity_threshold", &Settings::opacity_threshold)
+      .def_readwrite("mip_bias", &Settings::mip_bias)
+      .def_readwrite("max_distance", &Settings::max_distance)
+      .def_readwrite("specular_aperture_max", &Settings::specular_aperture_max)
+      .def_readwrite("ao_distance_scale", &Settings::ao_distance_scale)
+      .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip);
 
   py::class_<PyScene>(m, "Scene")
       .def(py::init<>())
@@ -366,7 +409,69 @@ PYBIND11_MODULE(vct_native, m) {
             stats["lights"] = res.lights;
             stats["shadow_maps"] = res.shadow_maps;
             stats["uploaded"] = res.uploaded;
+            stats["voxelized"] = res.voxelized;
+            stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);
+            stats["voxel_size"] = res.voxel_size;
+            stats["warnings"] = res.warnings;
             return py::make_tuple(img, stats);
           },
-          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"));
+          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"))
+      .def(
+          "read_voxels",
+          [](PyRenderer& r, const std::string& what, int mip) {
+            std::vector<float> data;
+            glm::ivec3 d;
+            {
+              py::gil_scoped_release release;
+              d = r.thread->run([&] { return r.renderer->voxels().read_back(what, mip, data); });
+            }
+            // [6 faces][Z][Y][X][4] from the packed [Z][Y][6X][4] layout
+            py::array_t<float> a({6, d.z, d.y, d.x, 4});
+            float* out = a.mutable_data();
+            for (int f = 0; f < 6; ++f)
+              for (int z = 0; z < d.z; ++z)
+                for (int y = 0; y < d.y; ++y)
+                  std::memcpy(out + ((((size_t)f * d.z + z) * d.y + y) * d.x) * 4,
+                              data.data() + (((size_t)z * d.y + y) * 6 * d.x + (size_t)f * d.x) * 4,
+                              sizeof(float) * 4 * d.x);
+            return a;
+          },
+          py::arg("what") = "radiance", py::arg("mip") = 0,
+          "Voxel grid of the last render: 'radiance' (rgb emittance, a opacity), 'opacity' or 'direct',\n"
+          "as float32 [6 faces (-x,+x,-y,+y,-z,+z), Z, Y, X, 4].")
+      .def(
+          "voxel_grid",
+          [](PyRenderer& r) {
+            auto g = r.renderer->voxels().layout();
+            py::dict d;
+            d["dims"] = py::make_tuple(g.dims.x, g.dims.y, g.dims.z);
+            d["origin"] = from_vec3(g.origin);
+            d["voxel_size"] = g.voxel_size;
+            d["levels"] = g.levels;
+            return d;
+          })
+      .def(
+          "trace_cones",
+          [](PyRenderer& r, py::object origins, py::object dirs, py::object ratios, float max_dist) {
+            auto o = as_array<float>(origins, 3, "origins");
+            auto d = as_array<float>(dirs, 3, "dirs");
+            auto q = as_array<float>(ratios, 0, "ratios");
+            if (o.shape(0) != d.shape(0) || o.shape(0) != q.shape(0))
+              throw py::value_error("trace_cones: origins, dirs and ratios need the same length");
+            std::vector<glm::vec4> ov, dv;
+            for (py::ssize_t i = 0; i < o.shape(0); ++i) {
+              ov.emplace_back(o.at(i, 0), o.at(i, 1), o.at(i, 2), 0.0f);
+              dv.emplace_back(d.at(i, 0), d.at(i, 1), d.at(i, 2), q.at(i));
+            }
+            std::vector<glm::vec4> res;
+            {
+              py::gil_scoped_release release;
+              res = r.thread->run([&] { return r.renderer->voxels().trace_probes(ov, dv, max_dist); });
+            }
+            py::array_t<float> a({static_cast<py::ssize_t>(res.size()), py::ssize_t(4)});
+            std::memcpy(a.mutable_data(), res.data(), res.size() * sizeof(glm::vec4));
+            return a;
+          },
+          py::arg("origins"), py::arg("dirs"), py::arg("ratios"), py::arg("max_dist"),
+          "Traces cones through the last render's voxel grid with the renderer's tracer: [N, 4] rgb + opacity.");
 }

@@ -5,24 +5,10 @@ namespace vct {
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
                                       {GL_FRAGMENT_SHADER, "deferred.frag"}})),
-      compare_sampler_(make_sampler()),
-      depth_sampler_(make_sampler()),
       point_sampler_(make_sampler()) {
   GLuint id = 0;
   glCreateVertexArrays(1, &id);
   empty_vao_.reset(id);
-  // Hardware PCF: a comparison sampler with bilinear filtering (spec 5.3.3, Figure 5.8a).
-  // Reversed depth: a receiver is lit when its depth is >= the stored (closest) depth.
-  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
-  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_COMPARE_FUNC, GL_GEQUAL);
-  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
-  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLuint s : {compare_sampler_.get(), depth_sampler_.get()}) {
-    glSamplerParameteri(s, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    glSamplerParameteri(s, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-  }
-  glSamplerParameteri(depth_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glSamplerParameteri(depth_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
@@ -41,14 +27,11 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
   for (GLuint unit : {VCT_TEX_GBUFFER_ALBEDO, VCT_TEX_GBUFFER_NORMAL, VCT_TEX_GBUFFER_MATERIAL,
                       VCT_TEX_GBUFFER_DEPTH})
     glBindSampler(unit, point_sampler_.get());
-  glBindTextureUnit(VCT_TEX_SHADOW_COMPARE, shadows.depth_array());
-  glBindSampler(VCT_TEX_SHADOW_COMPARE, compare_sampler_.get());
-  glBindTextureUnit(VCT_TEX_SHADOW_DEPTH, shadows.depth_array());
-  glBindSampler(VCT_TEX_SHADOW_DEPTH, depth_sampler_.get());
+  shadows.bind_for_sampling();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
   glBindVertexArray(empty_vao_.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
-  for (GLuint unit = 0; unit <= VCT_TEX_SHADOW_DEPTH; ++unit) glBindSampler(unit, 0);
+  for (GLuint unit = 0; unit <= VCT_TEX_VOXEL_ALBEDO; ++unit) glBindSampler(unit, 0);
   glDepthMask(GL_TRUE);
   check_gl("deferred pass");
 }

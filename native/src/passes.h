@@ -51,6 +51,8 @@ class ShadowPass {
   // Output: one depth layer per light that casts a shadow (a 2D array; nothing when no light does).
   void execute(const GpuScene& scene, const Settings& settings);
   GLuint depth_array() const { return depth_.get(); }
+  // Binds the maps to VCT_TEX_SHADOW_COMPARE (hardware PCF sampler) and VCT_TEX_SHADOW_DEPTH.
+  void bind_for_sampling() const;
   size_t memory_bytes() const { return bytes_; }
   int layers() const { return layers_; }
 
@@ -58,6 +60,7 @@ class ShadowPass {
   GlProgram program_;
   GlTexture depth_;
   GlFramebuffer fbo_;
+  GlSampler compare_sampler_, depth_sampler_;
   GlBuffer ubo_;
   int size_ = 0, layers_ = 0;
   size_t bytes_ = 0;
@@ -90,7 +93,7 @@ class DeferredPass {
  private:
   GlProgram program_;
   GlVertexArray empty_vao_;
-  GlSampler compare_sampler_, depth_sampler_, point_sampler_;
+  GlSampler point_sampler_;
 };
 
 }  // namespace vct

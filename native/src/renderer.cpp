@@ -16,6 +16,7 @@ Renderer::Renderer()
     : shadow_pass_(shaders_),
       geometry_pass_(shaders_),
       deferred_pass_(shaders_),
+      voxel_pass_(shaders_),
       frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
@@ -100,6 +101,11 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   timers_.begin("shadow");
   shadow_pass_.execute(gpu_scene_, settings);
   timers_.end("shadow");
+  const uint64_t scene_key = (scene.id << 32) ^ scene.revision;
+  result.voxelized = voxel_pass_.update(gpu_scene_, shadow_pass_, settings, scene_key,
+                                        glm::clamp(scene.world_color, 0.0f, 65504.0f), timers_);
+  if (result.voxelized) ++voxelizations_;
+  voxel_pass_.bind_for_tracing();
   timers_.begin("geometry");
   geometry_pass_.execute(gpu_scene_, gbuffer_);
   timers_.end("geometry");
@@ -127,12 +133,16 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   result.triangles = gpu_scene_.triangles;
   result.lights = gpu_scene_.lights.size();
   result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
-  result.memory_bytes = {{"vertices", gpu_scene_.vertex_bytes},
+  result.voxel_dims = voxel_pass_.layout().dims;
+  result.voxel_size = voxel_pass_.layout().voxel_size;
+  if (!voxel_pass_.warning().empty()) result.warnings.push_back(voxel_pass_.warning());
+  for (const auto& [name, bytes] : voxel_pass_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
+  result.memory_bytes.insert({{"vertices", gpu_scene_.vertex_bytes},
                          {"indices", gpu_scene_.index_bytes},
                          {"textures", gpu_scene_.texture_bytes},
                          {"shadow_maps", shadow_pass_.memory_bytes()},
                          {"gbuffer", gbuffer_.bytes},
-                         {"output", static_cast<size_t>(width) * height * 16}};
+                         {"output", static_cast<size_t>(width) * height * 16}});
   return result;
 }
 

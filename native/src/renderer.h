@@ -8,6 +8,7 @@
 
 #include "gpu_timer.h"
 #include "passes.h"
+#include "voxel_pass.h"
 
 namespace vct {
 
@@ -19,6 +20,10 @@ struct RenderResult {
   std::map<std::string, size_t> memory_bytes;  // per resource
   size_t triangles = 0, lights = 0, shadow_maps = 0;
   bool uploaded = false;  // whether this frame re-uploaded the scene
+  bool voxelized = false;  // whether this frame re-voxelized
+  glm::ivec3 voxel_dims{0};
+  float voxel_size = 0.0f;
+  std::vector<std::string> warnings;
 };
 
 class Renderer {
@@ -26,6 +31,7 @@ class Renderer {
   Renderer();
   RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
   std::map<std::string, std::string> info() const;
+  VoxelPass& voxels() { return voxel_pass_; }
 
  private:
   ShaderLibrary shaders_;
@@ -33,6 +39,8 @@ class Renderer {
   ShadowPass shadow_pass_;
   GeometryPass geometry_pass_;
   DeferredPass deferred_pass_;
+  VoxelPass voxel_pass_;
+  uint64_t voxelizations_ = 0;
   GBuffer gbuffer_;
   GlTexture color_;
   GlFramebuffer color_fbo_;

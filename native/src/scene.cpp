@@ -91,6 +91,29 @@ void validate(const Settings& s) {
     throw std::invalid_argument("settings: pcss_light_size_scale must be >= 0");
   if (!std::isfinite(s.shadow_bias_constant) || !std::isfinite(s.shadow_bias_normal))
     throw std::invalid_argument("settings: shadow biases must be finite");
+  if (s.voxel_resolution < 16 || s.voxel_resolution > 512)
+    throw std::invalid_argument("settings: voxel_resolution must be in [16, 512]");
+  if (s.diffuse_cones != 1 && s.diffuse_cones != 5 && s.diffuse_cones != 9 && s.diffuse_cones != 16)
+    throw std::invalid_argument("settings: diffuse_cones must be 1, 5, 9 or 16");
+  if (s.bounces < 0 || s.bounces > 16) throw std::invalid_argument("settings: bounces must be in [0, 16]");
+  if (!(s.step_scale >= 0.05f && s.step_scale <= 4.0f))
+    throw std::invalid_argument("settings: step_scale must be in [0.05, 4]");
+  if (!(s.opacity_threshold > 0.0f && s.opacity_threshold <= 1.0f))
+    throw std::invalid_argument("settings: opacity_threshold must be in (0, 1]");
+  if (!(std::abs(s.mip_bias) <= 8.0f)) throw std::invalid_argument("settings: mip_bias must be in [-8, 8]");
+  if (!(s.max_distance > 0.0f && s.max_distance <= 4.0f))
+    throw std::invalid_argument("settings: max_distance must be in (0, 4] grid extents");
+  if (!(s.specular_aperture_max > 0.0f && s.specular_aperture_max < 3.0f))
+    throw std::invalid_argument("settings: specular_aperture_max must be in (0, 3) rad");
+  if (!(s.ao_distance_scale > 0.0f) || !std::isfinite(s.ao_distance_scale))
+    throw std::invalid_argument("settings: ao_distance_scale must be > 0");
+  if (s.voxel_debug_mip < 0 || s.voxel_debug_mip > 12)
+    throw std::invalid_argument("settings: voxel_debug_mip must be in [0, 12]");
+  if (s.grid_override) {
+    glm::vec3 e = s.grid_max - s.grid_min;
+    if (!(e.x > 0 && e.y > 0 && e.z > 0) || !std::isfinite(e.x + e.y + e.z))
+      throw std::invalid_argument("settings: grid_max must exceed grid_min on every axis");
+  }
 }
 
 glm::mat4 reversed_z_projection(const glm::mat4& gl, float n, float f, bool ortho) {

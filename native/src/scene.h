@@ -60,7 +60,13 @@ struct Camera {
 };
 
 enum class ShadowFilter { None = 0, Pcf = 1, Pcss = 2 };
-enum class DebugView { Full = 0, Direct = 1, Albedo = 2, Normal = 3, Depth = 4 };
+enum class DebugView {
+  Full = 0, Direct = 1, Albedo = 2, Normal = 3, Depth = 4,
+  AmbientOcclusion = 5, IndirectDiffuse = 6, IndirectSpecular = 7,
+  VoxelOpacity = 8, VoxelEmittance = 9, VoxelNormal = 10
+};
+enum class EmittanceMode { Ldr = 0, Chdr = 1, Hdr = 2 };
+enum class RasterMode { Off = 0, Software = 1, Hardware = 2 };
 
 struct Settings {
   int shadow_map_size = 1024;
@@ -71,6 +77,26 @@ struct Settings {
   bool normal_mapping = true;
   DebugView debug_view = DebugView::Full;
   bool film_transparent = false;
+
+  // Voxel cone tracing (spec 5.3.6).
+  bool gi = true;                    // master switch: no voxel work at all when off
+  int voxel_resolution = 64;         // voxels along the grid's longest axis, 16..512
+  bool grid_override = false;        // use grid_min/grid_max instead of the scene bounds
+  glm::vec3 grid_min{-1.0f}, grid_max{1.0f};
+  EmittanceMode emittance_mode = EmittanceMode::Ldr;
+  RasterMode raster_mode = RasterMode::Software;
+  bool indirect_diffuse = true;
+  bool indirect_specular = true;
+  bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion
+  int diffuse_cones = 9;             // 1, 5, 9 or 16
+  int bounces = 1;                   // voxel bounce passes before shading (0 = one bounce, from the gather)
+  float step_scale = 0.5f;
+  float opacity_threshold = 0.95f;
+  float mip_bias = 0.0f;
+  float max_distance = 1.0f;         // in units of the grid's longest extent
+  float specular_aperture_max = 0.6f;  // widest indirect specular cone (rad), for Ns = 1
+  float ao_distance_scale = 1.0f;    // AO weight falloff distance, in grid extents
+  int voxel_debug_mip = 0;
 };
 
 struct Scene {

@@ -95,7 +95,7 @@ std::string ShaderLibrary::map_log(const std::string& log, const std::vector<std
 }
 
 unsigned ShaderLibrary::build_program(
-    const std::vector<std::pair<unsigned, std::string>>& stages) const {
+    const std::vector<std::pair<unsigned, std::string>>& stages, const std::string& defines) const {
   GLuint program = glCreateProgram();
   std::vector<GLuint> shaders;
   auto cleanup = [&] {
@@ -103,6 +103,10 @@ unsigned ShaderLibrary::build_program(
   };
   for (const auto& [stage, file] : stages) {
     ExpandedSource src = expand(file);
+    if (!defines.empty()) {
+      size_t eol = src.text.find('\n');  // after "#version ..."
+      src.text.insert(eol + 1, defines);  // the #line that follows keeps line numbers right
+    }
     GLuint sh = glCreateShader(stage);
     shaders.push_back(sh);
     const char* text = src.text.c_str();

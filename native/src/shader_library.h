@@ -35,7 +35,9 @@ class ShaderLibrary {
   static std::string map_log(const std::string& log, const std::vector<std::string>& files);
 
   // Compiles and links a program from stage files (GL context required); throws ShaderError.
-  unsigned build_program(const std::vector<std::pair<unsigned, std::string>>& stages) const;
+  // `defines` (e.g. "#define VCT_MIP_RGBA8\n") goes right after each stage's #version line.
+  unsigned build_program(const std::vector<std::pair<unsigned, std::string>>& stages,
+                         const std::string& defines = "") const;
 
  private:
   const std::string& source(const std::string& name) const;

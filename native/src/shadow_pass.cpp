@@ -8,7 +8,29 @@ ShadowPass::ShadowPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "shadow.vert"},
                                       {GL_FRAGMENT_SHADER, "shadow.frag"}})),
       fbo_(make_framebuffer()),
-      ubo_(make_buffer(sizeof(interop::ShadowPassUniforms), nullptr)) {}
+      ubo_(make_buffer(sizeof(interop::ShadowPassUniforms), nullptr)),
+      compare_sampler_(make_sampler()),
+      depth_sampler_(make_sampler()) {
+  // Hardware PCF: a comparison sampler with bilinear filtering (spec 5.3.3, Figure 5.8a).
+  // Reversed depth: a receiver is lit when its depth is >= the stored (closest) depth.
+  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_COMPARE_FUNC, GL_GEQUAL);
+  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glSamplerParameteri(compare_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLuint s : {compare_sampler_.get(), depth_sampler_.get()}) {
+    glSamplerParameteri(s, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glSamplerParameteri(s, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  }
+  glSamplerParameteri(depth_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glSamplerParameteri(depth_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+}
+
+void ShadowPass::bind_for_sampling() const {
+  glBindTextureUnit(VCT_TEX_SHADOW_COMPARE, depth_.get());
+  glBindSampler(VCT_TEX_SHADOW_COMPARE, compare_sampler_.get());
+  glBindTextureUnit(VCT_TEX_SHADOW_DEPTH, depth_.get());
+  glBindSampler(VCT_TEX_SHADOW_DEPTH, depth_sampler_.get());
+}
 
 void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
   int needed = 0;

@@ -12,6 +12,7 @@ HALF = 5.0
 
 def render(renderer, scene, size=SIZE, **settings):
     st = vn.Settings()
+    st.gi = False  # direct light only: these tests pin down spec 5.3.1-5.3.5
     for k, v in settings.items():
         setattr(st, k, v)
     img, stats = renderer.render(scene, st, size, size)

@@ -12,6 +12,7 @@ from native_scene import BUILD_PYTHON, ROOT, ortho_top_camera, plane_scene, quad
 
 def render(renderer, scene, size=48, **settings):
     st = vn.Settings()
+    st.gi = False  # direct light only: these tests pin down spec 5.3.1-5.3.5
     for k, v in settings.items():
         setattr(st, k, v)
     img, stats = renderer.render(scene, st, size, size)
@@ -178,6 +179,7 @@ def test_scene_snapshot_round_trips_and_rejects_foreign_files(renderer, tmp_path
     scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0, radius=0.1))
     scene.camera = ortho_top_camera(5.0)
     st = vn.Settings()
+    st.gi = False  # LDR moving averages depend on fragment order; direct light is exact
     st.shadow_filter = "pcf"
     path = tmp_path / "s.vctb"
     scene.save(str(path), st)

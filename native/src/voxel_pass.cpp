@@ -1,0 +1,386 @@
+#include "voxel_pass.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+
+#include "gpu_timer.h"
+
+namespace vct {
+namespace {
+
+constexpr float kHdrScale = 134217728.0f;  // 2^27: 64-bit sums hold 2^20 fragments of 65504
+
+GLuint groups(int n, int size) { return static_cast<GLuint>((n + size - 1) / size); }
+
+GlTexture make_3d(GLenum format, glm::ivec3 size, int levels) {
+  GLuint id = 0;
+  glGenTextures(1, &id);  // a generated (not created) name may later become a view's parent
+  glBindTexture(GL_TEXTURE_3D, id);
+  glTexStorage3D(GL_TEXTURE_3D, levels, format, size.x, size.y, size.z);
+  glBindTexture(GL_TEXTURE_3D, 0);
+  return GlTexture(id);
+}
+
+GlTexture make_view(const GlTexture& parent, GLenum format) {
+  GLuint id = 0;
+  glGenTextures(1, &id);
+  glTextureView(id, GL_TEXTURE_3D, parent.get(), format, 0, 1, 0, 1);
+  return GlTexture(id);
+}
+
+size_t bytes_3d(glm::ivec3 size, int levels, size_t texel) {
+  size_t total = 0;
+  for (int l = 0; l < levels; ++l) {
+    glm::ivec3 d = glm::max(size >> l, glm::ivec3(1));
+    total += static_cast<size_t>(d.x) * d.y * d.z * texel;
+  }
+  return total;
+}
+
+template <class T>
+void append(std::vector<uint8_t>& key, const T& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  key.insert(key.end(), p, p + sizeof(T));
+}
+
+}  // namespace
+
+VoxelPass::VoxelPass(const ShaderLibrary& shaders)
+    : shaders_(shaders),
+      voxelize_program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
+                                               {GL_GEOMETRY_SHADER, "voxelize.geom"},
+                                               {GL_FRAGMENT_SHADER, "voxelize.frag"}})),
+      ubo_(make_buffer(sizeof(interop::VoxelUniforms), nullptr)),
+      empty_fbo_(make_framebuffer()),
+      trace_sampler_(make_sampler()) {
+  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glSamplerParameteri(trace_sampler_.get(), w, GL_CLAMP_TO_EDGE);
+  hw_conservative_ = epoxy_has_gl_extension("GL_NV_conservative_raster");
+}
+
+GLuint VoxelPass::program(const std::string& file, const std::string& defines) {
+  std::string key = file + "|" + defines;
+  auto it = programs_.find(key);
+  if (it == programs_.end())
+    it = programs_.emplace(key, GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, file}}, defines))).first;
+  return it->second.get();
+}
+
+VoxelPass::Needs VoxelPass::needs_of(const Settings& s) {
+  Needs n;
+  if (!s.gi) return n;
+  bool voxel_view = s.debug_view == DebugView::VoxelOpacity || s.debug_view == DebugView::VoxelEmittance ||
+                    s.debug_view == DebugView::VoxelNormal;
+  bool indirect_view = s.debug_view == DebugView::IndirectDiffuse || s.debug_view == DebugView::IndirectSpecular;
+  n.radiance = ((s.indirect_diffuse || s.indirect_specular) && s.bounces >= 1) || indirect_view ||
+               s.debug_view == DebugView::VoxelEmittance || s.debug_view == DebugView::VoxelNormal;
+  n.opacity = !n.radiance && (s.ambient_occlusion || s.debug_view == DebugView::AmbientOcclusion || voxel_view);
+  n.bounce = n.radiance && s.bounces >= 2;
+  n.any = n.radiance || n.opacity;
+  return n;
+}
+
+void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Needs& n) {
+  bool same = allocated_ && layout_.dims == g.dims && layout_.levels == g.levels &&
+              needs_.radiance == n.radiance && needs_.opacity == n.opacity && needs_.bounce == n.bounce &&
+              allocated_settings_.emittance_mode == s.emittance_mode;
+  layout_ = g;
+  if (same) return;
+  release();
+  const glm::ivec3 packed(6 * g.dims.x, g.dims.y, g.dims.z);
+  const bool ldr = s.emittance_mode == EmittanceMode::Ldr;
+  if (n.radiance) {
+    GLenum fmt = ldr ? GL_RGBA8 : GL_RGBA16F;
+    size_t texel = ldr ? 4 : 8;
+    radiance_ = make_3d(fmt, packed, g.levels);
+    memory_["radiance"] = bytes_3d(packed, g.levels, texel);
+    if (ldr) radiance_view_ = make_view(radiance_, GL_R32UI);
+    if (s.emittance_mode == EmittanceMode::Chdr) {
+      chdr_packed_ = make_3d(GL_R32UI, packed, 1);
+      memory_["emittance_chdr"] = bytes_3d(packed, 1, 4);
+    }
+    if (s.emittance_mode == EmittanceMode::Hdr) {
+      hdr_bytes_ = static_cast<size_t>(packed.x) * packed.y * packed.z * VCT_HDR_WORDS * 4;
+      hdr_sums_ = make_buffer(hdr_bytes_, nullptr);
+      memory_["emittance_hdr_sums"] = hdr_bytes_;
+    }
+    if (n.bounce) {
+      radiance2_ = make_3d(fmt, packed, g.levels);
+      memory_["radiance_bounce"] = bytes_3d(packed, g.levels, texel);
+      direct_ = make_3d(GL_RGBA16F, packed, 1);
+      memory_["direct"] = bytes_3d(packed, 1, 8);
+      normal_ = make_3d(GL_RGBA8, packed, 1);
+      normal_view_ = make_view(normal_, GL_R32UI);
+      memory_["normal"] = bytes_3d(packed, 1, 4);
+      albedo_ = make_3d(GL_RGBA8, packed, 1);
+      albedo_view_ = make_view(albedo_, GL_R32UI);
+      memory_["albedo"] = bytes_3d(packed, 1, 4);
+    }
+  }
+  if (n.opacity) {
+    opacity_ = make_3d(GL_R8, packed, g.levels);
+    memory_["opacity"] = bytes_3d(packed, g.levels, 1);
+  }
+  check_gl("voxel grid allocation");  // GL_OUT_OF_MEMORY surfaces here
+  needs_ = n;
+  allocated_settings_ = s;
+  allocated_ = true;
+  key_.clear();
+}
+
+void VoxelPass::upload_uniforms(const Settings& s, int pass_value) {
+  interop::VoxelUniforms u{};
+  u.dims = glm::ivec4(layout_.dims, layout_.levels);
+  u.origin_voxel = glm::vec4(layout_.origin, layout_.voxel_size);
+  glm::vec3 e = layout_.extent();
+  float longest = std::max(e.x, std::max(e.y, e.z));
+  u.extent = glm::vec4(e, 1.0f / longest);
+  int flags = VCT_GI_ON;
+  if (s.indirect_diffuse) flags |= VCT_GI_DIFFUSE;
+  if (s.indirect_specular) flags |= VCT_GI_SPECULAR;
+  if (s.ambient_occlusion) flags |= VCT_GI_AO;
+  if (needs_.radiance) flags |= VCT_GI_RADIANCE;
+  if (needs_.bounce) flags |= VCT_GI_NORMALS;
+  RasterMode raster = s.raster_mode;
+  if (raster == RasterMode::Hardware && !hw_conservative_) raster = RasterMode::Software;
+  u.modes = glm::ivec4(static_cast<int>(s.emittance_mode), static_cast<int>(raster), flags, s.diffuse_cones);
+  u.trace = glm::vec4(s.step_scale, s.opacity_threshold, s.mip_bias, s.max_distance * longest);
+  u.trace2 = glm::vec4(s.specular_aperture_max, s.ao_distance_scale * longest, kHdrScale,
+                       static_cast<float>(s.voxel_debug_mip));
+  u.pass = glm::ivec4(pass_value, 6, 0, 0);
+  glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+  glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_VOXEL, ubo_.get());
+}
+
+void VoxelPass::release() {
+  radiance_.reset(); radiance_view_.reset(); radiance2_.reset(); chdr_packed_.reset(); opacity_.reset();
+  direct_.reset(); normal_.reset(); normal_view_.reset(); albedo_.reset(); albedo_view_.reset();
+  hdr_sums_.reset();
+  memory_.clear();
+  allocated_ = false;
+  traced_ = 0;
+  key_.clear();
+}
+
+bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const Settings& s,
+                       uint64_t scene_key, const glm::vec3& world_color, GpuTimers& timers) {
+  Needs n = needs_of(s);
+  if (!n.any || !scene.has_geometry) {
+    release();  // nothing the settings need stays allocated
+    needs_ = n;
+    return false;
+  }
+  glm::vec3 lo = s.grid_override ? s.grid_min : scene.bounds_lo;
+  glm::vec3 hi = s.grid_override ? s.grid_max : scene.bounds_hi;
+  GLint max3d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  warning_.clear();
+  VoxelGridLayout g = fit_voxel_grid(lo, hi, s.voxel_resolution, max3d, &warning_);
+  if (s.raster_mode == RasterMode::Hardware && !hw_conservative_) {
+    if (!warning_.empty()) warning_ += "; ";
+    warning_ += "hardware conservative rasterization is not available here: using software";
+  }
+  // The voxel data depends on geometry, materials, lights, the grid and the voxel settings.
+  std::vector<uint8_t> key;
+  append(key, scene_key);
+  key.insert(key.end(), reinterpret_cast<const uint8_t*>(scene.lights.data()),
+             reinterpret_cast<const uint8_t*>(scene.lights.data() + scene.lights.size()));
+  append(key, g.dims);
+  append(key, g.origin);
+  append(key, g.voxel_size);
+  for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode), s.bounces,
+                 s.diffuse_cones, s.shadow_map_size, static_cast<int>(s.shadow_filter),
+                 static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce)})
+    append(key, v);
+  for (auto v : {s.step_scale, s.opacity_threshold, s.mip_bias, s.max_distance, s.shadow_bias_constant,
+                 s.shadow_bias_normal})
+    append(key, v);
+  append(key, world_color);
+
+  allocate(g, s, n);
+  upload_uniforms(s, 0);
+  if (key == key_) return false;
+
+  const bool ldr = s.emittance_mode == EmittanceMode::Ldr;
+  timers.begin("voxelize");
+  voxelize(scene, shadows, s);
+  timers.end("voxelize");
+  timers.begin("voxel_fixup");
+  if (n.radiance) fixup(s);
+  timers.end("voxel_fixup");
+  timers.begin("voxel_mips");
+  if (n.radiance) build_mips(radiance_.get(), false, ldr);
+  if (n.opacity) build_mips(opacity_.get(), true, false);
+  timers.end("voxel_mips");
+  traced_ = n.radiance ? radiance_.get() : opacity_.get();
+  if (n.bounce) {
+    timers.begin("voxel_bounce");
+    GLuint from = radiance_.get(), to = radiance2_.get();
+    for (int b = 1; b < s.bounces; ++b) {
+      bounce(s, from, to, ldr);
+      build_mips(to, false, ldr);
+      std::swap(from, to);
+    }
+    traced_ = from;
+    timers.end("voxel_bounce");
+  }
+  key_ = std::move(key);
+  check_gl("voxel passes");
+  return true;
+}
+
+void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s) {
+  const GLuint zero = 0;
+  if (opacity_) glClearTexImage(opacity_.get(), 0, GL_RED, GL_UNSIGNED_BYTE, &zero);
+  if (radiance_) glClearTexImage(radiance_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (chdr_packed_) glClearTexImage(chdr_packed_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (normal_) glClearTexImage(normal_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (albedo_) glClearTexImage(albedo_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (hdr_sums_) glClearNamedBufferData(hdr_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+
+  if (opacity_) glBindImageTexture(VCT_IMG_OPACITY, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8);
+  if (s.emittance_mode == EmittanceMode::Ldr && radiance_view_)
+    glBindImageTexture(VCT_IMG_EMITTANCE, radiance_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (chdr_packed_)
+    glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (normal_view_)
+    glBindImageTexture(VCT_IMG_NORMAL, normal_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (albedo_view_)
+    glBindImageTexture(VCT_IMG_ALBEDO, albedo_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (hdr_sums_) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, hdr_sums_.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
+  shadows.bind_for_sampling();
+
+  const glm::ivec3 d = layout_.dims;
+  int side = std::max(d.x, std::max(d.y, d.z));
+  glNamedFramebufferParameteri(empty_fbo_.get(), GL_FRAMEBUFFER_DEFAULT_WIDTH, side);
+  glNamedFramebufferParameteri(empty_fbo_.get(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, side);
+  glBindFramebuffer(GL_FRAMEBUFFER, empty_fbo_.get());
+  // One viewport per dominant axis (spec 5.3.6.2): X -> (Y, Z), Y -> (Z, X), Z -> (X, Y).
+  glViewportIndexedf(0, 0, 0, static_cast<float>(d.y), static_cast<float>(d.z));
+  glViewportIndexedf(1, 0, 0, static_cast<float>(d.z), static_cast<float>(d.x));
+  glViewportIndexedf(2, 0, 0, static_cast<float>(d.x), static_cast<float>(d.y));
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  bool hw = s.raster_mode == RasterMode::Hardware && hw_conservative_;
+  if (hw) glEnable(GL_CONSERVATIVE_RASTERIZATION_NV);
+  glUseProgram(voxelize_program_.get());
+  scene.draw_all(true, 0);  // one draw per material
+  if (hw) glDisable(GL_CONSERVATIVE_RASTERIZATION_NV);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                  GL_SHADER_STORAGE_BARRIER_BIT);
+  glBindSampler(VCT_TEX_SHADOW_COMPARE, 0);
+  glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
+}
+
+void VoxelPass::fixup(const Settings& s) {
+  const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_FIXUP_LDR\n"
+                       : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
+                                                                 : "#define VCT_FIXUP_HDR\n";
+  glUseProgram(program("voxel_fixup.comp", define));
+  if (s.emittance_mode == EmittanceMode::Ldr)
+    glBindImageTexture(VCT_IMG_EMITTANCE, radiance_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  else
+    glBindImageTexture(VCT_IMG_MIP_DST, radiance_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  if (chdr_packed_)
+    glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (direct_) glBindImageTexture(VCT_IMG_DIRECT, direct_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  const glm::ivec3 d = layout_.dims;
+  glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+}
+
+void VoxelPass::build_mips(GLuint texture, bool opacity_only, bool rgba8) {
+  const char* define = opacity_only ? "#define VCT_MIP_OPACITY\n" : (rgba8 ? "#define VCT_MIP_RGBA8\n" : "");
+  GLenum fmt = opacity_only ? GL_R8 : (rgba8 ? GL_RGBA8 : GL_RGBA16F);
+  GLuint prog = program("voxel_mip.comp", define);
+  glUseProgram(prog);
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, texture);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+  for (int level = 0; level + 1 < layout_.levels; ++level) {
+    interop::VoxelUniforms u{};
+    glGetNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+    u.pass.x = level;
+    glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+    glBindImageTexture(VCT_IMG_MIP_DST, texture, level + 1, GL_TRUE, 0, GL_WRITE_ONLY, fmt);
+    glm::ivec3 d1 = glm::max(layout_.dims >> (level + 1), glm::ivec3(1));
+    glDispatchCompute(groups(6 * d1.x, 4), groups(d1.y, 4), groups(d1.z, 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
+}
+
+void VoxelPass::bounce(const Settings& s, GLuint from, GLuint to, bool rgba8) {
+  (void)s;
+  glUseProgram(program("voxel_bounce.comp", rgba8 ? "#define VCT_MIP_RGBA8\n" : ""));
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, from);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, direct_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, normal_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, albedo_.get());
+  glBindImageTexture(VCT_IMG_MIP_DST, to, 0, GL_TRUE, 0, GL_WRITE_ONLY, rgba8 ? GL_RGBA8 : GL_RGBA16F);
+  const glm::ivec3 d = layout_.dims;
+  glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+}
+
+void VoxelPass::bind_for_tracing() const {
+  glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_VOXEL, ubo_.get());
+  GLuint radiance = needs_.radiance ? traced_ : 0;
+  GLuint opacity = needs_.opacity ? traced_ : 0;
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, radiance);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_OPACITY, opacity);
+  glBindSampler(VCT_TEX_VOXEL_OPACITY, trace_sampler_.get());
+}
+
+glm::ivec3 VoxelPass::read_back(const std::string& what, int mip, std::vector<float>& out) const {
+  GLuint tex = what == "opacity" ? opacity_.get() : (what == "direct" ? direct_.get() : traced_);
+  if (what == "radiance" && !needs_.radiance) tex = 0;
+  if (!tex) throw std::invalid_argument("read_voxels: no '" + what + "' grid with these settings");
+  if (mip < 0 || mip >= layout_.levels) throw std::invalid_argument("read_voxels: mip out of range");
+  glm::ivec3 d = glm::max(layout_.dims >> mip, glm::ivec3(1));
+  out.resize(static_cast<size_t>(6 * d.x) * d.y * d.z * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glGetTextureImage(tex, mip, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(out.size() * sizeof(float)), out.data());
+  if (what == "opacity")  // R8 reads back as (r, 0, 0, 1): put the opacity in alpha
+    for (size_t i = 0; i < out.size(); i += 4) {
+      out[i + 3] = out[i];
+      out[i] = 0.0f;
+    }
+  check_gl("voxel read back");
+  return d;
+}
+
+std::vector<glm::vec4> VoxelPass::trace_probes(const std::vector<glm::vec4>& origins,
+                                               const std::vector<glm::vec4>& dirs, float max_dist) {
+  if (!traced_) throw std::invalid_argument("trace_cones: no voxel grid with these settings");
+  std::vector<glm::vec4> data;
+  for (size_t i = 0; i < origins.size(); ++i) {
+    data.push_back(origins[i]);
+    data.push_back(dirs[i]);
+    data.push_back(glm::vec4(0.0f));
+  }
+  GlBuffer buf = make_buffer(data.size() * sizeof(glm::vec4), data.data());
+  GLuint prog = program("voxel_probe.comp", "");
+  glUseProgram(prog);
+  bind_for_tracing();
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, traced_);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_PROBES, buf.get());
+  glUniform1i(0, static_cast<int>(origins.size()));
+  glUniform1f(1, max_dist);
+  glDispatchCompute(groups(static_cast<int>(origins.size()), 64), 1, 1);
+  glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+  glGetNamedBufferSubData(buf.get(), 0, static_cast<GLsizeiptr>(data.size() * sizeof(glm::vec4)), data.data());
+  std::vector<glm::vec4> out;
+  for (size_t i = 0; i < origins.size(); ++i) out.push_back(data[3 * i + 2]);
+  check_gl("cone probes");
+  return out;
+}
+
+}  // namespace vct

@@ -1,0 +1,82 @@
+// Voxel cone tracing resources and passes (spec 5.3.6): voxelization -> fix-up -> mip
+// pre-integration -> bounces. Allocates only what the settings need and re-voxelizes only when the
+// scene, the lights or the voxel settings changed.
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+#include "passes.h"
+#include "voxel_grid.h"
+
+namespace vct {
+
+class GpuTimers;
+
+class VoxelPass {
+ public:
+  explicit VoxelPass(const ShaderLibrary& shaders);
+
+  // What the settings ask of the voxel grid.
+  struct Needs {
+    bool any = false;        // GI on with something to trace
+    bool radiance = false;   // emittance grid (indirect diffuse/specular)
+    bool opacity = false;    // opacity-only grid (AO without emittance)
+    bool bounce = false;     // bounce passes (normals, albedo, direct copy, second grid)
+  };
+  static Needs needs_of(const Settings& s);
+
+  // Runs voxelization and everything after it when its inputs changed; returns whether it did.
+  bool update(const GpuScene& scene, const ShadowPass& shadows, const Settings& settings,
+              uint64_t scene_key, const glm::vec3& world_color, GpuTimers& timers);
+
+  // Binds the traced textures and the voxel UBO for the deferred pass.
+  void bind_for_tracing() const;
+  const VoxelGridLayout& layout() const { return layout_; }
+  const Needs& needs() const { return needs_; }
+  std::map<std::string, size_t> memory_bytes() const { return memory_; }
+  const std::string& warning() const { return warning_; }
+  bool hardware_conservative() const { return hw_conservative_; }
+
+  // Read-back for tests and tools: level `mip` of the traced radiance ("radiance": rgba) or of the
+  // opacity grid ("opacity"), as floats [Z][Y][6X][4]; returns the dims of that level.
+  glm::ivec3 read_back(const std::string& what, int mip, std::vector<float>& out) const;
+  // Traces cones with the deferred pass' tracer (GPU), for comparison with a CPU reference.
+  std::vector<glm::vec4> trace_probes(const std::vector<glm::vec4>& origins,
+                                      const std::vector<glm::vec4>& dirs_ratio, float max_dist);
+
+ private:
+  void release();
+  void allocate(const VoxelGridLayout& layout, const Settings& s, const Needs& n);
+  void upload_uniforms(const Settings& s, int pass_value);
+  void voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s);
+  void fixup(const Settings& s);
+  void build_mips(GLuint texture, bool opacity_only, bool rgba8);
+  void bounce(const Settings& s, GLuint from, GLuint to, bool rgba8);
+
+  const ShaderLibrary& shaders_;
+  GlProgram voxelize_program_, probe_program_;
+  std::map<std::string, GlProgram> programs_;  // compute variants, built on first use
+  GLuint program(const std::string& file, const std::string& defines);
+
+  GlBuffer ubo_;
+  GlFramebuffer empty_fbo_;
+  GlSampler trace_sampler_;
+  VoxelGridLayout layout_;
+  Needs needs_;
+  Settings allocated_settings_;
+  bool allocated_ = false;
+  bool hw_conservative_ = false;
+  std::string warning_;
+  // Textures (each exists only when needed).
+  GlTexture radiance_, radiance_view_, radiance2_;  // traced grid (+ r32ui view for LDR atomics), ping-pong
+  GlTexture chdr_packed_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
+  GlBuffer hdr_sums_;
+  size_t hdr_bytes_ = 0;
+  std::map<std::string, size_t> memory_;
+  GLuint traced_ = 0;  // the grid the deferred pass reads
+  // What the current voxel data was made from.
+  std::vector<uint8_t> key_;
+};
+
+}  // namespace vct

@@ -1,0 +1,32 @@
+// Incoming direct light from one spotlight (spec 5.3.5 eq. 5.3 without the BRDF): returns
+// I * shape * V * cos(theta) / d^2 and the unit vector towards the light. Shared by the deferred
+// pass and the voxelization (which stores diffuse emittance, spec 5.3.6.4).
+vec3 incident_light(GpuLight light, vec3 p, vec3 n, int shadow_filter, float size_scale, out vec3 l) {
+  bool distant = light.cone.w > 0.5;
+  vec3 to_point;
+  float falloff;
+  l = vec3(0.0, 0.0, 1.0);
+  if (distant) {
+    to_point = light.direction_fov.xyz;
+    falloff = 1.0;
+  } else {
+    vec3 d = p - light.position_radius.xyz;
+    float dist2 = dot(d, d);
+    if (!(dist2 > 1e-12)) return vec3(0.0);
+    to_point = d * inversesqrt(dist2);
+    falloff = 1.0 / dist2;
+    // Square-frustum lights (faces of a point or area light) cover exactly their frustum.
+    if (light.cone.x < -1.0) {
+      vec4 c = light.view_proj * vec4(p, 1.0);
+      if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
+    }
+  }
+  l = -to_point;
+  float n_dot_l = dot(n, l);
+  if (n_dot_l <= 0.0) return vec3(0.0);
+  float shape = spot_cone_falloff(to_point, light.direction_fov.xyz, light.cone.x, light.cone.y) *
+                emission_profile(to_point, light.profile_axis.xyz, light.cone.z);
+  if (shape <= 0.0) return vec3(0.0);
+  float visibility = shadow_visibility(light, p, n, shadow_filter, size_scale);
+  return light.intensity.rgb * (shape * falloff * visibility * n_dot_l);
+}

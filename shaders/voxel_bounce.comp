@@ -1,0 +1,53 @@
+#version 450 core
+// Bounce pass (spec 5.3.6.10-11): every non-empty voxel face gathers the previous radiance grid
+// with the diffuse cone set around its averaged normal; new radiance = direct + albedo * gather.
+#include "interop.h"
+#include "shading_math.h"
+#include "voxel_common.glsl"
+
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D previous;
+layout(binding = VCT_TEX_VOXEL_DIRECT) uniform sampler3D direct_tex;
+layout(binding = VCT_TEX_VOXEL_NORMAL) uniform sampler3D normal_tex;
+layout(binding = VCT_TEX_VOXEL_ALBEDO) uniform sampler3D albedo_tex;
+#ifdef VCT_MIP_RGBA8
+layout(binding = VCT_IMG_MIP_DST, rgba8) uniform writeonly image3D dst;
+#else
+layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
+#endif
+
+void main() {
+  ivec3 tc = ivec3(gl_GlobalInvocationID);
+  if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
+  vec4 direct = texelFetch(direct_tex, tc, 0);
+  if (direct.a <= 0.0) {
+    imageStore(dst, tc, vec4(0.0));
+    return;
+  }
+  int face = tc.x / voxel.dims.x;
+  ivec3 v = ivec3(tc.x - face * voxel.dims.x, tc.y, tc.z);
+  vec3 n = texelFetch(normal_tex, tc, 0).xyz * 2.0 - 1.0;
+  float len = length(n);
+  if (!(len > 1e-3)) {  // no usable averaged normal: the face's own axis
+    n = vec3(0.0);
+    n[face / 2] = (face & 1) == 1 ? 1.0 : -1.0;
+  } else {
+    n /= len;
+  }
+  vec3 albedo = texelFetch(albedo_tex, tc, 0).rgb;
+  vec3 p = voxel.origin_voxel.xyz + (vec3(v) + 0.5) * voxel.origin_voxel.w;
+  int count = cone_set_size(voxel.modes.w);
+  float ratio = cone_set_ratio(count);
+  mat3 tbn = tangent_frame(n);
+  vec3 gathered = vec3(0.0);
+  for (int i = 0; i < count; ++i) {
+    vec4 c = cone_set_cone(count, i);
+    ConeResult r = cone_trace(previous, p, normalize(tbn * c.xyz), ratio, voxel.trace.w);
+    vec3 l = r.radiance;
+    if (r.escaped) l += (1.0 - r.opacity) * frame.world_color.rgb;
+    gathered += c.w * l;
+  }
+  vec3 result = direct.rgb + albedo * gathered;
+  if (any(isnan(result))) result = direct.rgb;
+  imageStore(dst, tc, vec4(min(result, vec3(65504.0)), direct.a));
+}

@@ -1,0 +1,49 @@
+#version 450 core
+// Emittance fix-up after voxelization (spec Figure 5.17): turns what the atomics left into the
+// traced radiance texture (rgb emittance, a opacity) and, for bounces, a copy of the direct light.
+//   LDR:  in place on the RGBA8 texture (through its r32ui view): the fragment counter in alpha
+//         becomes opacity ("emittance opacity fix").
+//   CHDR: expands the max-packed format of Listing 9 into RGBA16F.
+//   HDR:  divides the 64-bit fixed-point sums by the fragment count into RGBA16F.
+#include "interop.h"
+#include "voxel_common.glsl"
+
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+
+layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform uimage3D packed_img;
+#ifndef VCT_FIXUP_LDR
+layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D radiance_img;
+layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_sums[]; };
+#endif
+layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
+
+void main() {
+  ivec3 tc = ivec3(gl_GlobalInvocationID);
+  if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
+  vec4 value;
+#if defined(VCT_FIXUP_LDR)
+  uint p = imageLoad(packed_img, tc).r;
+  uint count = p >> 24u;
+  uint fixed_value = count > 0u ? ((p & 0x00FFFFFFu) | 0xFF000000u) : 0u;
+  imageStore(packed_img, tc, uvec4(fixed_value));
+  value = vec4(uvec4(fixed_value, fixed_value >> 8u, fixed_value >> 16u, fixed_value >> 24u) & 0xFFu) / 255.0;
+#elif defined(VCT_FIXUP_CHDR)
+  uint p = imageLoad(packed_img, tc).r;
+  vec3 c = vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0;
+  float s = float((p >> 24u) & 0x7Fu);
+  value = (p >> 31u) != 0u ? vec4(c * s, 1.0) : vec4(0.0);
+  imageStore(radiance_img, tc, value);
+#else
+  uint base = uint(voxel_linear_index(tc)) * uint(VCT_HDR_WORDS);
+  uint count = hdr_sums[base + 6u];
+  value = vec4(0.0);
+  if (count > 0u) {
+    vec3 sum;
+    for (int c = 0; c < 3; ++c)
+      sum[c] = float(hdr_sums[base + uint(2 * c) + 1u]) * 4294967296.0 + float(hdr_sums[base + uint(2 * c)]);
+    value = vec4(min(sum / (voxel.trace2.z * float(count)), vec3(65504.0)), 1.0);
+  }
+  imageStore(radiance_img, tc, value);
+#endif
+  if ((voxel.modes.z & VCT_GI_NORMALS) != 0) imageStore(direct_img, tc, value);
+}

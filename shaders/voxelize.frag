@@ -1,0 +1,134 @@
+#version 450 core
+// Voxelization fragment stage (spec 5.3.6.2-5.3.6.5): conservative clip, then per voxel face
+// (three faces chosen by the normal, Listing 4): opacity, diffuse emittance = direct diffuse light
+// with PCF visibility plus emission (spec 8.1.4), and for bounces the averaged normal and albedo.
+#include "interop.h"
+#include "shading_math.h"
+#include "shadows.glsl"
+#include "lighting.glsl"
+#include "voxel_common.glsl"
+
+in vec3 gs_grid;
+in vec3 gs_normal;
+in vec2 gs_uv;
+flat in vec4 gs_aabb;
+flat in int gs_axis;
+
+layout(binding = VCT_TEX_BASE_COLOR) uniform sampler2D base_color_tex;
+layout(location = 0) uniform uint material_index;
+
+layout(binding = VCT_IMG_OPACITY, r8) uniform writeonly image3D opacity_img;
+layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform coherent uimage3D emittance_img;
+layout(binding = VCT_IMG_NORMAL, r32ui) uniform coherent uimage3D normal_img;
+layout(binding = VCT_IMG_ALBEDO, r32ui) uniform coherent uimage3D albedo_img;
+layout(std430, binding = VCT_SSBO_HDR_SUMS) coherent buffer HdrSums { uint hdr_sums[]; };
+
+uint pack_unorm4x8u(vec4 v) {
+  uvec4 b = uvec4(v);
+  return (b.w << 24u) | (b.z << 16u) | (b.y << 8u) | b.x;
+}
+vec4 unpack_unorm4x8u(uint v) {
+  return vec4(uvec4(v, v >> 8u, v >> 16u, v >> 24u) & 0xFFu);
+}
+
+// Listing 7: moving average (eq. 5.4) of an RGBA8 value through compare-and-swap; alpha counts.
+// (GLSL cannot pass format-qualified images to functions: `target` selects the image.)
+#define VCT_AVG_EMITTANCE 0
+#define VCT_AVG_NORMAL 1
+#define VCT_AVG_ALBEDO 2
+uint comp_swap(int target, ivec3 tc, uint expected, uint value) {
+  if (target == VCT_AVG_EMITTANCE) return imageAtomicCompSwap(emittance_img, tc, expected, value);
+  if (target == VCT_AVG_NORMAL) return imageAtomicCompSwap(normal_img, tc, expected, value);
+  return imageAtomicCompSwap(albedo_img, tc, expected, value);
+}
+
+void atomic_average(int target, ivec3 tc, vec3 value) {
+  value = clamp(value, 0.0, 1.0) * 255.0;
+  uint new_value = pack_unorm4x8u(vec4(value + 0.5, 1.0));
+  uint expected = 0u;
+  for (int i = 0; i < 255; ++i) {
+    uint current = comp_swap(target, tc, expected, new_value);
+    if (current == expected || (current >> 24u) == 255u) break;
+    vec4 c = unpack_unorm4x8u(current);
+    vec4 n;
+    n.rgb = (c.rgb * c.a + value) / (c.a + 1.0);
+    n.a = c.a + 1.0;
+    new_value = pack_unorm4x8u(n + vec4(0.5, 0.5, 0.5, 0.0));  // round, don't truncate
+    expected = current;
+  }
+}
+
+// Listing 9: CHDR, 8-bit colour with a 7-bit integer scale in the high bits (kept by atomic max).
+uint pack_chdr(vec3 c) {
+  float s = clamp(ceil(max(c.r, max(c.g, c.b))), 1.0, 127.0);
+  uvec3 cu = uvec3(clamp(c / s * 255.0 + 0.5, 0.0, 255.0));
+  return cu.r | (cu.g << 8u) | (cu.b << 16u) | (uint(s) << 24u) | (1u << 31u);
+}
+
+// HDR: 64-bit fixed-point sums from two 32-bit atomic adds with carry. Integer addition is
+// order-independent, so the result is the same every run, whatever the fragment order.
+void atomic_add_fixed(uint word, float value) {
+  float x = max(value, 0.0) * voxel.trace2.z;
+  float hi_f = floor(x / 4294967296.0);
+  uint lo = uint(clamp(x - hi_f * 4294967296.0, 0.0, 4294967295.0));
+  uint hi = uint(hi_f);
+  uint old = atomicAdd(hdr_sums[word], lo);
+  if (old + lo < old) hi += 1u;  // carry out of the low word
+  if (hi != 0u) atomicAdd(hdr_sums[word + 1u], hi);
+}
+
+void main() {
+  // Software conservative rasterization, second half: clip to the grown bounding box.
+  vec3 vdims = voxel_view_dims(gs_axis);
+  if (voxel.modes.y == VCT_RASTER_SOFTWARE) {
+    vec2 ndc = gl_FragCoord.xy / vdims.xy * 2.0 - 1.0;
+    if (any(lessThan(ndc, gs_aabb.xy)) || any(greaterThan(ndc, gs_aabb.zw))) discard;
+  }
+  ivec3 v = ivec3(floor(gs_grid));
+  if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, voxel.dims.xyz))) discard;
+
+  vec3 n = gs_normal;
+  float len = length(n);
+  n = len > 1e-20 ? n / len : vec3(0.0, 0.0, 1.0);
+  ivec3 faces = voxel_faces_of_normal(n);
+  int flags = voxel.modes.z;
+
+  if ((flags & VCT_GI_RADIANCE) == 0) {
+    for (int k = 0; k < 3; ++k) imageStore(opacity_img, voxel_texel(v, faces[k]), vec4(1.0));
+    return;
+  }
+  GpuMaterial m = materials.items[material_index];
+  vec3 albedo = m.kd.rgb;
+  if (m.textures.x != 0) albedo *= texture(base_color_tex, gs_uv).rgb;
+  albedo = clamp(albedo, 0.0, 1.0);
+  vec3 p = voxel.origin_voxel.xyz + gs_grid * voxel.origin_voxel.w;
+  vec3 e = vec3(0.0);
+  for (int i = 0; i < frame.counts.x; ++i) {
+    vec3 l;
+    // PCF visibility: one comparison tap per fragment (spec 5.3.6.4).
+    e += incident_light(lights.items[i], p, n, min(frame.counts.y, VCT_SHADOW_PCF), 1.0, l);
+  }
+  vec3 radiance = albedo / VCT_PI * e + m.emission_f0.rgb;
+  if (any(isnan(radiance))) radiance = vec3(0.0);
+  radiance = clamp(radiance, vec3(0.0), vec3(65504.0));
+
+  for (int k = 0; k < 3; ++k) {
+    ivec3 tc = voxel_texel(v, faces[k]);
+    int mode = voxel.modes.x;
+    if (mode == VCT_EMITTANCE_LDR) {
+      atomic_average(VCT_AVG_EMITTANCE, tc, radiance);
+    } else if (mode == VCT_EMITTANCE_CHDR) {
+      imageAtomicMax(emittance_img, tc, pack_chdr(radiance));
+    } else {
+      uint base = uint(voxel_linear_index(tc)) * uint(VCT_HDR_WORDS);
+      atomic_add_fixed(base + 0u, radiance.r);
+      atomic_add_fixed(base + 2u, radiance.g);
+      atomic_add_fixed(base + 4u, radiance.b);
+      atomicAdd(hdr_sums[base + 6u], 1u);
+    }
+    if ((flags & VCT_GI_NORMALS) != 0) {
+      atomic_average(VCT_AVG_NORMAL, tc, n * 0.5 + 0.5);
+      atomic_average(VCT_AVG_ALBEDO, tc, albedo);
+    }
+  }
+}
