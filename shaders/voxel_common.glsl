@@ -9,8 +9,17 @@ vec3 voxel_view_dims(int axis) {
   return axis == 0 ? d.yzx : (axis == 1 ? d.zxy : d.xyz);
 }
 
+// The faces a surface with normal n is written to: per axis, the face its normal points to
+// (Listing 4), but only where the normal has a real component along that axis (|n_k| >= 0.25, and
+// always the dominant axis): the spec writes all three, which makes an axis-aligned floor opaque to
+// every cone with a horizontal component and collapses AO near floors. -1 marks a skipped face.
 ivec3 voxel_faces_of_normal(vec3 n) {
-  return ivec3(n.x >= 0.0 ? 1 : 0, n.y >= 0.0 ? 3 : 2, n.z >= 0.0 ? 5 : 4);
+  vec3 a = abs(n);
+  float dominant = max(a.x, max(a.y, a.z));
+  bvec3 use = bvec3(a.x >= 0.25 || a.x == dominant, a.y >= 0.25 || a.y == dominant,
+                    a.z >= 0.25 || a.z == dominant);
+  return ivec3(use.x ? (n.x >= 0.0 ? 1 : 0) : -1, use.y ? (n.y >= 0.0 ? 3 : 2) : -1,
+               use.z ? (n.z >= 0.0 ? 5 : 4) : -1);
 }
 
 ivec3 voxel_texel(ivec3 v, int face) {

@@ -15,11 +15,8 @@ layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 #endif
 
 vec4 fetch(ivec3 v, int face, int dim_x, int level) {
-  vec4 t = texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level);
-#ifdef VCT_MIP_OPACITY
-  t = vec4(0.0, 0.0, 0.0, t.r);
-#endif
-  return t;
+  // (the opacity grid is swizzled to read as (0, 0, 0, opacity))
+  return texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level);
 }
 
 void main() {

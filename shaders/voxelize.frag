@@ -94,7 +94,8 @@ void main() {
   int flags = voxel.modes.z;
 
   if ((flags & VCT_GI_RADIANCE) == 0) {
-    for (int k = 0; k < 3; ++k) imageStore(opacity_img, voxel_texel(v, faces[k]), vec4(1.0));
+    for (int k = 0; k < 3; ++k)
+      if (faces[k] >= 0) imageStore(opacity_img, voxel_texel(v, faces[k]), vec4(1.0));
     return;
   }
   GpuMaterial m = materials.items[material_index];
@@ -113,6 +114,7 @@ void main() {
   radiance = clamp(radiance, vec3(0.0), vec3(65504.0));
 
   for (int k = 0; k < 3; ++k) {
+    if (faces[k] < 0) continue;
     ivec3 tc = voxel_texel(v, faces[k]);
     int mode = voxel.modes.x;
     if (mode == VCT_EMITTANCE_LDR) {

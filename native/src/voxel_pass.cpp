@@ -122,6 +122,9 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
   }
   if (n.opacity) {
     opacity_ = make_3d(GL_R8, packed, g.levels);
+    // Sample it as (0, 0, 0, opacity), like the radiance grid's alpha.
+    const GLint swizzle[4] = {GL_ZERO, GL_ZERO, GL_ZERO, GL_RED};
+    glTextureParameteriv(opacity_.get(), GL_TEXTURE_SWIZZLE_RGBA, swizzle);
     memory_["opacity"] = bytes_3d(packed, g.levels, 1);
   }
   check_gl("voxel grid allocation");  // GL_OUT_OF_MEMORY surfaces here

@@ -19,7 +19,7 @@ def ortho_top_camera(half_size, height=10.0, center=(0.0, 0.0)):
     view[0, 3] = -center[0]
     view[1, 3] = -center[1]
     view[2, 3] = -height
-    near, far = 0.1, 2.0 * height
+    near, far = 0.01 * height, 2.0 * height
     proj = np.diag([1.0 / half_size, 1.0 / half_size, -2.0 / (far - near), 1.0])
     proj[2, 3] = -(far + near) / (far - near)
     return vn.Camera(view, proj, near, far, True)
@@ -51,3 +51,27 @@ def pixel_of(x, y, half, size, center=(0.0, 0.0)):
 
 def world_of(row, col, half, size):
     return ((col + 0.5) / size * 2.0 - 1.0) * half, ((row + 0.5) / size * 2.0 - 1.0) * half
+
+
+def box(scene, lo, hi, material, inward=False):
+    """Six quads of an axis-aligned box; normals outward (or inward: a room seen from inside)."""
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    s = -1.0 if inward else 1.0
+    faces = [
+        ([[x0, y0, z1], [x1, y0, z1], [x1, y1, z1], [x0, y1, z1]], [0, 0, s]),
+        ([[x0, y0, z0], [x0, y1, z0], [x1, y1, z0], [x1, y0, z0]], [0, 0, -s]),
+        ([[x1, y0, z0], [x1, y1, z0], [x1, y1, z1], [x1, y0, z1]], [s, 0, 0]),
+        ([[x0, y0, z0], [x0, y0, z1], [x0, y1, z1], [x0, y1, z0]], [-s, 0, 0]),
+        ([[x0, y1, z0], [x0, y1, z1], [x1, y1, z1], [x1, y1, z0]], [0, s, 0]),
+        ([[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, -s, 0]),
+    ]
+    for corners, n in faces:
+        quad(scene, corners, n, material)
+
+
+def settings(**kw):
+    st = vn.Settings()
+    for k, v in kw.items():
+        setattr(st, k, v)
+    return st

@@ -187,3 +187,41 @@ TEST(LightFrustum, FitsSceneAndKeepsDepthOrder) {
     }
   }
 }
+
+#include "voxel_grid.h"
+
+TEST(VoxelGrid, LongestAxisGetsResolutionOthersPowersOfTwo) {
+  std::string warn;
+  // An elongated atrium, 2:1:1 -> the spec's 128x64x64.
+  VoxelGridLayout g = fit_voxel_grid(glm::vec3(0), glm::vec3(40, 20, 20), 128, 2048, &warn);
+  EXPECT_EQ(g.dims, glm::ivec3(128, 64, 64));
+  EXPECT_TRUE(warn.empty());
+  EXPECT_EQ(g.levels, 7);
+  // Covers the box with cubic voxels, centred.
+  glm::vec3 e = g.extent();
+  EXPECT_GE(e.x, 40.0f);
+  EXPECT_GE(e.y, 20.0f);
+  EXPECT_NEAR(g.origin.x + 0.5f * e.x, 20.0f, 1e-4f);
+  // Flat scene: a plane still gets a grid.
+  VoxelGridLayout f = fit_voxel_grid(glm::vec3(-5, -5, 0), glm::vec3(5, 5, 0), 64, 2048, &warn);
+  EXPECT_EQ(f.dims.x, 64);
+  EXPECT_EQ(f.dims.z, 1);
+  EXPECT_EQ(f.levels, 1);
+}
+
+TEST(VoxelGrid, TooLargeForTheGpuIsReducedWithAWarning) {
+  std::string warn;
+  VoxelGridLayout g = fit_voxel_grid(glm::vec3(0), glm::vec3(1), 512, 2048, &warn);
+  EXPECT_LE(6 * g.dims.x, 2048);
+  EXPECT_EQ(g.dims.x, 256);
+  EXPECT_NE(warn.find("using 256"), std::string::npos) << warn;
+}
+
+TEST(VoxelGrid, ScaleInvariant) {
+  std::string warn;
+  for (float k : {1e-3f, 1.0f, 1e4f}) {
+    VoxelGridLayout g = fit_voxel_grid(glm::vec3(-k), glm::vec3(k, 3 * k, k), 64, 2048, &warn);
+    EXPECT_EQ(g.dims, glm::ivec3(32, 64, 32)) << k;
+    EXPECT_NEAR(g.voxel_size / k, 4.0f * 1.02f / 64.0f, 1e-4f);
+  }
+}

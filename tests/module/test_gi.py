@@ -1,0 +1,233 @@
+"""Voxel cone traced global illumination (spec 5.3.6) on the real GL context. Grids stay small
+(16-64 voxels) so the suite runs in seconds on llvmpipe."""
+import math
+
+import numpy as np
+import pytest
+from native_scene import box, ortho_top_camera, pixel_of, plane_scene, quad, settings, vn
+
+SIZE = 64
+
+
+def cornell(red=(0.8, 0.05, 0.05), white=0.75, light_intensity=30.0):
+    """A 2 m room open towards +y... closed on 5 sides: red wall at x = -1, white elsewhere; a spot
+    under the ceiling pointing down. Camera: ortho, looking along +y through the open side."""
+    s = vn.Scene()
+    w = s.add_material(vn.Material(kd=(white,) * 3, ks=(0, 0, 0), f0=0.0))
+    r = s.add_material(vn.Material(kd=red, ks=(0, 0, 0), f0=0.0))
+    quad(s, [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], [0, 0, 1], w)      # floor
+    quad(s, [[-1, -1, 2], [-1, 1, 2], [1, 1, 2], [1, -1, 2]], [0, 0, -1], w)     # ceiling
+    quad(s, [[-1, 1, 0], [1, 1, 0], [1, 1, 2], [-1, 1, 2]], [0, -1, 0], w)       # back wall
+    quad(s, [[-1, -1, 0], [-1, 1, 0], [-1, 1, 2], [-1, -1, 2]], [1, 0, 0], r)    # red left wall
+    quad(s, [[1, -1, 0], [1, -1, 2], [1, 1, 2], [1, 1, 0]], [-1, 0, 0], w)       # right wall
+    s.add_light(vn.Light(position=(0, 0, 1.95), direction=(0, 0, -1), intensity=(light_intensity,) * 3,
+                         fov=math.radians(150), cone_cos=math.cos(math.radians(70)), radius=0.05))
+    s.world_color = (0.0, 0.0, 0.0)
+    view = np.array([[1, 0, 0, 0], [0, 0, 1, -1], [0, -1, 0, -5], [0, 0, 0, 1]], float)  # eye (0,-5,1) looking +y
+    near, far = 0.1, 10.0
+    proj = np.diag([1 / 1.05, 1 / 1.05, -2 / (far - near), 1.0])
+    proj[2, 3] = -(far + near) / (far - near)
+    s.camera = vn.Camera(view, proj, near, far, True)
+    return s
+
+
+def test_ao_floor_alone_is_unoccluded_and_darker_next_to_a_box(renderer):
+    st = settings(debug_view="ao", indirect_diffuse=False, indirect_specular=False,
+                  ambient_occlusion=True, voxel_resolution=32)
+    scene, m = plane_scene(4.0)
+    scene.camera = ortho_top_camera(4.0)
+    img, stats = renderer.render(scene, st, SIZE, SIZE)
+    assert stats["memory_bytes"].get("voxel_opacity", 0) > 0
+    assert "voxel_radiance" not in stats["memory_bytes"], "AO-only needs no emittance grid"
+    floor_ao = img[8:-8, 8:-8, 0]
+    assert floor_ao.min() > 0.97, floor_ao.min()
+
+    scene, m = plane_scene(4.0)
+    box(scene, (-0.5, -0.5, 0.0), (0.5, 0.5, 1.0), m)
+    scene.camera = ortho_top_camera(4.0)
+    img, _ = renderer.render(scene, st, SIZE, SIZE)
+    near = img[pixel_of(0.75, 0.0, 4.0, SIZE)][0]
+    far = img[pixel_of(3.0, 0.0, 4.0, SIZE)][0]
+    # measured on llvmpipe, 32 voxels: 0.90 at 0.25 m from the 1 m box, 1.0 at 2.5 m
+    assert near < far - 0.05, (near, far)
+    assert far > 0.95
+
+
+def mean_brightness(renderer, scene, **kw):
+    st = settings(voxel_resolution=32, diffuse_cones=9, **kw)
+    img, stats = renderer.render(scene, st, SIZE, SIZE)
+    assert np.isfinite(img).all()
+    return img[..., :3].mean(), img, stats
+
+
+def test_bounces_brighten_with_shrinking_increments_and_bounded_energy(renderer):
+    scene = cornell()
+    means = [mean_brightness(renderer, scene, bounces=b, indirect_specular=False)[0] for b in range(4)]
+    inc = np.diff(means)
+    assert (inc > 0).all(), means
+    assert inc[1] < inc[0] and inc[2] < inc[1], means
+    # Energy: with albedo <= 0.8 each bounce carries at most 0.8 of the one before (geometric bound),
+    # so all indirect light together stays below direct * 0.8 / (1 - 0.8).
+    assert inc[1] <= 0.8 * inc[0] * 1.05 and inc[2] <= 0.8 * inc[1] * 1.05, inc
+    assert means[3] - means[0] < means[0] * 4.0
+
+
+def test_colour_bleeding_reddens_the_white_wall_next_to_the_red_one(renderer):
+    scene = cornell()
+    _, off, _ = mean_brightness(renderer, scene, gi=False)
+    # HDR: the directly lit walls exceed 1, which LDR emittance would clip.
+    _, on, _ = mean_brightness(renderer, scene, bounces=1, indirect_specular=False, emittance_mode="hdr")
+    # the white back wall next to the red wall (x = -0.9 .. -0.7 m), middle height
+    region = (slice(SIZE // 2 - 8, SIZE // 2 + 8), slice(3, 10))
+    ratio_off = off[region][..., 0].mean() / max(off[region][..., 1].mean(), 1e-6)
+    ratio_on = on[region][..., 0].mean() / max(on[region][..., 1].mean(), 1e-6)
+    assert abs(ratio_off - 1.0) < 1e-3
+    # measured: 1.06-1.09 with direct light included (the indirect part alone is ~2x redder)
+    assert ratio_on > 1.04, ratio_on
+
+
+def test_debug_views_render_and_differ(renderer):
+    scene = cornell()
+    views = {}
+    for view in ("full", "direct", "ao", "indirect_diffuse", "indirect_specular", "albedo", "normal"):
+        _, img, _ = mean_brightness(renderer, scene, debug_view=view, bounces=1)
+        views[view] = img
+    full, direct = views["full"][..., :3], views["direct"][..., :3]
+    ind = views["indirect_diffuse"][..., :3]
+    assert full.mean() > direct.mean()
+    assert ind.mean() > 0.0
+    assert np.allclose(full, direct + ind + views["indirect_specular"][..., :3], atol=2e-3)
+    assert 0.0 < views["ao"][..., 0].mean() <= 1.0
+
+
+def test_emittance_modes_agree_in_range_and_hdr_keeps_bright_values(renderer):
+    grids = {}
+    for mode in ("ldr", "chdr", "hdr"):
+        scene = cornell(light_intensity=3.0)  # in range: emittance well below 1
+        renderer.render(scene, settings(emittance_mode=mode, voxel_resolution=16), 16, 16)
+        grids[mode] = renderer.read_voxels("radiance", 0)
+    occupied = grids["hdr"][..., 3] > 0
+    assert occupied.sum() > 100
+    for mode in ("ldr", "chdr"):
+        assert (grids[mode][..., 3] > 0).sum() == occupied.sum(), mode
+    hdr = grids["hdr"][occupied][:, :3]
+    # LDR: 8-bit moving average; CHDR: 8-bit colour * integer scale and the max, not the mean
+    assert np.abs(grids["ldr"][occupied][:, :3] - hdr).max() < 0.03
+    assert np.abs(grids["ldr"][occupied][:, :3].mean() - hdr.mean()) < 0.005
+    assert np.abs(grids["chdr"][occupied][:, :3].mean() - hdr.mean()) < 0.25 * hdr.mean() + 0.01
+
+    bright = {}
+    for mode in ("ldr", "hdr"):
+        renderer.render(cornell(light_intensity=3000.0), settings(emittance_mode=mode, voxel_resolution=16), 16, 16)
+        bright[mode] = renderer.read_voxels("radiance", 0)
+    assert bright["ldr"][..., :3].max() <= 1.0
+    assert bright["hdr"][..., :3].max() > 5.0
+
+
+def test_hdr_voxelization_is_deterministic(renderer):
+    runs = []
+    for _ in range(3):
+        renderer.render(cornell(), settings(emittance_mode="hdr", voxel_resolution=32), 16, 16)
+        runs.append(renderer.read_voxels("radiance", 0))
+    assert np.array_equal(runs[0], runs[1]) and np.array_equal(runs[1], runs[2])
+
+
+def thin_strip_scene(width):
+    """A long strip `width` wide lying diagonally in the XY plane at z = 0 (a wall seen from above)."""
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(0.5,) * 3, ks=(0, 0, 0)))
+    d = np.array([1.0, 1.0, 0.0]) / math.sqrt(2)
+    n = np.array([-d[1], d[0], 0.0])
+    a, b = -3.0 * d, 3.0 * d
+    h = 0.5 * width * n
+    quad(s, [a - h, b - h, b + h, a + h], [0, 0, 1], m)
+    # a frame so the grid is 8 m wide whatever the strip is
+    quad(s, [[-4, -4, -0.5], [-3.9, -4, -0.5], [-3.9, -3.9, -0.5], [-4, -3.9, -0.5]], [0, 0, 1], m)
+    quad(s, [[3.9, 3.9, 0.5], [4, 3.9, 0.5], [4, 4, 0.5], [3.9, 4, 0.5]], [0, 0, 1], m)
+    s.camera = ortho_top_camera(4.0)
+    return s
+
+
+def test_software_conservative_rasterization_closes_thin_walls(renderer):
+    voxel = 8.0 * 1.02 / 32
+    counts = {}
+    for mode in ("off", "software"):
+        st = settings(voxel_resolution=32, raster_mode=mode, debug_view="ao", indirect_diffuse=False,
+                      indirect_specular=False)
+        renderer.render(thin_strip_scene(0.1 * voxel), st, 16, 16)
+        grid = renderer.read_voxels("opacity", 0)
+        counts[mode] = int((grid[5, :, :, :, 3] > 0).sum())  # +z face: the strip's normal
+    # The diagonal crosses ~2 * 6 m / (voxel * sqrt 2) voxels; conservatively all of them.
+    expected = 6.0 * math.sqrt(2) / voxel
+    assert counts["software"] >= expected, counts
+    assert counts["off"] < 0.5 * counts["software"], counts
+
+
+def test_hardware_conservative_falls_back_to_software_with_a_warning(renderer):
+    st = settings(voxel_resolution=16, raster_mode="hardware")
+    _, stats = renderer.render(cornell(), st, 16, 16)
+    if renderer.info()["conservative_raster"] == "1":
+        pytest.skip("this GPU has hardware conservative rasterization")
+    assert any("conservative" in w for w in stats["warnings"]), stats["warnings"]
+
+
+def test_only_needed_voxel_textures_are_allocated(renderer):
+    scene = cornell()
+    _, stats = renderer.render(scene, settings(gi=False), 16, 16)
+    assert not any(k.startswith("voxel_") for k in stats["memory_bytes"])
+    _, stats = renderer.render(scene, settings(bounces=1, emittance_mode="ldr", voxel_resolution=16), 16, 16)
+    mem = stats["memory_bytes"]
+    assert "voxel_radiance" in mem and "voxel_normal" not in mem and "voxel_emittance_hdr_sums" not in mem
+    assert "voxel_opacity" not in mem, "the radiance grid's alpha is the opacity"
+    _, stats = renderer.render(scene, settings(bounces=3, emittance_mode="hdr", voxel_resolution=16), 16, 16)
+    mem = stats["memory_bytes"]
+    assert {"voxel_normal", "voxel_albedo", "voxel_radiance_bounce", "voxel_emittance_hdr_sums"} <= set(mem)
+    # 16^3 grid, 6 faces, RGBA16F with mips: 6 * 16^3 * 8 * (1 + 1/8 + 1/64 + ...)
+    assert mem["voxel_radiance"] == sum(6 * (16 >> l) ** 3 * 8 for l in range(5))
+
+
+def test_revoxelizes_only_when_inputs_change(renderer):
+    scene = cornell()
+    st = settings(voxel_resolution=16)
+    _, a = renderer.render(scene, st, 16, 16)
+    _, b = renderer.render(scene, st, 32, 32)   # another image size: same voxels
+    assert a["voxelized"] and not b["voxelized"]
+    scene.clear_lights()
+    scene.add_light(vn.Light(position=(0, 0, 1.9), intensity=(10,) * 3, fov=2.0))
+    _, c = renderer.render(scene, st, 16, 16)   # a light changed: re-voxelize
+    assert c["voxelized"]
+    st.voxel_resolution = 32
+    _, d = renderer.render(scene, st, 16, 16)
+    assert d["voxelized"] and d["voxel_dims"] == (32, 32, 32)
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e3])
+def test_gi_is_scale_invariant(renderer, scale):
+    def scaled(k):
+        s = vn.Scene()
+        w = s.add_material(vn.Material(kd=(0.75,) * 3, ks=(0, 0, 0), f0=0.0))
+        r = s.add_material(vn.Material(kd=(0.8, 0.05, 0.05), ks=(0, 0, 0), f0=0.0))
+        quad(s, (np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]]) * k).tolist(), [0, 0, 1], w)
+        quad(s, (np.array([[-1, -1, 0], [-1, 1, 0], [-1, 1, 2], [-1, -1, 2]]) * k).tolist(), [1, 0, 0], r)
+        s.add_light(vn.Light(position=(0, 0, 1.9 * k), intensity=(30 * k * k,) * 3, fov=2.5, radius=0.05 * k))
+        s.camera = ortho_top_camera(1.0 * k, height=3.0 * k)
+        return s
+    st = settings(voxel_resolution=32, bounces=1, indirect_specular=False)
+    ref, _ = renderer.render(scaled(1.0), st, 32, 32)
+    img, _ = renderer.render(scaled(scale), st, 32, 32)
+    assert np.isfinite(img).all()
+    assert abs(img[..., :3].mean() - ref[..., :3].mean()) < 0.02 * ref[..., :3].mean()
+
+
+def test_gi_settings_at_their_bounds_give_finite_images(renderer):
+    scene = cornell(light_intensity=1e6)
+    for kw in [dict(voxel_resolution=16, diffuse_cones=1, step_scale=4.0, opacity_threshold=1.0),
+               dict(voxel_resolution=16, diffuse_cones=16, step_scale=0.05, mip_bias=8.0, max_distance=0.01),
+               dict(voxel_resolution=16, emittance_mode="chdr", bounces=4, mip_bias=-8.0),
+               dict(voxel_resolution=16, emittance_mode="hdr", bounces=2, specular_aperture_max=2.9)]:
+        img, _ = renderer.render(scene, settings(**kw), 16, 16)
+        assert np.isfinite(img).all() and img.max() <= 65504.0, kw
+    with pytest.raises(ValueError, match="voxel_resolution"):
+        renderer.render(scene, settings(voxel_resolution=8), 16, 16)
+    with pytest.raises(ValueError, match="diffuse_cones"):
+        renderer.render(scene, settings(diffuse_cones=7), 16, 16)
