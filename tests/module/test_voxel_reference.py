@@ -1,0 +1,148 @@
+"""CPU references of the mip pre-integration (spec eq. 5.5-5.6) and of the cone tracer (Listings
+10-16) on a small grid, against what the GPU computed."""
+import math
+
+import numpy as np
+import pytest
+from native_scene import box, quad, settings, vn
+
+RES = 16
+
+
+def scene():
+    s = vn.Scene()
+    w = s.add_material(vn.Material(kd=(0.7, 0.7, 0.7), ks=(0, 0, 0), f0=0.0))
+    r = s.add_material(vn.Material(kd=(0.8, 0.1, 0.1), ks=(0, 0, 0), f0=0.0, emission=(0.2, 0.0, 0.3)))
+    quad(s, [[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], [0, 0, 1], w)
+    quad(s, [[-1, -1, 0], [-1, 1, 0], [-1, 1, 2], [-1, -1, 2]], [1, 0, 0], r)
+    box(s, (-0.3, -0.2, 0.0), (0.3, 0.4, 0.9), w)
+    # a tilted panel, so faces other than the axis ones carry data
+    quad(s, [[0.4, -0.8, 0.2], [0.9, -0.3, 0.2], [0.9, -0.3, 1.2], [0.4, -0.8, 1.2]],
+         [-0.7071, 0.7071, 0.0], r)
+    s.add_light(vn.Light(position=(0.2, -0.3, 1.9), direction=(0, 0, -1), intensity=(4,) * 3, fov=2.6))
+    view = np.eye(4)
+    view[2, 3] = -5
+    proj = np.diag([1.0, 1.0, -0.2, 1.0])
+    s.camera = vn.Camera(view, proj, 0.1, 10.0, True)
+    return s
+
+
+@pytest.fixture(scope="module")
+def grid(renderer):
+    renderer.render(scene(), settings(voxel_resolution=RES, emittance_mode="hdr", bounces=1), 8, 8)
+    info = renderer.voxel_grid()
+    mips = [renderer.read_voxels("radiance", m) for m in range(info["levels"])]
+    return info, mips
+
+
+def prefilter(level):
+    """One level of directional pre-integration: [6, Z, Y, X, 4] -> [6, Z/2, Y/2, X/2, 4]."""
+    out = []
+    for face in range(6):
+        g = level[face]
+        axis = {0: 2, 1: 1, 2: 0}[face // 2]  # array axis of x, y, z in [Z, Y, X]
+        lo = np.take(g, range(0, g.shape[axis], 2), axis=axis)
+        hi = np.take(g, range(1, g.shape[axis], 2), axis=axis)
+        front, back = (lo, hi) if face % 2 == 0 else (hi, lo)
+        comp = np.empty_like(front)
+        comp[..., 3] = front[..., 3] + (1 - front[..., 3]) * back[..., 3]
+        comp[..., :3] = front[..., :3] + (1 - front[..., 3:4]) * back[..., :3]
+        # average the 2x2 pairs across the other two axes
+        for other in (a for a in range(3) if a != axis):
+            comp = 0.5 * (np.take(comp, range(0, comp.shape[other], 2), axis=other) +
+                          np.take(comp, range(1, comp.shape[other], 2), axis=other))
+        out.append(comp)
+    return np.stack(out)
+
+
+def test_mip_pre_integration_matches_cpu_reference(grid):
+    info, mips = grid
+    assert info["levels"] >= 4
+    assert (mips[0][..., 3] > 0).sum() > 200
+    for level in range(len(mips) - 1):
+        ref = prefilter(mips[level])
+        got = mips[level + 1]
+        assert got.shape == ref.shape
+        # RGBA16F storage: relative 2^-11, plus a little absolute slack
+        assert np.allclose(got, ref, rtol=2e-3, atol=1e-4), (level, np.abs(got - ref).max())
+
+
+def sample_level(level, tc, face):
+    """GL trilinear fetch of one face of a packed [6, Z, Y, X, 4] level at tc in [0, 1]^3
+    (CLAMP_TO_EDGE, texel centres at (i + 0.5) / n), after the tracer's half-voxel face clamp."""
+    g = level[face]
+    nz, ny, nx = g.shape[:3]
+    n = np.array([nx, ny, nz], float)
+    c = np.clip(tc, 0.5 / n, 1 - 0.5 / n)
+    p = c * n - 0.5
+    i0 = np.floor(p).astype(int)
+    f = p - i0
+    acc = np.zeros(4)
+    for dz in (0, 1):
+        for dy in (0, 1):
+            for dx in (0, 1):
+                w = (f[0] if dx else 1 - f[0]) * (f[1] if dy else 1 - f[1]) * (f[2] if dz else 1 - f[2])
+                x = min(max(i0[0] + dx, 0), nx - 1)
+                y = min(max(i0[1] + dy, 0), ny - 1)
+                z = min(max(i0[2] + dz, 0), nz - 1)
+                acc += w * g[z, y, x]
+    return acc
+
+
+def sample(mips, tc, d, lod):
+    def one(level):
+        w = d * d
+        faces = (0 if d[0] >= 0 else 1, 2 if d[1] >= 0 else 3, 4 if d[2] >= 0 else 5)
+        return sum(w[k] * sample_level(mips[level], tc, faces[k]) for k in range(3))
+    lo = math.floor(lod)
+    a = one(lo)
+    if lo == lod:
+        return a
+    return a + (one(lo + 1) - a) * (lod - lo)
+
+
+def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, threshold=0.95):
+    v = info["voxel_size"]
+    o = np.array(info["origin"])
+    extent = np.array(info["dims"], float) * v
+    min_dist = v / max(abs(d).max(), 1e-6)
+    dist, step = min_dist, min_dist
+    rad, op = np.zeros(3), 0.0
+    for _ in range(512):
+        if dist > max_dist or op >= threshold:
+            break
+        tc = (origin + d * dist - o) / extent
+        if (tc < 0).any() or (tc > 1).any():
+            break
+        diam = max(dist * ratio, min_dist)
+        lod = min(max(math.log2(diam / min_dist), 0.0), info["levels"] - 1)
+        s = sample(mips, tc, d, lod)
+        a = 1 - (1 - min(max(s[3], 0), 1)) ** (step / diam)
+        e = s[:3] * (a / s[3]) if s[3] > 1e-6 else np.zeros(3)
+        rad += (1 - op) * e
+        op += (1 - op) * a
+        nxt = diam * step_scale
+        dist += nxt
+        step = nxt
+    return np.array([*rad, op])
+
+
+def test_cone_tracer_matches_cpu_reference(renderer, grid):
+    info, mips = grid
+    rng = np.random.default_rng(3)
+    origins, dirs, ratios = [], [], []
+    for _ in range(48):
+        origins.append(rng.uniform([-0.8, -0.8, 0.1], [0.8, 0.8, 1.6]))
+        d = rng.normal(size=3)
+        dirs.append(d / np.linalg.norm(d))
+        ratios.append(rng.choice([0.1, 0.5, 1.04, 2.0]))
+    origins, dirs, ratios = (np.array(a, np.float32) for a in (origins, dirs, ratios))
+    max_dist = 3.0
+    gpu = renderer.trace_cones(origins, dirs, ratios, max_dist)
+    cpu = np.array([cpu_cone_trace(info, mips, origins[i].astype(float), dirs[i].astype(float),
+                                   float(ratios[i]), max_dist) for i in range(len(origins))])
+    assert (cpu[:, 3] > 0.05).sum() > 10, "the probes should hit something"
+    # llvmpipe filters with reduced-precision weights: allow 1 % of the range
+    err = np.abs(gpu - cpu)
+    assert err[:, 3].max() < 0.02, err[:, 3].max()
+    assert err[:, :3].max() < 0.02 * max(cpu[:, :3].max(), 0.1), err[:, :3].max()
