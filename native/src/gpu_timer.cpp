@@ -23,6 +23,7 @@ void GpuTimers::end(const std::string& pass) {
 
 void GpuTimers::resolve() {
   for (auto& [name, p] : passes_) {
+    p.in_last_frame = p.pending;
     if (!p.pending) continue;
     GLuint64 t0 = 0, t1 = 0;
     glGetQueryObjectui64v(p.queries[0], GL_QUERY_RESULT, &t0);
@@ -50,7 +51,7 @@ std::map<std::string, double> GpuTimers::median_ms() const {
 std::map<std::string, double> GpuTimers::last_ms() const {
   std::map<std::string, double> out;
   for (const auto& [name, p] : passes_)
-    if (p.count > 0) out[name] = p.last;
+    if (p.in_last_frame) out[name] = p.last;
   return out;
 }
 

@@ -19,6 +19,7 @@ class GpuTimers {
   void resolve();
   // Median of the last 32 readings per pass, in milliseconds.
   std::map<std::string, double> median_ms() const;
+  // Passes that ran in the latest frame, in milliseconds.
   std::map<std::string, double> last_ms() const;
 
  private:
@@ -29,6 +30,7 @@ class GpuTimers {
     int count = 0;
     int next = 0;
     double last = 0.0;
+    bool in_last_frame = false;  // measured by the latest resolve()
   };
   std::map<std::string, Pass> passes_;
 };

@@ -17,7 +17,8 @@ Renderer::Renderer()
       geometry_pass_(shaders_),
       deferred_pass_(shaders_),
       voxel_pass_(shaders_),
-      frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)) {
+      frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)),
+      debug_fbo_(make_framebuffer()) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   check_gl("renderer setup");
@@ -112,6 +113,23 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   timers_.begin("deferred");
   deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_fbo_.get(), width, height);
   timers_.end("deferred");
+  const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
+                          settings.debug_view == DebugView::VoxelEmittance ||
+                          settings.debug_view == DebugView::VoxelNormal;
+  if (voxel_view && voxel_pass_.needs().any) {
+    timers_.begin("voxel_debug");
+    // Voxels drawn over the world colour with their own depth (the G-buffer's, cleared).
+    glBindFramebuffer(GL_FRAMEBUFFER, debug_fbo_.get());
+    glNamedFramebufferTexture(debug_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+    glNamedFramebufferTexture(debug_fbo_.get(), GL_DEPTH_ATTACHMENT, gbuffer_.depth.get(), 0);
+    glViewport(0, 0, width, height);
+    const float far_depth = 0.0f;
+    glm::vec4 bg = fu.world_color;
+    glClearNamedFramebufferfv(debug_fbo_.get(), GL_COLOR, 0, &bg.x);
+    glClearNamedFramebufferfv(debug_fbo_.get(), GL_DEPTH, 0, &far_depth);
+    voxel_pass_.draw_debug(settings);
+    timers_.end("voxel_debug");
+  }
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);
 

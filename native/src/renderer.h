@@ -46,6 +46,7 @@ class Renderer {
   GlFramebuffer color_fbo_;
   int color_w_ = 0, color_h_ = 0;
   GlBuffer frame_ubo_;
+  GlFramebuffer debug_fbo_;
   GpuTimers timers_;
 };
 

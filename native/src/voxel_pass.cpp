@@ -51,6 +51,9 @@ VoxelPass::VoxelPass(const ShaderLibrary& shaders)
       voxelize_program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
                                                {GL_GEOMETRY_SHADER, "voxelize.geom"},
                                                {GL_FRAGMENT_SHADER, "voxelize.frag"}})),
+      debug_program_(shaders.build_program({{GL_VERTEX_SHADER, "voxel_debug.vert"},
+                                            {GL_GEOMETRY_SHADER, "voxel_debug.geom"},
+                                            {GL_FRAGMENT_SHADER, "voxel_debug.frag"}})),
       ubo_(make_buffer(sizeof(interop::VoxelUniforms), nullptr)),
       empty_fbo_(make_framebuffer()),
       trace_sampler_(make_sampler()) {
@@ -59,6 +62,9 @@ VoxelPass::VoxelPass(const ShaderLibrary& shaders)
   for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
     glSamplerParameteri(trace_sampler_.get(), w, GL_CLAMP_TO_EDGE);
   hw_conservative_ = epoxy_has_gl_extension("GL_NV_conservative_raster");
+  GLuint vao = 0;
+  glCreateVertexArrays(1, &vao);
+  empty_vao_.reset(vao);
 }
 
 GLuint VoxelPass::program(const std::string& file, const std::string& defines) {
@@ -79,6 +85,7 @@ VoxelPass::Needs VoxelPass::needs_of(const Settings& s) {
                s.debug_view == DebugView::VoxelEmittance || s.debug_view == DebugView::VoxelNormal;
   n.opacity = !n.radiance && (s.ambient_occlusion || s.debug_view == DebugView::AmbientOcclusion || voxel_view);
   n.bounce = n.radiance && s.bounces >= 2;
+  n.normals = n.bounce || s.debug_view == DebugView::VoxelNormal;
   n.any = n.radiance || n.opacity;
   return n;
 }
@@ -86,6 +93,7 @@ VoxelPass::Needs VoxelPass::needs_of(const Settings& s) {
 void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Needs& n) {
   bool same = allocated_ && layout_.dims == g.dims && layout_.levels == g.levels &&
               needs_.radiance == n.radiance && needs_.opacity == n.opacity && needs_.bounce == n.bounce &&
+              needs_.normals == n.normals &&
               allocated_settings_.emittance_mode == s.emittance_mode;
   layout_ = g;
   if (same) return;
@@ -110,6 +118,8 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
     if (n.bounce) {
       radiance2_ = make_3d(fmt, packed, g.levels);
       memory_["radiance_bounce"] = bytes_3d(packed, g.levels, texel);
+    }
+    if (n.normals) {
       direct_ = make_3d(GL_RGBA16F, packed, 1);
       memory_["direct"] = bytes_3d(packed, 1, 8);
       normal_ = make_3d(GL_RGBA8, packed, 1);
@@ -146,7 +156,7 @@ void VoxelPass::upload_uniforms(const Settings& s, int pass_value) {
   if (s.indirect_specular) flags |= VCT_GI_SPECULAR;
   if (s.ambient_occlusion) flags |= VCT_GI_AO;
   if (needs_.radiance) flags |= VCT_GI_RADIANCE;
-  if (needs_.bounce) flags |= VCT_GI_NORMALS;
+  if (needs_.normals) flags |= VCT_GI_NORMALS;
   RasterMode raster = s.raster_mode;
   if (raster == RasterMode::Hardware && !hw_conservative_) raster = RasterMode::Software;
   u.modes = glm::ivec4(static_cast<int>(s.emittance_mode), static_cast<int>(raster), flags, s.diffuse_cones);
@@ -196,7 +206,8 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
   append(key, g.voxel_size);
   for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode), s.bounces,
                  s.diffuse_cones, s.shadow_map_size, static_cast<int>(s.shadow_filter),
-                 static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce)})
+                 static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce),
+                 static_cast<int>(n.normals)})
     append(key, v);
   for (auto v : {s.step_scale, s.opacity_threshold, s.mip_bias, s.max_distance, s.shadow_bias_constant,
                  s.shadow_bias_normal})
@@ -330,6 +341,28 @@ void VoxelPass::bounce(const Settings& s, GLuint from, GLuint to, bool rgba8) {
   glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+}
+
+void VoxelPass::draw_debug(const Settings& s) {
+  int attribute = s.debug_view == DebugView::VoxelOpacity ? 0 : (s.debug_view == DebugView::VoxelEmittance ? 1 : 2);
+  int mip = std::clamp(s.voxel_debug_mip, 0, layout_.levels - 1);
+  glm::ivec3 d = glm::max(layout_.dims >> mip, glm::ivec3(1));
+  interop::VoxelUniforms u{};
+  glGetNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+  u.trace2.w = static_cast<float>(mip);
+  glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+  glUseProgram(debug_program_.get());
+  glUniform1i(0, attribute);
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, traced_);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+  glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, normal_.get());
+  glBindVertexArray(empty_vao_.get());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_CULL_FACE);
+  glDrawArrays(GL_POINTS, 0, d.x * d.y * d.z);
+  check_gl("voxel visualization");
 }
 
 void VoxelPass::bind_for_tracing() const {

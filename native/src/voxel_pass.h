@@ -22,7 +22,8 @@ class VoxelPass {
     bool any = false;        // GI on with something to trace
     bool radiance = false;   // emittance grid (indirect diffuse/specular)
     bool opacity = false;    // opacity-only grid (AO without emittance)
-    bool bounce = false;     // bounce passes (normals, albedo, direct copy, second grid)
+    bool bounce = false;     // bounce passes (second grid)
+    bool normals = false;    // averaged normals, albedo and a direct copy (bounces, normal view)
   };
   static Needs needs_of(const Settings& s);
 
@@ -37,6 +38,9 @@ class VoxelPass {
   std::map<std::string, size_t> memory_bytes() const { return memory_; }
   const std::string& warning() const { return warning_; }
   bool hardware_conservative() const { return hw_conservative_; }
+
+  // Voxel visualization (spec 5.3.6.13) into the bound framebuffer, with its own depth test.
+  void draw_debug(const Settings& s);
 
   // Read-back for tests and tools: level `mip` of the traced radiance ("radiance": rgba) or of the
   // opacity grid ("opacity"), as floats [Z][Y][6X][4]; returns the dims of that level.
@@ -55,7 +59,8 @@ class VoxelPass {
   void bounce(const Settings& s, GLuint from, GLuint to, bool rgba8);
 
   const ShaderLibrary& shaders_;
-  GlProgram voxelize_program_, probe_program_;
+  GlProgram voxelize_program_, debug_program_;
+  GlVertexArray empty_vao_;
   std::map<std::string, GlProgram> programs_;  // compute variants, built on first use
   GLuint program(const std::string& file, const std::string& defines);
 

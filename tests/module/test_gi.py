@@ -231,3 +231,22 @@ def test_gi_settings_at_their_bounds_give_finite_images(renderer):
         renderer.render(scene, settings(voxel_resolution=8), 16, 16)
     with pytest.raises(ValueError, match="diffuse_cones"):
         renderer.render(scene, settings(diffuse_cones=7), 16, 16)
+
+
+@pytest.mark.parametrize("view", ["voxel_opacity", "voxel_emittance", "voxel_normal"])
+def test_voxel_visualization_draws_voxel_faces(renderer, view):
+    scene = cornell()
+    img, stats = renderer.render(scene, settings(voxel_resolution=16, debug_view=view, emittance_mode="hdr"), 32, 32)
+    assert "voxel_debug" in stats["timings_ms"]
+    assert np.isfinite(img).all()
+    covered = (np.abs(img[..., :3] - 0.0).sum(-1) > 1e-4).mean()
+    assert covered > 0.5, covered  # the back wall's voxels fill most of the view
+    if view == "voxel_normal":
+        # the back wall faces -y: encoded normal (0.5, 0, 0.5)
+        assert np.allclose(img[16, 16, :3], [0.5, 0.0, 0.5], atol=0.02)
+    if view != "voxel_emittance":
+        return
+    # coarser mips: bigger voxels with pre-filtered values
+    img2, _ = renderer.render(scene, settings(voxel_resolution=16, debug_view=view, emittance_mode="hdr",
+                                              voxel_debug_mip=2), 32, 32)
+    assert not np.array_equal(img, img2)
