@@ -296,7 +296,8 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("max_distance", &Settings::max_distance)
       .def_readwrite("specular_aperture_max", &Settings::specular_aperture_max)
       .def_readwrite("ao_distance_scale", &Settings::ao_distance_scale)
-      .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip);
+      .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip)
+      .def_readwrite("progressive", &Settings::progressive);
 
   py::class_<PyScene>(m, "Scene")
       .def(py::init<>())
@@ -410,6 +411,8 @@ PYBIND11_MODULE(vct_native, m) {
             stats["shadow_maps"] = res.shadow_maps;
             stats["uploaded"] = res.uploaded;
             stats["voxelized"] = res.voxelized;
+            stats["converged"] = res.converged;
+            stats["bounces_done"] = res.bounces_done;
             stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);
             stats["voxel_size"] = res.voxel_size;
             stats["warnings"] = res.warnings;

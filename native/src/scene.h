@@ -89,7 +89,7 @@ struct Settings {
   bool indirect_specular = true;
   bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion
   int diffuse_cones = 9;             // 1, 5, 9 or 16
-  int bounces = 1;                   // voxel bounce passes before shading (0 = one bounce, from the gather)
+  int bounces = 1;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
   float step_scale = 0.5f;
   float opacity_threshold = 0.95f;
   float mip_bias = 0.0f;
@@ -97,6 +97,9 @@ struct Settings {
   float specular_aperture_max = 0.6f;  // widest indirect specular cone (rad), for Ns = 1
   float ao_distance_scale = 1.0f;    // AO weight falloff distance, in grid extents
   int voxel_debug_mip = 0;
+  // Viewport: at most one bounce pass per frame (spec 5.3.6.11, Figure 5.24); the image converges
+  // over the following frames. Final renders run every bounce before shading.
+  bool progressive = false;
 };
 
 struct Scene {

@@ -94,7 +94,8 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
   bool same = allocated_ && layout_.dims == g.dims && layout_.levels == g.levels &&
               needs_.radiance == n.radiance && needs_.opacity == n.opacity && needs_.bounce == n.bounce &&
               needs_.normals == n.normals &&
-              allocated_settings_.emittance_mode == s.emittance_mode;
+              allocated_settings_.emittance_mode == s.emittance_mode &&
+              (!n.bounce || allocated_settings_.progressive == s.progressive);
   layout_ = g;
   if (same) return;
   release();
@@ -103,9 +104,13 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
   if (n.radiance) {
     GLenum fmt = ldr ? GL_RGBA8 : GL_RGBA16F;
     size_t texel = ldr ? 4 : 8;
-    radiance_ = make_3d(fmt, packed, g.levels);
+    int grids = n.bounce ? (s.progressive ? 3 : 2) : 1;
+    for (int i = 0; i < grids; ++i) {
+      grids_[i] = make_3d(fmt, packed, g.levels);
+      if (ldr) grid_views_[i] = make_view(grids_[i], GL_R32UI);
+    }
     memory_["radiance"] = bytes_3d(packed, g.levels, texel);
-    if (ldr) radiance_view_ = make_view(radiance_, GL_R32UI);
+    if (grids > 1) memory_["radiance_bounce"] = (grids - 1) * bytes_3d(packed, g.levels, texel);
     if (s.emittance_mode == EmittanceMode::Chdr) {
       chdr_packed_ = make_3d(GL_R32UI, packed, 1);
       memory_["emittance_chdr"] = bytes_3d(packed, 1, 4);
@@ -114,10 +119,6 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
       hdr_bytes_ = static_cast<size_t>(packed.x) * packed.y * packed.z * VCT_HDR_WORDS * 4;
       hdr_sums_ = make_buffer(hdr_bytes_, nullptr);
       memory_["emittance_hdr_sums"] = hdr_bytes_;
-    }
-    if (n.bounce) {
-      radiance2_ = make_3d(fmt, packed, g.levels);
-      memory_["radiance_bounce"] = bytes_3d(packed, g.levels, texel);
     }
     if (n.normals) {
       direct_ = make_3d(GL_RGBA16F, packed, 1);
@@ -169,7 +170,12 @@ void VoxelPass::upload_uniforms(const Settings& s, int pass_value) {
 }
 
 void VoxelPass::release() {
-  radiance_.reset(); radiance_view_.reset(); radiance2_.reset(); chdr_packed_.reset(); opacity_.reset();
+  for (auto& t : grids_) t.reset();
+  for (auto& t : grid_views_) t.reset();
+  display_ = chain_ = -1;
+  chain_bounces_ = 0;
+  display_complete_ = false;
+  chdr_packed_.reset(); opacity_.reset();
   direct_.reset(); normal_.reset(); normal_view_.reset(); albedo_.reset(); albedo_view_.reset();
   hdr_sums_.reset();
   memory_.clear();
@@ -216,48 +222,80 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
 
   allocate(g, s, n);
   upload_uniforms(s, 0);
-  if (key == key_) return false;
-
+  target_bounces_ = std::max(s.bounces, 1);
+  progressive_ = s.progressive;
   const bool ldr = s.emittance_mode == EmittanceMode::Ldr;
-  timers.begin("voxelize");
-  voxelize(scene, shadows, s);
-  timers.end("voxelize");
-  timers.begin("voxel_fixup");
-  if (n.radiance) fixup(s);
-  timers.end("voxel_fixup");
-  timers.begin("voxel_mips");
-  if (n.radiance) build_mips(radiance_.get(), false, ldr);
-  if (n.opacity) build_mips(opacity_.get(), true, false);
-  timers.end("voxel_mips");
-  traced_ = n.radiance ? radiance_.get() : opacity_.get();
-  if (n.bounce) {
-    timers.begin("voxel_bounce");
-    GLuint from = radiance_.get(), to = radiance2_.get();
-    for (int b = 1; b < s.bounces; ++b) {
-      bounce(s, from, to, ldr);
-      build_mips(to, false, ldr);
-      std::swap(from, to);
+  bool changed = key != key_;
+  if (changed) {
+    // Voxelize into a grid that is not on display (progressive) or into grid 0.
+    int target = 0;
+    if (n.radiance && progressive_ && n.bounce && display_ >= 0) target = free_grid();
+    timers.begin("voxelize");
+    voxelize(scene, shadows, s, target);
+    timers.end("voxelize");
+    timers.begin("voxel_fixup");
+    if (n.radiance) fixup(s, target);
+    timers.end("voxel_fixup");
+    timers.begin("voxel_mips");
+    if (n.radiance) build_mips(grids_[target].get(), false, ldr);
+    if (n.opacity) build_mips(opacity_.get(), true, false);
+    timers.end("voxel_mips");
+    key_ = std::move(key);
+    if (n.radiance) {
+      chain_ = target;
+      chain_bounces_ = 1;
+      // Until a complete result exists, show the chain as it grows.
+      if (display_ < 0 || !display_complete_ || target_bounces_ == 1) {
+        display_ = chain_;
+        display_complete_ = target_bounces_ == 1;
+      }
     }
-    traced_ = from;
-    timers.end("voxel_bounce");
   }
-  key_ = std::move(key);
+  // Progressive: voxelization and bounce passes never share a frame (spec 7.1, Figure 5.24).
+  if (n.radiance && n.bounce && chain_bounces_ < target_bounces_ && !(progressive_ && changed)) {
+    timers.begin("voxel_bounce");
+    // Final renders: every bounce now. Progressive: one bounce pass per frame.
+    do {
+      int to = free_grid();
+      bounce(s, grids_[chain_].get(), grids_[to].get(), ldr);
+      build_mips(grids_[to].get(), false, ldr);
+      chain_ = to;
+      ++chain_bounces_;
+      if (!display_complete_) display_ = chain_;
+    } while (!progressive_ && chain_bounces_ < target_bounces_);
+    if (chain_bounces_ >= target_bounces_) {
+      display_ = chain_;
+      display_complete_ = true;
+    }
+    timers.end("voxel_bounce");
+    changed = true;
+  }
+  traced_ = n.radiance ? grids_[display_].get() : opacity_.get();
   check_gl("voxel passes");
-  return true;
+  return changed;
 }
 
-void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s) {
+int VoxelPass::free_grid() const {
+  for (int i = 0; i < 3; ++i)
+    if (grids_[i] && i != display_ && i != chain_) return i;
+  // Two grids (final render): the one that is not the chain's head.
+  for (int i = 0; i < 3; ++i)
+    if (grids_[i] && i != chain_) return i;
+  return 0;
+}
+
+void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s, int target) {
   const GLuint zero = 0;
   if (opacity_) glClearTexImage(opacity_.get(), 0, GL_RED, GL_UNSIGNED_BYTE, &zero);
-  if (radiance_) glClearTexImage(radiance_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (needs_.radiance) glClearTexImage(grids_[target].get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (chdr_packed_) glClearTexImage(chdr_packed_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (normal_) glClearTexImage(normal_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (albedo_) glClearTexImage(albedo_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (hdr_sums_) glClearNamedBufferData(hdr_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 
   if (opacity_) glBindImageTexture(VCT_IMG_OPACITY, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8);
-  if (s.emittance_mode == EmittanceMode::Ldr && radiance_view_)
-    glBindImageTexture(VCT_IMG_EMITTANCE, radiance_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (s.emittance_mode == EmittanceMode::Ldr && grid_views_[target])
+    glBindImageTexture(VCT_IMG_EMITTANCE, grid_views_[target].get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (chdr_packed_)
     glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (normal_view_)
@@ -292,15 +330,15 @@ void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const
   glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
 }
 
-void VoxelPass::fixup(const Settings& s) {
+void VoxelPass::fixup(const Settings& s, int target) {
   const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_FIXUP_LDR\n"
                        : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
                                                                  : "#define VCT_FIXUP_HDR\n";
   glUseProgram(program("voxel_fixup.comp", define));
   if (s.emittance_mode == EmittanceMode::Ldr)
-    glBindImageTexture(VCT_IMG_EMITTANCE, radiance_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+    glBindImageTexture(VCT_IMG_EMITTANCE, grid_views_[target].get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   else
-    glBindImageTexture(VCT_IMG_MIP_DST, radiance_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glBindImageTexture(VCT_IMG_MIP_DST, grids_[target].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   if (chdr_packed_)
     glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (direct_) glBindImageTexture(VCT_IMG_DIRECT, direct_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);

@@ -2,6 +2,7 @@
 // pre-integration -> bounces. Allocates only what the settings need and re-voxelizes only when the
 // scene, the lights or the voxel settings changed.
 #pragma once
+#include <array>
 #include <map>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ class VoxelPass {
   const Needs& needs() const { return needs_; }
   std::map<std::string, size_t> memory_bytes() const { return memory_; }
   const std::string& warning() const { return warning_; }
+  // Bounces the displayed grid holds, and whether the display has reached the target.
+  int bounces_done() const { return display_complete_ ? target_bounces_ : chain_bounces_; }
+  bool converged() const { return !needs_.radiance || (display_complete_ && chain_ == display_); }
   bool hardware_conservative() const { return hw_conservative_; }
 
   // Voxel visualization (spec 5.3.6.13) into the bound framebuffer, with its own depth test.
@@ -53,9 +57,10 @@ class VoxelPass {
   void release();
   void allocate(const VoxelGridLayout& layout, const Settings& s, const Needs& n);
   void upload_uniforms(const Settings& s, int pass_value);
-  void voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s);
-  void fixup(const Settings& s);
+  void voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s, int target);
+  void fixup(const Settings& s, int target);
   void build_mips(GLuint texture, bool opacity_only, bool rgba8);
+  int free_grid() const;
   void bounce(const Settings& s, GLuint from, GLuint to, bool rgba8);
 
   const ShaderLibrary& shaders_;
@@ -71,10 +76,19 @@ class VoxelPass {
   Needs needs_;
   Settings allocated_settings_;
   bool allocated_ = false;
+  int target_bounces_ = 1;
+  bool progressive_ = false;
   bool hw_conservative_ = false;
   std::string warning_;
   // Textures (each exists only when needed).
-  GlTexture radiance_, radiance_view_, radiance2_;  // traced grid (+ r32ui view for LDR atomics), ping-pong
+  // Traced radiance grids (+ r32ui views for LDR atomics). Final renders use two (ping-pong
+  // bounces); progressive ones three (spec Figure 5.24): one complete grid keeps being shown while
+  // the other two carry the new bounce chain, one bounce pass per frame.
+  std::array<GlTexture, 3> grids_, grid_views_;
+  int display_ = -1;         // grid the deferred pass reads
+  int chain_ = -1;           // newest grid of the bounce chain in progress
+  int chain_bounces_ = 0;    // bounces that grid holds (1 = direct emittance only)
+  bool display_complete_ = false;
   GlTexture chdr_packed_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
   GlBuffer hdr_sums_;
   size_t hdr_bytes_ = 0;

@@ -250,3 +250,37 @@ def test_voxel_visualization_draws_voxel_faces(renderer, view):
     img2, _ = renderer.render(scene, settings(voxel_resolution=16, debug_view=view, emittance_mode="hdr",
                                               voxel_debug_mip=2), 32, 32)
     assert not np.array_equal(img, img2)
+
+
+def test_progressive_bounces_converge_one_pass_per_frame_without_dropping_back(renderer):
+    scene = cornell()
+    target = 3
+    st = settings(voxel_resolution=16, bounces=target, emittance_mode="hdr", progressive=True,
+                  indirect_specular=False)
+    frames = [renderer.render(scene, st, 32, 32) for _ in range(4)]
+    done = [f[1]["bounces_done"] for f in frames]
+    conv = [f[1]["converged"] for f in frames]
+    assert done == [1, 2, 3, 3] and conv == [False, False, True, True], (done, conv)
+    means = [f[0][..., :3].mean() for f in frames]
+    assert means[0] < means[1] < means[2] and means[3] == means[2]
+    assert not frames[3][1]["voxelized"], "converged: no more voxel work"
+    # The same light through the final-render path gives the same image.
+    final, stats = renderer.render(scene, settings(voxel_resolution=16, bounces=target, emittance_mode="hdr",
+                                                   indirect_specular=False), 32, 32)
+    assert stats["converged"] and stats["bounces_done"] == target
+    assert np.allclose(final, frames[3][0], rtol=1e-5, atol=1e-6)
+    # A light change re-voxelizes, but the display keeps the last complete result (three grids)
+    # until the new chain is complete: brightness does not fall back to one bounce.
+    for _ in range(3):  # back on the progressive path (re-allocated for three grids): converge
+        _, stats = renderer.render(scene, st, 32, 32)
+    assert stats["converged"]
+    scene.clear_lights()
+    scene.add_light(vn.Light(position=(0.2, 0, 1.9), direction=(0, 0, -1), intensity=(30,) * 3,
+                             fov=math.radians(150), cone_cos=math.cos(math.radians(70))))
+    img, s1 = renderer.render(scene, st, 32, 32)
+    assert s1["voxelized"] and not s1["converged"] and s1["bounces_done"] == target
+    assert img[..., :3].mean() > 0.9 * means[2]
+    _, s2 = renderer.render(scene, st, 32, 32)
+    _, s3 = renderer.render(scene, st, 32, 32)
+    assert s3["converged"]
+    assert s1["memory_bytes"]["voxel_radiance_bounce"] == 2 * s1["memory_bytes"]["voxel_radiance"]
