@@ -34,6 +34,7 @@ class Renderer {
   RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
   std::map<std::string, std::string> info() const;
   VoxelPass& voxels() { return voxel_pass_; }
+  std::map<std::string, double> median_gpu_ms() const { return timers_.median_ms(); }
 
  private:
   ShaderLibrary shaders_;

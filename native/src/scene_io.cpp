@@ -7,7 +7,9 @@
 
 namespace vct {
 namespace {
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '1'};
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
+// Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
+constexpr uint32_t kLayout = sizeof(Settings) | (sizeof(Camera) << 12) | (sizeof(Light) << 22);
 
 struct Writer {
   std::ofstream out;
@@ -62,6 +64,7 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
   Writer w{std::ofstream(path, std::ios::binary)};
   if (!w.out) throw std::runtime_error("cannot write " + path);
   w.out.write(kMagic, sizeof(kMagic));
+  w.pod(kLayout);
   w.pod(st);
   w.pod(s.world_color);
   w.pod(s.camera);
@@ -96,6 +99,8 @@ void load_scene(const std::string& path, Scene& s, Settings& st) {
   r.in.read(magic, sizeof(magic));
   if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
+  if (r.pod<uint32_t>() != kLayout)
+    throw std::runtime_error(path + ": written by another build of VCT (struct layouts differ); export it again");
   st = r.pod<Settings>();
   s.world_color = r.pod<glm::vec3>();
   s.camera = r.pod<Camera>();

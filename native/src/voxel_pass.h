@@ -32,6 +32,9 @@ class VoxelPass {
   bool update(const GpuScene& scene, const ShadowPass& shadows, const Settings& settings,
               uint64_t scene_key, const glm::vec3& world_color, GpuTimers& timers);
 
+  // Forgets what the voxel data was made from: the next update() re-voxelizes (benchmarks).
+  void invalidate() { key_.clear(); }
+
   // Binds the traced textures and the voxel UBO for the deferred pass.
   void bind_for_tracing() const;
   const VoxelGridLayout& layout() const { return layout_; }

@@ -1,4 +1,5 @@
-// vct_bench SCENE.vctb [--width W] [--height H] [--frames N]
+// vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]
+//           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
 // Replays a scene exported from Blender (docs/performance.md): times the context creation, the
 // upload and N frames, prints JSON. Runs where Blender is not installed (the GPU server).
 #include <algorithm>
@@ -24,16 +25,34 @@ int main(int argc, char** argv) {
   }
   std::string path = argv[1];
   int width = 1280, height = 720, frames = 10;
+  bool revoxelize = true;
+  std::map<std::string, std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--height")) height = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--revoxelize")) revoxelize = std::atoi(argv[i + 1]) != 0;
+    else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
     auto t0 = Clock::now();
     vct::Scene scene;
     vct::Settings settings;
     vct::load_scene(path, scene, settings);
+    for (const auto& [k, v] : overrides) {
+      if (k == "voxels") settings.voxel_resolution = std::atoi(v.c_str());
+      else if (k == "bounces") settings.bounces = std::atoi(v.c_str());
+      else if (k == "cones") settings.diffuse_cones = std::atoi(v.c_str());
+      else if (k == "gi") settings.gi = std::atoi(v.c_str()) != 0;
+      else if (k == "mode")
+        settings.emittance_mode = v == "hdr" ? vct::EmittanceMode::Hdr
+                                  : v == "chdr" ? vct::EmittanceMode::Chdr : vct::EmittanceMode::Ldr;
+      else if (k == "raster")
+        settings.raster_mode = v == "off" ? vct::RasterMode::Off
+                               : v == "hardware" ? vct::RasterMode::Hardware : vct::RasterMode::Software;
+      else throw std::runtime_error("unknown option --" + k);
+    }
+    vct::validate(settings);
     auto t1 = Clock::now();
     vct::RenderThread thread;
     std::unique_ptr<vct::Renderer> renderer;
@@ -46,12 +65,14 @@ int main(int argc, char** argv) {
     std::vector<double> frame_ms;
     vct::RenderResult first, last;
     for (int f = 0; f < std::max(frames, 1); ++f) {
+      if (revoxelize) thread.run([&] { renderer->voxels().invalidate(); });
       auto a = Clock::now();
       vct::RenderResult r = thread.run([&] { return renderer->render(scene, settings, width, height); });
       frame_ms.push_back(ms(a, Clock::now()));
       if (f == 0) first = r;
       last = std::move(r);
     }
+    auto medians = thread.run([&] { return renderer->median_gpu_ms(); });
     thread.run([&] { renderer.reset(); });
     std::vector<double> steady(frame_ms.begin() + (frame_ms.size() > 1 ? 1 : 0), frame_ms.end());
     std::sort(steady.begin(), steady.end());
@@ -63,10 +84,17 @@ int main(int argc, char** argv) {
     std::printf("  \"first_frame_ms\": %.2f,\n  \"first_upload_ms\": %.2f,\n", frame_ms[0],
                 first.cpu_ms["upload"]);
     std::printf("  \"steady_frame_median_ms\": %.2f,\n", steady[steady.size() / 2]);
-    std::printf("  \"gpu_ms\": {");
+    std::printf("  \"voxel_dims\": [%d, %d, %d],\n", last.voxel_dims.x, last.voxel_dims.y, last.voxel_dims.z);
+    std::printf("  \"gpu_median_ms\": {");
     bool comma = false;
-    for (const auto& [k, v] : last.timings_ms) {
+    for (const auto& [k, v] : medians) {
       std::printf("%s\"%s\": %.3f", comma ? ", " : "", k.c_str(), v);
+      comma = true;
+    }
+    std::printf("},\n  \"memory_bytes\": {");
+    comma = false;
+    for (const auto& [k, v] : last.memory_bytes) {
+      std::printf("%s\"%s\": %zu", comma ? ", " : "", k.c_str(), v);
       comma = true;
     }
     std::printf("}\n}\n");
