@@ -101,8 +101,8 @@ void main() {
   Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
   if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
   float n_dot_v = max(dot(n, v), 0.0);
-  float fresnel_v = schlick_fresnel(f0, n_dot_v);
-  vec3 diffuse_weight = kd * (1.0 - fresnel_v * max(ks.x, max(ks.y, ks.z)));
+  float fresnel_v = specular_fresnel(f0, n_dot_v);
+  vec3 diffuse_weight = kd;  // as phong_brdf: the specular layer adds on top (Cycles 3.4)
   // Indirect diffuse: Kd times the cosine-weighted average incoming radiance. Without a radiance
   // grid (AO-only GI) the sky light is attenuated by the traced ambient occlusion instead.
   vec3 indirect_diffuse = vec3(0.0);

@@ -129,6 +129,7 @@ VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)
   vec4 position_distant;   // xyz: light position, w: 1 if distant
   vec4 direction_texel;    // xyz: light forward, w: texel footprint factor (2 tan(fov/2) / size or 2 extent / size)
   vec4 bias;               // x: constant bias (texels), y: normal-offset bias (texels)
+  vec4 clip_plane;         // one-sided lights: geometry behind the emitter casts no shadow
 VCT_END_UBO(shadow_pass)
 
 // The voxel grid (spec 5.3.6): 6 faces packed along X (Listing 6), each X*Y*Z voxels.

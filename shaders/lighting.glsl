@@ -14,7 +14,10 @@ vec3 incident_light(GpuLight light, vec3 p, vec3 n, int shadow_filter, float siz
     float dist2 = dot(d, d);
     if (!(dist2 > 1e-12)) return vec3(0.0);
     to_point = d * inversesqrt(dist2);
-    falloff = 1.0 / dist2;
+    // A sphere (or disk) light of radius r: I cos / (d^2 + r^2), as Cycles measures (exact on the
+    // axis of a Lambertian disk; 1/d^2 far away).
+    float r = light.position_radius.w;
+    falloff = 1.0 / (dist2 + r * r);
     // Square-frustum lights (faces of a point or area light) cover exactly their frustum.
     if (light.cone.x < -1.0) {
       vec4 c = light.view_proj * vec4(p, 1.0);

@@ -66,17 +66,21 @@ VCT_FN float emission_profile(vec3 to_point, vec3 axis, float power) {
   return pow(max(dot(to_point, axis), 0.0f), power);
 }
 
+// Fresnel of the specular layer: Schlick with F0 (eq. 5.2); a material without a specular layer
+// (F0 = 0: Principled "Specular" 0) reflects nothing, even at grazing angles, as in Cycles.
+VCT_FN float specular_fresnel(float f0, float cos_theta) {
+  return f0 > 0.0f ? schlick_fresnel(f0, cos_theta) : 0.0f;
+}
+
 // BRDF of spec eq. 5.1 with the Lambert and Phong lobes normalised (1/pi, (n+2)/(2 pi)) so that
-// radiance matches a physically based reference (Cycles); n_dot_l is the cosine used by eq. 5.2.
-// The diffuse lobe loses the energy the specular layer takes: (1 - F max(Ks)). For white Ks this
-// is eq. 5.1 exactly; a surface without specular (Ks = 0) keeps all of its diffuse.
+// radiance matches the reference, Cycles 3.4's Principled BSDF, which adds its specular layer on
+// top of the diffuse one: eq. 5.1's (1 - F) weight on the diffuse is left out (measured against
+// Cycles it removed up to 85 % of the diffuse at grazing light).
 VCT_FN vec3 phong_brdf(vec3 kd, vec3 ks, float ns, float f0, vec3 n, vec3 l, vec3 v) {
-  float n_dot_l = dot(n, l);
-  float fresnel = schlick_fresnel(f0, n_dot_l);
+  float fresnel = specular_fresnel(f0, dot(n, l));
   vec3 r = reflect(-l, n);
   float lobe = pow(max(dot(r, v), 0.0f), ns) * (ns + 2.0f) / (2.0f * VCT_PI);
-  float specular_weight = fresnel * max(ks.x, max(ks.y, ks.z));
-  return (1.0f - specular_weight) * kd / VCT_PI + fresnel * ks * lobe;
+  return kd / VCT_PI + fresnel * ks * lobe;
 }
 
 // Interleaved gradient noise (Jimenez 2014), extended to 3D as in spec Listing 3.

@@ -7,6 +7,7 @@
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+out float gl_ClipDistance[1];
 
 void main() {
   vec3 p = in_position;
@@ -24,5 +25,6 @@ void main() {
   float sin_nl = sqrt(max(1.0 - cos_nl * cos_nl, 0.0));
   p -= n * (shadow_pass.bias.y * texel * sin_nl);
   p -= to_light * (shadow_pass.bias.x * texel);
+  gl_ClipDistance[0] = dot(in_position, shadow_pass.clip_plane.xyz) + shadow_pass.clip_plane.w;
   gl_Position = shadow_pass.view_proj * vec4(p, 1.0);
 }

@@ -59,6 +59,7 @@ void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
   glDisable(GL_CULL_FACE);  // Blender surfaces are double-sided
   glClearDepth(0.0);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_SHADOW_PASS, ubo_.get());
+  glEnable(GL_CLIP_DISTANCE0);
   for (size_t i = 0; i < scene.lights.size(); ++i) {
     const interop::GpuLight& l = scene.lights[i];
     if (l.shadow.x < 0.0f) continue;
@@ -71,9 +72,19 @@ void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
     u.position_distant = glm::vec4(glm::vec3(l.position_radius), distant ? 1.0f : 0.0f);
     u.direction_texel = glm::vec4(glm::vec3(l.direction_fov), 2.0f * l.direction_fov.w / size_);
     u.bias = glm::vec4(l.shadow.y, l.shadow.z, 0.0f, 0.0f);
+    // A light with an emission profile (area, Cycles spot) emits only in front of its plane, so
+    // nothing behind that plane can come between it and a receiver: clip it (e.g. the ceiling an
+    // area light hangs under would otherwise count as a PCSS blocker).
+    if (!distant && l.cone.z > 0.0f) {
+      glm::vec3 axis(l.profile_axis);
+      u.clip_plane = glm::vec4(axis, -glm::dot(axis, glm::vec3(l.position_radius)));
+    } else {
+      u.clip_plane = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
+    }
     glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
     scene.draw_all(false, -1);
   }
+  glDisable(GL_CLIP_DISTANCE0);
   check_gl("shadow pass");
 }
 

@@ -220,7 +220,22 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
     append(key, v);
   append(key, world_color);
 
-  allocate(g, s, n);
+  // Out of GPU memory: halve the grid until it fits, and say so.
+  for (;;) {
+    try {
+      allocate(g, s, n);
+      break;
+    } catch (const std::runtime_error& e) {
+      release();
+      while (glGetError() != GL_NO_ERROR) {
+      }
+      int longest = std::max(g.dims.x, std::max(g.dims.y, g.dims.z));
+      if (longest <= 16 || std::string(e.what()).find("OUT_OF_MEMORY") == std::string::npos) throw;
+      g = fit_voxel_grid(lo, hi, longest / 2, max3d, nullptr);
+      if (!warning_.empty()) warning_ += "; ";
+      warning_ += "out of GPU memory for the voxel grid: using " + std::to_string(longest / 2);
+    }
+  }
   upload_uniforms(s, 0);
   target_bounces_ = std::max(s.bounces, 1);
   progressive_ = s.progressive;

@@ -284,3 +284,20 @@ def test_progressive_bounces_converge_one_pass_per_frame_without_dropping_back(r
     _, s3 = renderer.render(scene, st, 32, 32)
     assert s3["converged"]
     assert s1["memory_bytes"]["voxel_radiance_bounce"] == 2 * s1["memory_bytes"]["voxel_radiance"]
+
+
+def test_a_grid_the_gpu_cannot_hold_is_reduced_with_a_warning(renderer):
+    if int(renderer.info()["max_3d_texture_size"]) >= 6 * 512:
+        pytest.skip("this GPU holds a 512 grid")
+    img, stats = renderer.render(cornell(), settings(voxel_resolution=512, bounces=1, indirect_specular=False,
+                                                     diffuse_cones=1), 8, 8)
+    assert np.isfinite(img).all()
+    assert any("using 256" in w for w in stats["warnings"]), stats["warnings"]
+    assert max(stats["voxel_dims"]) == 256
+
+
+def test_triangles_outside_an_override_grid_are_skipped(renderer):
+    img, stats = renderer.render(cornell(), settings(voxel_resolution=16, grid_override=True,
+                                                     grid_min=(-1, -1, 0), grid_max=(0, 1, 1)), 16, 16)
+    assert np.isfinite(img).all()
+    assert stats["voxel_dims"] == (16, 32, 16) or max(stats["voxel_dims"]) == 16

@@ -132,14 +132,21 @@ TEST(PhongBrdf, LambertOnlyWhenNoSpecularAndNormalIncidence) {
   EXPECT_NEAR(f.x, 0.8f / VCT_PI, 1e-6f);
 }
 
-TEST(PhongBrdf, DiffuseGivesUpWhatSpecularTakes) {
-  glm::vec3 n(0, 0, 1), l = glm::normalize(glm::vec3(1, 0, 1)), v(0, 0, 1);
-  float c = glm::dot(n, l);
-  // Ks = 0: pure Lambert at any angle.
-  EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(0.0f), 10.0f, 0.0f, n, l, v).x, 0.5f / VCT_PI, 1e-6f);
-  // White Ks: eq. 5.1's (1 - F) Kd (the lobe is ~0 away from the mirror direction at ns = 200).
-  float expected = (1.0f - schlick_fresnel(0.04f, c)) * 0.5f / VCT_PI;
-  EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(1.0f), 200.0f, 0.04f, n, l, v).x, expected, 1e-5f);
+TEST(PhongBrdf, DiffuseIsLambertAndNoSpecularLayerMeansNoFresnel) {
+  glm::vec3 n(0, 0, 1), v(0, 0, 1);
+  for (float deg : {0.0f, 45.0f, 89.0f}) {
+    float a = glm::radians(deg);
+    glm::vec3 l(std::sin(a), 0.0f, std::cos(a));
+    // F0 = 0 (Principled Specular 0): pure Lambert at any angle, white Ks or not.
+    EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(1.0f), 10.0f, 0.0f, n, l, v).x, 0.5f / VCT_PI, 1e-6f);
+  }
+  EXPECT_FLOAT_EQ(specular_fresnel(0.0f, 0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(specular_fresnel(0.04f, 0.0f), 1.0f);
+  // Mirror direction: diffuse + the normalised lobe's peak (ns + 2) / 2pi * F.
+  glm::vec3 l = glm::normalize(glm::vec3(1, 0, 1)), r = glm::normalize(glm::vec3(-1, 0, 1));
+  float f = schlick_fresnel(0.04f, glm::dot(n, l));
+  EXPECT_NEAR(phong_brdf(glm::vec3(0.5f), glm::vec3(1.0f), 20.0f, 0.04f, n, l, r).x,
+              0.5f / VCT_PI + f * 22.0f / (2 * VCT_PI), 1e-4f);
 }
 
 TEST(PhongBrdf, NormalisedLobeConservesEnergyAtNormalIncidence) {

@@ -1,0 +1,77 @@
+"""VCT's direct light against Cycles (CPU, direct light only), one Cornell box per light type.
+
+Runs tests/cycles/crosscheck.py at CI size: 128 x 128, Cycles 256 spp with a 0.01 px pixel filter
+(point sampling at pixel centres, like the rasteriser).  Cycles' own noise at this setting is
+negligible: relMSE of 256 spp against 2048 spp is < 5e-6 for every type (measured).
+The whole module takes ~35 s on the 2-core CI machine (each type: build the scene ~1.5 s,
+Cycles ~2-3 s + Blender start-up, VCT ~0.3 s + start-up).
+
+Measured (2-core CI machine, Mesa EGL, Blender 3.4.1; relMSE eps 0.01; see docs/cycles-comparison.md):
+                      relMSE    SSIM    mean VCT/Cycles
+  renderer as of 6cc99cb (Schlick Fresnel with F0 = 0 still -> 1 at grazing light, which removes
+  the diffuse of Specular-0 surfaces lit at grazing incidence):
+    spot              0.0143    0.940   0.937
+    area              0.0318    0.906   0.928
+    point             0.0231    0.938   0.958
+    sun               0.0353    0.972   0.941
+  with that Fresnel term made 0 for F0 = 0 (shaders patched outside the repo, VCT_SHADER_DIR):
+    spot              0.0012    0.9975  0.988
+    area              0.0137    0.966   0.957
+    point             0.0036    0.993   0.988
+    sun               0.0337    0.976   0.959   (relMSE: ~98 % from 34 px of light leaking
+                                                 along wall/floor seams; mean: Cycles' principled
+                                                 diffuse retro-reflection, light from the camera side)
+Thresholds: spot 0.01 (required), the others ~1.5-2x the fixed-renderer measurements.
+Skips only when the native module is not built (build/python/vct_native*.so).
+"""
+import glob
+import json
+import os
+import sys
+
+import pytest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+
+RESOLUTION = '128x128'
+SAMPLES = 256
+
+# per light type: max relMSE, min SSIM (luminance), max |mean VCT / mean Cycles - 1|
+THRESHOLDS = {
+    'spot': (0.010, 0.97, 0.03),
+    'area': (0.025, 0.93, 0.07),
+    'point': (0.008, 0.97, 0.03),
+    'sun': (0.050, 0.95, 0.07),
+}
+
+NATIVE = glob.glob(os.path.join(ROOT, 'build', 'python', 'vct_native*.so'))
+pytestmark = pytest.mark.skipif(
+    not NATIVE, reason='VCT native module not built (build/python/vct_native*.so missing): '
+                       'build it with CMake first; the Cycles cross-check needs it')
+
+
+@pytest.fixture(scope='module')
+def results(tmp_path_factory):
+    import crosscheck
+    work = str(tmp_path_factory.mktemp('crosscheck'))
+    res = crosscheck.crosscheck(list(THRESHOLDS), RESOLUTION, SAMPLES, work)
+    with open(os.path.join(work, 'crosscheck.json'), 'w') as f:
+        json.dump(res, f, indent=1)
+    print('\n' + crosscheck.markdown_table(res))
+    print('cross-check images and logs: %s' % work)
+    return res
+
+
+@pytest.mark.parametrize('kind', list(THRESHOLDS))
+def test_direct_light_matches_cycles(results, kind):
+    m = results['types'][kind]['metrics']
+    max_relmse, min_ssim, max_mean_dev = THRESHOLDS[kind]
+    summary = '%s: relMSE %.4f (max %.3f), SSIM %.4f (min %.2f), mean ratio %.3f (+-%.2f); images in %s' % (
+        kind, m['relmse'], max_relmse, m['ssim'], min_ssim, m['mean_ratio'], max_mean_dev,
+        os.path.join(results['work'], 'png'))
+    assert m['finite'], summary
+    assert m['relmse'] <= max_relmse, summary
+    assert m['ssim'] >= min_ssim, summary
+    assert abs(m['mean_ratio'] - 1.0) <= max_mean_dev, summary
