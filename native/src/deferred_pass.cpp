@@ -3,8 +3,7 @@
 namespace vct {
 
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
-    : program_(shaders.build_program({{GL_VERTEX_SHADER, "fullscreen.vert"},
-                                      {GL_FRAGMENT_SHADER, "deferred.frag"}})),
+    : program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
       point_sampler_(make_sampler()) {
   GLuint id = 0;
   glCreateVertexArrays(1, &id);
@@ -14,12 +13,9 @@ DeferredPass::DeferredPass(const ShaderLibrary& shaders)
 }
 
 void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
-                           GLuint target_fbo, int width, int height) {
-  glBindFramebuffer(GL_FRAMEBUFFER, target_fbo);
-  glViewport(0, 0, width, height);
-  glDisable(GL_DEPTH_TEST);
-  glDepthMask(GL_FALSE);
+                           GLuint target, int width, int height) {
   glUseProgram(program_.get());
+  glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glBindTextureUnit(VCT_TEX_GBUFFER_ALBEDO, g.albedo.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_MATERIAL, g.material.get());
@@ -29,10 +25,9 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     glBindSampler(unit, point_sampler_.get());
   shadows.bind_for_sampling();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
-  glBindVertexArray(empty_vao_.get());
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
+  glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   for (GLuint unit = 0; unit <= VCT_TEX_VOXEL_ALBEDO; ++unit) glBindSampler(unit, 0);
-  glDepthMask(GL_TRUE);
   check_gl("deferred pass");
 }
 

@@ -86,9 +86,9 @@ class GeometryPass {
 class DeferredPass {
  public:
   explicit DeferredPass(const ShaderLibrary& shaders);
-  // Output: the lit image (RGBA32F) in target.
+  // Output: the lit image in `target`, an RGBA32F texture of width x height.
   void execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
-               GLuint target_fbo, int width, int height);
+               GLuint target, int width, int height);
 
  private:
   GlProgram program_;

@@ -113,7 +113,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   geometry_pass_.execute(gpu_scene_, gbuffer_);
   timers_.end("geometry");
   timers_.begin("deferred");
-  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_fbo_.get(), width, height);
+  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height);
   timers_.end("deferred");
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||

@@ -33,6 +33,6 @@ TEST(ShaderLibrary, DriverLogsMapToFileAndLine) {
 
 TEST(ShaderLibrary, EmbeddedShadersArePresent) {
   ShaderLibrary lib;
-  for (const char* f : {"deferred.frag", "gbuffer.frag", "shadow.vert", "interop.h"})
+  for (const char* f : {"deferred.comp", "gbuffer.frag", "shadow.vert", "interop.h"})
     EXPECT_NO_THROW(lib.expand(f)) << f;
 }

@@ -1,13 +1,12 @@
-#version 450 core
-// Deferred direct lighting (spec 5.3.5, eq. 5.1-5.3): every light, its BRDF, intensity and shadow.
+#include "interop.h"
+// Deferred shading of one pixel (spec 5.3.5, eq. 5.1-5.3; final gather 5.3.6.9): every light, its
+// BRDF, intensity and shadow, plus the cone-traced indirect light. Included by deferred.comp.
 #include "interop.h"
 #include "shading_math.h"
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"
 
-in vec2 v_ndc;
-layout(location = 0) out vec4 out_color;
 
 layout(binding = VCT_TEX_GBUFFER_ALBEDO) uniform sampler2D gbuffer_albedo;
 layout(binding = VCT_TEX_GBUFFER_NORMAL) uniform sampler2D gbuffer_normal;
@@ -69,12 +68,10 @@ vec3 light_contribution(GpuLight light, vec3 p, vec3 n, vec3 v, vec3 kd, vec3 ks
   return phong_brdf(kd, ks, ns, f0, n, l, v) * e;
 }
 
-void main() {
-  ivec2 pixel = ivec2(gl_FragCoord.xy);
+vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   float depth = texelFetch(gbuffer_depth, pixel, 0).r;
   if (depth <= 0.0) {  // reversed Z: 0 is the far plane, nothing was drawn
-    out_color = frame.world_color;
-    return;
+    return frame.world_color;
   }
   vec4 world = frame.inv_view_proj * vec4(v_ndc, depth, 1.0);
   vec3 p = world.xyz / world.w;
@@ -132,5 +129,5 @@ void main() {
   // No NaN or Inf leaves the renderer; clamp to the float16 range the viewport uploads.
   if (any(isnan(color))) color = vec3(0.0);
   color = clamp(color, vec3(0.0), vec3(65504.0));
-  out_color = vec4(color, 1.0);
+  return vec4(color, 1.0);
 }
