@@ -1,0 +1,146 @@
+"""The VCT render engine: thin glue between Blender's render callbacks and ``vct_native``.
+
+Python decides what to render (``export``); the native module renders it in its own EGL
+context. The native Renderer is created once per Blender process and reused by every render.
+"""
+
+import time
+import traceback
+
+import bpy
+import numpy as np
+
+from . import _native
+from . import export
+
+
+class Cancelled(Exception):
+    """The user pressed Esc."""
+
+
+def native_renderer(vn):
+    """The process-wide ``vn.Renderer``, created on first use.
+
+    It lives on the native module object, which Python never unloads, so that disabling and
+    re-enabling the add-on (which reloads these modules) does not create a second GL context.
+    The renderer is never destroyed from Python: its GL context belongs to its own thread.
+    """
+    renderer = getattr(vn, "_vct_process_renderer", None)
+    if renderer is None:
+        renderer = vn.Renderer()
+        vn._vct_process_renderer = renderer
+    return renderer
+
+
+class VCTRenderEngine(bpy.types.RenderEngine):
+    bl_idname = "VCT"
+    bl_label = "VCT"
+    bl_use_preview = False
+    bl_use_eevee_viewport = True        # viewport shading uses EEVEE for now
+    bl_use_shading_nodes_custom = False  # materials use Blender's shader nodes
+    bl_use_postprocess = True
+
+    def _check_break(self):
+        if self.test_break():
+            raise Cancelled()
+
+    def render(self, depsgraph):
+        try:
+            self._render(depsgraph)
+        except Cancelled:
+            self.update_stats("", "Cancelled")
+        except Exception as ex:  # never let an exception escape into Blender's render job
+            traceback.print_exc()
+            self.report({'ERROR'}, "VCT: %s: %s" % (type(ex).__name__, ex))
+
+    def _render(self, depsgraph):
+        t0 = time.perf_counter()
+
+        self.update_stats("", "VCT | Loading renderer")
+        try:
+            vn = _native.load()
+        except ImportError as ex:
+            self.report({'ERROR'}, str(ex))
+            return
+        self._check_break()
+
+        self.update_stats("", "VCT | Exporting scene")
+        try:
+            exported = export.export_scene(depsgraph, self._check_break)
+        except export.NoCamera as ex:
+            self.report({'ERROR'}, "VCT: %s" % ex)
+            return
+        for line in exported.issues.messages():
+            self.report({'WARNING'}, "VCT: " + line)
+        self.update_progress(0.2)
+        self._check_break()
+
+        try:
+            scene, settings = export.to_native(vn, exported, self._check_break)
+        except ValueError as ex:
+            self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
+            return
+        t_export = time.perf_counter() - t0
+        self.update_progress(0.3)
+        self._check_break()
+
+        self.update_stats("", "VCT | Starting renderer")
+        try:
+            renderer = native_renderer(vn)
+        except RuntimeError as ex:  # vn.ContextError names every EGL device tried
+            self.report({'ERROR'}, "VCT: cannot create the OpenGL context: %s" % ex)
+            return
+        self._check_break()
+
+        width, height = exported.width, exported.height
+        self.update_stats("", "VCT | Rendering %d x %d, %d triangles, %d light frusta" % (
+            width, height, exported.triangle_count, len(exported.lights)))
+        try:
+            image, stats = renderer.render(scene, settings, width, height)
+        except ValueError as ex:
+            self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
+            return
+        self.update_progress(0.9)
+        for warning in stats.get("warnings", ()) if isinstance(stats, dict) else ():
+            self.report({'WARNING'}, "VCT: %s" % warning)
+
+        image, width, height = self._render_region(depsgraph.scene.render, image)
+        result = self.begin_result(0, 0, width, height, layer=depsgraph.view_layer.name)
+        try:
+            # row 0 is the bottom in both; the pass wants one RGBA tuple per pixel.
+            result.layers[0].passes["Combined"].rect.foreach_set(image.reshape(-1, 4))
+        finally:
+            self.end_result(result)
+        self.update_progress(1.0)
+
+        timings = stats.get("timings_ms", {}) if isinstance(stats, dict) else {}
+        gpu_ms = sum(v for v in timings.values() if isinstance(v, (int, float)))
+        self.update_stats("", "VCT | Done: export %.0f ms, render %.0f ms" % (
+            1000.0 * t_export, gpu_ms))
+
+    @staticmethod
+    def _render_region(render, image):
+        """(pixels, width, height) of the part of the full frame that Blender's result covers.
+
+        With a render region (border) the result covers only the region; VCT renders the whole
+        frame and crops it. The region is computed as Blender does: border * frame size,
+        truncated to whole pixels.
+        """
+        full_h, full_w = image.shape[:2]
+        if not render.use_border:
+            return image, full_w, full_h
+        x0, x1 = (int(f * full_w) for f in (render.border_min_x, render.border_max_x))
+        y0, y1 = (int(f * full_h) for f in (render.border_min_y, render.border_max_y))
+        x0, x1 = min(max(x0, 0), full_w), min(max(x1, 0), full_w)
+        y0, y1 = min(max(y0, 0), full_h), min(max(y1, 0), full_h)
+        if x1 <= x0 or y1 <= y0:
+            return image, full_w, full_h
+        return np.ascontiguousarray(image[y0:y1, x0:x1]), x1 - x0, y1 - y0
+
+
+def register():
+    bpy.utils.register_class(VCTRenderEngine)
+
+
+def unregister():
+    bpy.utils.unregister_class(VCTRenderEngine)

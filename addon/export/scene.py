@@ -1,0 +1,113 @@
+"""The whole export: an evaluated depsgraph -> everything one native render needs."""
+
+from dataclasses import dataclass, field
+
+from . import camera as camera_export
+from . import light as light_export
+from . import material as material_export
+from . import mesh as mesh_export
+from . import settings as settings_export
+from . import world as world_export
+
+
+class Issues:
+    """Problems found while exporting, grouped so that each kind is reported once."""
+
+    TITLES = {
+        "material": "Materials partly or not supported",
+        "nonfinite": "Triangles with non-finite vertices skipped",
+        "camera": "Camera",
+        "world": "World",
+    }
+
+    def __init__(self):
+        self._items = {}   # kind -> {name: [details]}
+
+    def add(self, kind, name, detail):
+        details = self._items.setdefault(kind, {}).setdefault(name, [])
+        if detail not in details:
+            details.append(detail)
+
+    def __bool__(self):
+        return bool(self._items)
+
+    def kinds(self):
+        return list(self._items)
+
+    def messages(self):
+        """One line per kind, e.g. 'Materials ...: Glass (Glass BSDF shader not supported...)'."""
+        lines = []
+        for kind, entries in self._items.items():
+            parts = ["%s (%s)" % (name, "; ".join(details)) if details else name
+                     for name, details in entries.items()]
+            lines.append("%s: %s" % (self.TITLES.get(kind, kind), ", ".join(parts)))
+        return lines
+
+
+@dataclass
+class SceneExport:
+    width: int
+    height: int
+    camera: object                     # camera.CameraDesc
+    meshes: list                       # [mesh.MeshData]
+    materials: list                    # [material.MaterialDesc], index = material id
+    lights: list                       # [light.LightDesc]
+    world_color: tuple
+    settings: dict
+    bounds: object                     # (lo, hi) numpy arrays or None
+    issues: Issues = field(default_factory=Issues)
+
+    @property
+    def triangle_count(self):
+        return sum(int(m.indices.shape[0]) for m in self.meshes)
+
+
+class NoCamera(Exception):
+    pass
+
+
+def export_scene(depsgraph, check_break=None):
+    """Export the evaluated ``depsgraph`` (its scene and view layer) for one frame."""
+    scene = depsgraph.scene
+    issues = Issues()
+
+    camera_object = scene.camera
+    if camera_object is None:
+        raise NoCamera("the scene has no camera")
+    camera_object = camera_object.evaluated_get(depsgraph)
+    cam, problems = camera_export.export_camera(camera_object, depsgraph, scene.render)
+    for p in problems:
+        issues.add("camera", camera_object.name, p)
+    width, height = camera_export.resolution(scene.render)
+
+    materials = material_export.MaterialTable(issues)
+    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
+    bounds = mesh_export.bounds(meshes)
+    lights = light_export.export_lights(depsgraph, bounds, check_break)
+
+    world_color, problems = world_export.export_world(scene.world)
+    for p in problems:
+        issues.add("world", scene.world.name, p)
+
+    return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
+                       materials=materials.descs, lights=lights, world_color=world_color,
+                       settings=settings_export.export_settings(scene), bounds=bounds,
+                       issues=issues)
+
+
+def to_native(vn, export, check_break=None):
+    """(vn.Scene, vn.Settings) of a ``SceneExport``; the renderer copies what it needs."""
+    scene = vn.Scene()
+    for expected, desc in enumerate(export.materials):
+        index = scene.add_material(desc.to_native(vn))
+        if index is not None and index != expected:
+            raise RuntimeError("native material index %r, expected %d" % (index, expected))
+    for mesh in export.meshes:
+        if check_break is not None:
+            check_break()
+        mesh.add_to(scene)
+    for desc in export.lights:
+        scene.add_light(desc.to_native(vn))
+    scene.world_color = export.world_color
+    scene.camera = export.camera.to_native(vn)
+    return scene, settings_export.to_native(vn, export.settings)

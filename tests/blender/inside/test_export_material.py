@@ -1,0 +1,229 @@
+"""Material mapping (docs/mapping.md): Principled / Diffuse / Emission / node-less -> Phong."""
+
+import bpy
+import numpy as np
+import pytest
+
+from conftest import add_cube, depsgraph, image, image_node, principled_material, shader_material
+from vct.export import material as material_export
+from vct.export.material import DEFAULT_MATERIAL, export_material, phong_exponent
+
+
+@pytest.mark.parametrize("roughness, ns", [
+    (0.0, 10000.0), (0.1, 10000.0), (0.3, 2 / 0.3 ** 4 - 2), (0.5, 30.0), (0.8, 2 / 0.8 ** 4 - 2),
+    (1.0, 1.0),
+])
+def test_roughness_to_phong_exponent(roughness, ns):
+    assert phong_exponent(roughness) == pytest.approx(ns)
+
+
+def test_default_principled(empty_scene):
+    mat, _ = principled_material()
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.kd == pytest.approx((0.8, 0.8, 0.8))
+    assert desc.ks == pytest.approx((1, 1, 1))
+    assert desc.f0 == pytest.approx(0.04)
+    assert desc.ns == pytest.approx(30.0)
+    assert desc.emission == (0, 0, 0)
+    assert desc.base_color_texture is None and desc.normal_texture is None
+
+
+def test_metallic_moves_base_colour_from_diffuse_to_specular(empty_scene):
+    base = (1.0, 0.5, 0.2, 1.0)
+    metal, _ = principled_material("Metal", **{"Base Color": base, "Metallic": 1.0})
+    desc, _ = export_material(metal)
+    assert desc.kd == pytest.approx((0, 0, 0))
+    assert desc.ks == pytest.approx(base[:3])
+    assert desc.f0 == pytest.approx(1.0)
+
+    half, _ = principled_material("Half", **{"Base Color": base, "Metallic": 0.25,
+                                             "Specular": 0.5, "Roughness": 0.3})
+    desc, _ = export_material(half)
+    assert desc.kd == pytest.approx(tuple(0.75 * c for c in base[:3]))
+    assert desc.ks == pytest.approx(tuple(0.75 + 0.25 * c for c in base[:3]))
+    assert desc.f0 == pytest.approx(0.75 * 0.04 + 0.25)
+    assert desc.ns == pytest.approx(phong_exponent(0.3))
+
+
+def test_specular_sets_f0(empty_scene):
+    mat, _ = principled_material(Specular=1.0)
+    assert export_material(mat)[0].f0 == pytest.approx(0.08)
+
+
+def test_emission_is_colour_times_strength_clamped_to_half_float(empty_scene):
+    mat, _ = principled_material(**{"Emission": (1.0, 0.5, 0.0, 1.0), "Emission Strength": 10.0})
+    assert export_material(mat)[0].emission == pytest.approx((10.0, 5.0, 0.0))
+    mat, _ = principled_material("Hot", **{"Emission": (1.0, 1.0, 1.0, 1.0),
+                                           "Emission Strength": 1e6})
+    assert export_material(mat)[0].emission == pytest.approx((65504.0,) * 3)
+
+
+def test_base_colour_texture_of_a_byte_image_stays_srgb_for_the_gpu(empty_scene):
+    mat, node = principled_material(Metallic=0.5)
+    img = image("albedo", 4, 2, (0.5, 0.25, 1.0, 1.0))
+    image_node(mat, img, node.inputs["Base Color"])
+    desc, problems = export_material(mat)
+    assert problems == []
+    tex = desc.base_color_texture
+    assert tex.shape == (2, 4, 4) and tex.dtype == np.float32 and tex.flags.c_contiguous
+    assert desc.base_color_srgb
+    assert tex[0, 0] == pytest.approx((0.5, 0.25, 1.0, 1.0), abs=1 / 255)
+    assert desc.kd == pytest.approx((0.5, 0.5, 0.5))  # (1 - metallic) times the texture
+
+
+def test_float_image_is_linear_and_clamped(empty_scene):
+    mat, node = principled_material()
+    img = image("hdr", 2, 2, (2.0, 1e6, 0.25, 1.0), float_buffer=True)
+    image_node(mat, img, node.inputs["Base Color"])
+    desc, _ = export_material(mat)
+    assert not desc.base_color_srgb
+    assert desc.base_color_texture[1, 1] == pytest.approx((2.0, 65504.0, 0.25, 1.0))
+
+
+def test_srgb_byte_image_is_decoded_where_the_gpu_does_not(empty_scene):
+    img = image("srgb", 2, 2, (0.5, 0.5, 0.5, 1.0))
+    px, srgb = material_export.image_pixels(img)
+    assert not srgb
+    assert px[0, 0, 0] == pytest.approx(0.2140, abs=2e-3)  # sRGB 0.5 -> linear 0.214
+
+
+def test_normal_map_node_gives_normal_texture_and_strength(empty_scene):
+    mat, node = principled_material()
+    tree = mat.node_tree
+    nmap = tree.nodes.new("ShaderNodeNormalMap")
+    nmap.inputs["Strength"].default_value = 0.7
+    tree.links.new(nmap.outputs["Normal"], node.inputs["Normal"])
+    img = image("normals", 2, 2, (0.5, 0.5, 1.0, 1.0), colorspace="Non-Color")
+    image_node(mat, img, nmap.inputs["Color"])
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.normal_strength == pytest.approx(0.7)
+    assert desc.normal_texture[0, 0] == pytest.approx((0.5, 0.5, 1.0, 1.0), abs=1 / 255)
+
+
+def test_specular_texture(empty_scene):
+    mat, node = principled_material()
+    image_node(mat, image("spec", 2, 2, (0.3, 0.3, 0.3, 1.0), colorspace="Non-Color"),
+               node.inputs["Specular"])
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.specular_texture is not None
+    assert desc.f0 == pytest.approx(0.08)  # the texture scales ks; F0 is that of Specular = 1
+
+
+def test_unsupported_inputs_are_reported_and_ignored(empty_scene):
+    mat, node = principled_material(Roughness=0.2)
+    image_node(mat, image("rough", 2, 2, (1, 1, 1, 1)), node.inputs["Roughness"])
+    bump = mat.node_tree.nodes.new("ShaderNodeBump")
+    mat.node_tree.links.new(bump.outputs["Normal"], node.inputs["Normal"])
+    desc, problems = export_material(mat)
+    assert desc.ns == pytest.approx(phong_exponent(0.2))
+    assert any(p.startswith("Roughness") for p in problems)
+    assert any("Bump" in p for p in problems)
+
+
+def test_rgb_node_and_reroute_are_followed(empty_scene):
+    mat, node = principled_material()
+    tree = mat.node_tree
+    rgb = tree.nodes.new("ShaderNodeRGB")
+    rgb.outputs[0].default_value = (0.1, 0.2, 0.3, 1.0)
+    reroute = tree.nodes.new("NodeReroute")
+    tree.links.new(rgb.outputs[0], reroute.inputs[0])
+    tree.links.new(reroute.outputs[0], node.inputs["Base Color"])
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.kd == pytest.approx((0.1, 0.2, 0.3))
+
+
+def test_diffuse_bsdf(empty_scene):
+    mat, node = shader_material("Diffuse", "ShaderNodeBsdfDiffuse")
+    node.inputs["Color"].default_value = (0.2, 0.4, 0.6, 1.0)
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.kd == pytest.approx((0.2, 0.4, 0.6))
+    assert desc.ks == (0, 0, 0)
+
+
+def test_emission_shader(empty_scene):
+    mat, node = shader_material("Lamp", "ShaderNodeEmission")
+    node.inputs["Color"].default_value = (1.0, 0.5, 0.25, 1.0)
+    node.inputs["Strength"].default_value = 4.0
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.emission == pytest.approx((4.0, 2.0, 1.0))
+    assert desc.kd == (0, 0, 0) and desc.ks == (0, 0, 0)
+
+
+@pytest.mark.parametrize("idname, label", [("ShaderNodeBsdfGlass", "Glass BSDF"),
+                                           ("ShaderNodeMixShader", "Mix Shader")])
+def test_unsupported_shader_falls_back_to_default_grey(empty_scene, idname, label):
+    mat, _ = shader_material("Odd", idname)
+    desc, problems = export_material(mat)
+    assert desc is DEFAULT_MATERIAL
+    assert desc.kd == (0.8, 0.8, 0.8)
+    assert len(problems) == 1 and label in problems[0]
+
+
+def test_material_output_without_surface_is_black(empty_scene):
+    mat, _ = principled_material()
+    tree = mat.node_tree
+    for link in list(tree.links):
+        tree.links.remove(link)
+    desc, problems = export_material(mat)
+    assert problems == [] and desc.kd == (0, 0, 0) and desc.ks == (0, 0, 0)
+
+
+def test_nodeless_material_uses_viewport_colours(empty_scene):
+    mat = bpy.data.materials.new("Plain")
+    mat.use_nodes = False
+    mat.diffuse_color = (0.1, 0.2, 0.3, 1.0)
+    mat.specular_intensity = 0.5
+    mat.specular_color = (1.0, 1.0, 1.0)
+    mat.roughness = 0.4
+    mat.metallic = 0.0
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.kd == pytest.approx((0.1, 0.2, 0.3))
+    assert desc.ks == pytest.approx((0.5, 0.5, 0.5))
+    assert desc.ns == pytest.approx(phong_exponent(0.4))
+
+
+def test_material_table_exports_each_material_once_and_reports_it_once(empty_scene):
+    from vct.export.scene import Issues
+    glass, _ = shader_material("Glass", "ShaderNodeBsdfGlass")
+    plain, _ = principled_material("Plain")
+    a = add_cube(empty_scene, "A")
+    b = add_cube(empty_scene, "B", location=(3, 0, 0))
+    for obj in (a, b):
+        obj.data = obj.data.copy()
+        obj.data.materials.clear()
+        obj.data.materials.append(plain)
+        obj.data.materials.append(glass)
+    issues = Issues()
+    table = material_export.MaterialTable(issues)
+    dg = depsgraph()
+    luts = [table.slot_lut(o.evaluated_get(dg)) for o in (a, b)]
+    assert luts[0] == luts[1] == [1, 2]
+    assert len(table.descs) == 3 and table.descs[0] is DEFAULT_MATERIAL
+    messages = issues.messages()
+    assert len(messages) == 1 and messages[0].count("Glass") == 2  # name + "Glass BSDF"
+
+
+def test_object_without_material_slots_uses_the_default_material(empty_scene):
+    from vct.export.scene import Issues
+    obj = add_cube(empty_scene)
+    obj.data.materials.clear()
+    table = material_export.MaterialTable(Issues())
+    assert table.slot_lut(obj) == [material_export.MaterialTable.DEFAULT_INDEX]
+
+
+def test_material_descs_are_accepted_by_the_native_module(empty_scene, vn):
+    mat, node = principled_material()
+    image_node(mat, image("albedo", 4, 2, (0.5, 0.25, 1.0, 1.0)), node.inputs["Base Color"])
+    desc, _ = export_material(mat)
+    native = desc.to_native(vn)
+    assert native.kd == pytest.approx(desc.kd)
+    scene = vn.Scene()
+    assert scene.add_material(native) == 0
+    assert scene.add_material(DEFAULT_MATERIAL.to_native(vn)) == 1

@@ -1,0 +1,157 @@
+"""World, settings and the whole-scene export."""
+
+import bpy
+import pytest
+
+from conftest import add_light, depsgraph
+from vct.export import export_scene, settings as settings_export, to_native, world as world_export
+
+
+def test_world_background_node_is_colour_times_strength(default_scene):
+    world = default_scene.world
+    bg = world.node_tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (0.1, 0.2, 0.3, 1.0)
+    bg.inputs["Strength"].default_value = 2.0
+    color, problems = world_export.export_world(world)
+    assert problems == []
+    assert color == pytest.approx((0.2, 0.4, 0.6))
+
+
+def test_world_without_nodes_uses_its_colour(default_scene):
+    world = default_scene.world
+    world.use_nodes = False
+    world.color = (0.3, 0.2, 0.1)
+    assert world_export.export_world(world) == (pytest.approx((0.3, 0.2, 0.1)), [])
+
+
+def test_world_texture_is_reported_and_its_socket_value_used(default_scene):
+    world = default_scene.world
+    tree = world.node_tree
+    sky = tree.nodes.new("ShaderNodeTexSky")
+    tree.links.new(sky.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    color, problems = world_export.export_world(world)
+    assert color == pytest.approx((0.0509, 0.0509, 0.0509), abs=1e-3)
+    assert len(problems) == 1 and "Sky Texture" in problems[0]
+
+
+def test_no_world_is_black():
+    assert world_export.export_world(None) == ((0.0, 0.0, 0.0), [])
+
+
+def test_settings_map_every_property(default_scene):
+    vct = default_scene.vct
+    vct.shadow_map_size = 2048
+    vct.shadow_filter = 'PCF'
+    vct.pcss_light_size_scale = 2.5
+    vct.shadow_bias_constant = 0.5
+    vct.shadow_bias_normal = 3.0
+    vct.normal_mapping = False
+    vct.debug_view = 'VOXEL_OPACITY'
+    vct.voxel_debug_mip = 2
+    vct.gi = False
+    vct.voxel_resolution = 128
+    vct.grid_override = True
+    vct.grid_min = (-2, -3, -4)
+    vct.grid_max = (2, 3, 4)
+    vct.emittance_mode = 'HDR'
+    vct.raster_mode = 'HARDWARE'
+    vct.indirect_diffuse = vct.indirect_specular = vct.ambient_occlusion = False
+    vct.diffuse_cones = '16'
+    vct.bounces = 3
+    vct.progressive = True
+    vct.step_scale = 0.25
+    vct.opacity_threshold = 0.5
+    vct.mip_bias = -1.0
+    vct.max_distance = 2.0
+    vct.specular_aperture_max = 0.25
+    vct.ao_distance_scale = 0.5
+    default_scene.render.film_transparent = True
+    values = settings_export.export_settings(default_scene, final=False)
+    assert values == pytest.approx({
+        "shadow_map_size": 2048, "shadow_filter": "pcf", "pcss_light_size_scale": 2.5,
+        "shadow_bias_constant": 0.5, "shadow_bias_normal": 3.0, "normal_mapping": False,
+        "debug_view": "voxel_opacity", "voxel_debug_mip": 2, "film_transparent": True,
+        "gi": False, "voxel_resolution": 128, "grid_override": True,
+        "grid_min": (-2.0, -3.0, -4.0), "grid_max": (2.0, 3.0, 4.0), "emittance_mode": "hdr",
+        "raster_mode": "hardware", "indirect_diffuse": False, "indirect_specular": False,
+        "ambient_occlusion": False, "diffuse_cones": 16, "bounces": 3, "progressive": True,
+        "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
+        "specular_aperture_max": 0.25, "ao_distance_scale": 0.5})
+    # A final render shows every bounce: never progressive.
+    assert settings_export.export_settings(default_scene)["progressive"] is False
+
+
+def test_every_native_setting_has_a_property(default_scene, vn):
+    native_fields = {n for n in dir(vn.Settings()) if not n.startswith("_")}
+    assert native_fields == set(settings_export.export_settings(default_scene))
+
+
+def test_every_enum_item_is_a_native_value(default_scene, vn):
+    vct = default_scene.vct
+    for prop in ("shadow_filter", "debug_view", "emittance_mode", "raster_mode", "diffuse_cones"):
+        for item in vct.bl_rna.properties[prop].enum_items:
+            setattr(vct, prop, item.identifier)
+            st = settings_export.to_native(vn, settings_export.export_settings(default_scene))
+            assert str(getattr(st, prop)) == item.identifier.lower(), (prop, item.identifier)
+
+
+def test_property_defaults_equal_the_native_defaults(default_scene, vn):
+    native = vn.Settings()
+    for name, value in settings_export.export_settings(default_scene).items():
+        assert getattr(native, name) == pytest.approx(value), name
+
+
+def test_property_ranges_are_accepted_by_the_native_module(default_scene, vn):
+    """Every numeric property at its hard minimum and maximum passes the renderer's validation
+    (an empty scene: validation runs before any work)."""
+    import numpy as np
+    from vct.engine import native_renderer
+    renderer = native_renderer(vn)
+    scene = vn.Scene()
+    scene.camera = vn.Camera(view=np.eye(4), projection=np.eye(4), near=0.1, far=10.0)
+    vct = default_scene.vct
+    checked = []
+    for name, prop in vct.bl_rna.properties.items():
+        if prop.type not in {'INT', 'FLOAT'} or prop.is_array:
+            continue
+        for bound in (prop.hard_min, prop.hard_max):
+            if abs(bound) > 1e6:
+                continue
+            old = getattr(vct, name)
+            setattr(vct, name, bound)
+            settings = settings_export.to_native(vn, settings_export.export_settings(default_scene))
+            try:
+                renderer.render(scene, settings, 4, 4)
+            except ValueError as ex:
+                pytest.fail("%s = %r: %s" % (name, bound, ex))
+            setattr(vct, name, old)
+            checked.append(name)
+    assert len(set(checked)) >= 12, checked
+
+
+def test_default_cube_scene_export(default_scene):
+    exp = export_scene(depsgraph())
+    assert (exp.width, exp.height) == (1920, 1080)
+    assert len(exp.meshes) == 1 and exp.triangle_count == 12
+    assert len(exp.materials) == 2            # the default material and 'Material'
+    assert len(exp.lights) == 6               # the 1000 W point light
+    assert exp.world_color == pytest.approx((0.0509,) * 3, abs=1e-3)
+    assert not exp.issues
+
+
+def test_scene_without_camera_raises_no_camera(default_scene):
+    from vct.export import NoCamera
+    bpy.data.objects.remove(bpy.data.objects["Camera"])
+    with pytest.raises(NoCamera):
+        export_scene(depsgraph())
+
+
+def test_native_scene_is_built(default_scene, vn):
+    add_light(default_scene, 'SUN', name="Sun", energy=2.0)
+    exp = export_scene(depsgraph())
+    scene, settings = to_native(vn, exp)
+    assert scene.triangle_count == 12
+    assert scene.material_count == 2
+    assert scene.light_count == 7
+    assert scene.world_color == pytest.approx(exp.world_color)
+    assert settings.shadow_filter == "pcss"

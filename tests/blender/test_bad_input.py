@@ -1,0 +1,115 @@
+"""Bad scenes and broken installs give a report, an image where possible, and never a crash."""
+
+import os
+import shutil
+
+import pytest
+
+from blender_util import (HELPERS, REPO, image_info, requires_blender, requires_native,
+                          run_blender)
+
+
+def make_scene(tmp_path, kind):
+    blend = str(tmp_path / (kind + ".blend"))
+    run_blender(["-b", "--factory-startup", "--python", os.path.join(HELPERS, "make_scene.py"),
+                 "--", kind, blend]).assert_clean()
+    return blend
+
+
+def render(tmp_path, blend, env=None, **kw):
+    full_env = {"TMPDIR": str(tmp_path)}
+    full_env.update(env or {})
+    run = run_blender(["-b", "--factory-startup", blend, "-E", "VCT",
+                       "-o", str(tmp_path / "frame_####"), "-F", "OPEN_EXR", "-f", "1"],
+                      env=full_env, **kw)
+    return run, str(tmp_path / "frame_0001.exr")
+
+
+def report_lines(run, level):
+    return [line for line in run.output.splitlines() if line.startswith(level + ": VCT")]
+
+
+@requires_blender
+@requires_native
+def test_nan_vertex_is_skipped_with_a_warning(tmp_path):
+    run, path = render(tmp_path, make_scene(tmp_path, "nan_vertex"))
+    run.assert_clean()
+    warnings = report_lines(run, "Warning")
+    assert len(warnings) == 1 and "non-finite" in warnings[0] and "Cube" in warnings[0], run.output
+    info, = image_info([path])
+    assert info["nan"] == 0 and info["inf"] == 0
+
+
+@requires_blender
+@requires_native
+def test_unsupported_materials_are_listed_once_and_render_grey(tmp_path):
+    run, path = render(tmp_path, make_scene(tmp_path, "unsupported"))
+    run.assert_clean()
+    warnings = report_lines(run, "Warning")
+    assert len(warnings) == 1, run.output
+    assert "Glass" in warnings[0] and "Mixed" in warnings[0], warnings
+    assert warnings[0].count("Glass (") == 1  # listed once though two objects use it
+    info, = image_info([path])
+    assert info["nan"] == 0 and info["max_rgb"] > 0.1
+
+
+@requires_blender
+def test_scene_without_camera_does_not_crash(tmp_path):
+    run, path = render(tmp_path, make_scene(tmp_path, "no_camera"))
+    # Blender refuses before calling the engine ("Cannot render, no camera", exit code 1).
+    run.assert_no_crash()
+    assert "no camera" in run.output.lower(), run.output
+    assert not os.path.exists(path)
+
+
+@requires_blender
+def test_missing_native_module_is_reported_with_the_paths_tried(tmp_path):
+    # An add-on copy away from the checkout, so that <repo>/build/python is not found either.
+    scripts = tmp_path / "scripts"
+    shutil.copytree(os.path.join(REPO, "addon"), scripts / "addons" / "vct",
+                    ignore=shutil.ignore_patterns("__pycache__", "native"))
+    missing = tmp_path / "no_native_here"
+    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(missing),
+           "TMPDIR": str(tmp_path)}
+    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "-E", "VCT",
+                       "-o", str(tmp_path / "frame_####"), "-f", "1"],
+                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
+    run.assert_no_crash()  # an engine error makes `blender -b -f` exit with 1
+    errors = report_lines(run, "Error")
+    assert errors and "cannot import the native renderer module" in errors[0], run.output
+    assert str(missing) in run.output
+    assert str(scripts / "addons" / "vct" / "native") in run.output
+
+
+@requires_blender
+def test_broken_native_module_is_reported_with_its_path(tmp_path):
+    scripts = tmp_path / "scripts"
+    addon = scripts / "addons" / "vct"
+    shutil.copytree(os.path.join(REPO, "addon"), addon,
+                    ignore=shutil.ignore_patterns("__pycache__", "native"))
+    (addon / "native").mkdir()
+    suffix = ".cpython-%d%d-x86_64-linux-gnu.so" % (3, 11)
+    broken = addon / "native" / ("vct_native" + suffix)
+    broken.write_bytes(b"\x7fELF truncated")
+    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(tmp_path / "none"),
+           "TMPDIR": str(tmp_path)}
+    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "--python-expr",
+                       "import importlib.machinery as m; print('VCT_SUFFIX', m.EXTENSION_SUFFIXES[0])",
+                       "-E", "VCT", "-o", str(tmp_path / "frame_####"), "-f", "1"],
+                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
+    run.assert_no_crash()
+    if "VCT_SUFFIX " + suffix not in run.output:
+        pytest.skip("this Blender's Python is not CPython 3.11 on x86_64")
+    errors = report_lines(run, "Error")
+    assert errors and "cannot import the native renderer module" in errors[0], run.output
+    assert str(broken) in run.output, run.output
+
+
+@requires_blender
+@requires_native
+def test_unusable_egl_device_is_reported(tmp_path):
+    run, path = render(tmp_path, make_scene(tmp_path, "nan_vertex"),
+                       env={"VCT_EGL_DEVICE": "999"})
+    run.assert_no_crash()
+    errors = report_lines(run, "Error")
+    assert errors and "OpenGL context" in errors[0], run.output

@@ -1,0 +1,132 @@
+"""Final renders through Blender's own command line and render operator."""
+
+import os
+
+import pytest
+
+from blender_util import HELPERS, image_info, requires_blender, requires_native, run_blender
+
+WORLD = 0.0509  # factory world: Background colour 0.0509, strength 1
+
+
+def render_cli(tmp_path, *pre, blend=None, fmt="OPEN_EXR", ext="exr"):
+    """`vct-blender -b --factory-startup [blend] PRE... -E VCT -o DIR/frame_#### -F FMT -f 1`."""
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    args = ["-b", "--factory-startup"] + ([blend] if blend else []) + list(pre) + [
+        "-E", "VCT", "-o", str(tmp_path / "frame_####"), "-F", fmt, "-f", "1"]
+    run = run_blender(args, env={"TMPDIR": str(tmp_path)})
+    return run, str(tmp_path / ("frame_0001." + ext))
+
+
+@requires_blender
+@requires_native
+def test_default_cube_renders_from_the_command_line(tmp_path):
+    run, path = render_cli(tmp_path)
+    run.assert_clean()
+    assert "Saved: '%s'" % path in run.output, run.output
+    assert "Error" not in run.output, run.output
+    info, = image_info([path])
+    assert (info["width"], info["height"], info["channels"]) == (1920, 1080, 4)
+    assert info["nan"] == 0 and info["inf"] == 0
+    assert info["mean_alpha"] == pytest.approx(1.0)
+    # The background is the world colour; the lit cube is brighter, but not absurdly.
+    assert info["corner"][:3] == pytest.approx([WORLD] * 3, rel=0.05)
+    assert 0.2 < info["max_rgb"] < 10.0, info
+    assert WORLD < info["mean_rgb"][0] < 0.5, info
+
+
+@requires_blender
+@requires_native
+def test_transparent_film_gives_zero_background_alpha(tmp_path):
+    run, path = render_cli(tmp_path, "--python-expr",
+                           "import bpy; r = bpy.context.scene.render; "
+                           "r.film_transparent = True; r.resolution_percentage = 25")
+    run.assert_clean()
+    info, = image_info([path])
+    assert (info["width"], info["height"]) == (480, 270)
+    assert info["corner"][3] == pytest.approx(0.0)
+    assert 0.0 < info["mean_alpha"] < 1.0
+
+
+@requires_blender
+@requires_native
+@pytest.mark.parametrize("view", ["DIRECT", "AO", "INDIRECT_DIFFUSE", "INDIRECT_SPECULAR", "ALBEDO",
+                                  "NORMAL", "DEPTH", "VOXEL_OPACITY", "VOXEL_EMITTANCE",
+                                  "VOXEL_NORMAL"])
+def test_debug_views_render_finite_images(tmp_path, view):
+    run, path = render_cli(tmp_path, "--python-expr",
+                           "import bpy; s = bpy.context.scene; s.render.engine = 'VCT'; "
+                           "s.vct.debug_view = '%s'; s.render.resolution_percentage = 25" % view)
+    run.assert_clean()
+    info, = image_info([path])
+    assert info["nan"] == 0 and info["inf"] == 0
+    assert info["max_rgb"] > 0.0
+    if view == "ALBEDO":  # the default cube's Principled Base Color, through kd
+        assert info["centre"][:3] == pytest.approx([0.8] * 3, abs=0.01)
+
+
+@requires_blender
+@requires_native
+def test_png_output(tmp_path):
+    run, path = render_cli(tmp_path, "--python-expr",
+                           "import bpy; bpy.context.scene.render.resolution_percentage = 25",
+                           fmt="PNG", ext="png")
+    run.assert_clean()
+    info, = image_info([path])
+    assert (info["width"], info["height"]) == (480, 270) and info["max_rgb"] > 0.1
+
+
+@requires_blender
+@requires_native
+def test_renders_reuse_one_native_renderer(tmp_path):
+    script = (
+        "import bpy, sys\n"
+        "bpy.context.scene.render.engine = 'VCT'\n"
+        "bpy.context.scene.render.resolution_percentage = 10\n"
+        "ids = []\n"
+        "for _ in range(3):\n"
+        "    assert 'FINISHED' in bpy.ops.render.render()\n"
+        "    ids.append(id(getattr(sys.modules['vct_native'], '_vct_process_renderer')))\n"
+        "print('VCT_RENDERER_IDS', len(set(ids)), len(ids))\n")
+    run = run_blender(["-b", "--factory-startup", "--python-exit-code", "1",
+                       "--python-expr", script], env={"TMPDIR": str(tmp_path)})
+    run.assert_clean()
+    assert "VCT_RENDERER_IDS 1 3" in run.output, run.output
+
+
+@requires_blender
+@requires_native
+def test_showcase_scene_renders_every_light_type(tmp_path):
+    blend = str(tmp_path / "showcase.blend")
+    run_blender(["-b", "--factory-startup", "--python", os.path.join(HELPERS, "make_scene.py"),
+                 "--", "showcase", blend]).assert_clean()
+    run, path = render_cli(tmp_path, blend=blend)
+    run.assert_clean()
+    assert "Warning" not in run.output and "Error" not in run.output, run.output
+    info, = image_info([path])
+    assert (info["width"], info["height"]) == (320, 180)
+    assert info["nan"] == 0 and info["inf"] == 0
+    # The orange cube in the middle is lit: red above green above blue.
+    r, g, b, _ = info["centre"]
+    assert r > g > b and r > 0.1, info
+
+
+@requires_blender
+@requires_native
+@pytest.mark.parametrize("crop", [True, False])
+def test_render_region_is_the_same_part_of_the_full_frame(tmp_path, crop):
+    setup = "import bpy; r = bpy.context.scene.render; r.resolution_percentage = 25; "
+    full, full_path = render_cli(tmp_path / "full", "--python-expr", setup)
+    full.assert_clean()
+    region, region_path = render_cli(
+        tmp_path / "region", "--python-expr",
+        setup + "r.use_border = True; r.use_crop_to_border = %s; r.border_min_x = 0.25; "
+        "r.border_max_x = 0.75; r.border_min_y = 0.1; r.border_max_y = 0.6" % crop)
+    region.assert_clean()
+    # 480 x 270 frame: x in [120, 360), y in [27, 162); without crop Blender pads to full size.
+    info, = image_info([region_path], reference=full_path, region=(120, 27) if crop else None)
+    if crop:
+        assert (info["width"], info["height"]) == (240, 135)
+        assert info["diff"]["max"] < 1e-6, info
+    else:
+        assert (info["width"], info["height"]) == (480, 270)
