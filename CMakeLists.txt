@@ -46,11 +46,25 @@ add_library(vct_core STATIC
   native/src/deferred_pass.cpp
   native/src/voxel_grid.cpp
   native/src/voxel_pass.cpp
+  native/src/hud_pass.cpp
   ${VCT_EMBEDDED_SHADERS})
 target_include_directories(vct_core PUBLIC native/src shaders)
 target_compile_definitions(vct_core PUBLIC GLM_FORCE_XYZW_ONLY VCT_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
 target_link_libraries(vct_core PUBLIC glm::glm PkgConfig::EPOXY PkgConfig::EGL Threads::Threads)
 target_compile_options(vct_core PRIVATE -Wall -Wextra)
+
+# Dear ImGui (Debian: libimgui-dev, a static PIC library) draws the profiler HUD; without it the
+# HUD draws nothing and the renderer says so in its warnings.
+find_path(IMGUI_INCLUDE_DIR imgui.h PATH_SUFFIXES imgui)
+find_library(IMGUI_LIBRARY NAMES imgui)
+find_library(STB_LIBRARY NAMES libstb.a stb)  # ImGui's font rasterizer (stb_truetype)
+if(IMGUI_INCLUDE_DIR AND IMGUI_LIBRARY AND STB_LIBRARY)
+  target_include_directories(vct_core PRIVATE ${IMGUI_INCLUDE_DIR})
+  target_compile_definitions(vct_core PRIVATE VCT_HAVE_IMGUI)
+  target_link_libraries(vct_core PRIVATE ${IMGUI_LIBRARY} ${STB_LIBRARY})
+else()
+  message(WARNING "Dear ImGui not found (apt install libimgui-dev): the profiler HUD is disabled")
+endif()
 
 pybind11_add_module(vct_native native/python/module.cpp)
 target_link_libraries(vct_native PRIVATE vct_core)

@@ -25,11 +25,12 @@ if "bpy" in locals():
 
 import bpy  # noqa: E402,F401
 
-from . import engine, properties, ui  # noqa: E402
+from . import engine, presets, properties, ui  # noqa: E402
 
 
 def register():
     properties.register()
+    presets.register()
     engine.register()
     ui.register()
 
@@ -37,4 +38,5 @@ def register():
 def unregister():
     ui.unregister()
     engine.unregister()
+    presets.unregister()
     properties.unregister()

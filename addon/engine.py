@@ -8,10 +8,12 @@ import time
 import traceback
 
 import bpy
+import gpu
 import numpy as np
 
 from . import _native
 from . import export
+from . import viewport
 
 
 class Cancelled(Exception):
@@ -35,8 +37,8 @@ def native_renderer(vn):
 class VCTRenderEngine(bpy.types.RenderEngine):
     bl_idname = "VCT"
     bl_label = "VCT"
-    bl_use_preview = False
-    bl_use_eevee_viewport = True        # viewport shading uses EEVEE for now
+    bl_use_preview = False               # material previews stay with EEVEE: docs/viewport.md
+    bl_use_eevee_viewport = True         # Material Preview shading uses EEVEE; Rendered uses VCT
     bl_use_shading_nodes_custom = False  # materials use Blender's shader nodes
     bl_use_postprocess = True
 
@@ -117,6 +119,74 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         gpu_ms = sum(v for v in timings.values() if isinstance(v, (int, float)))
         self.update_stats("", "VCT | Done: export %.0f ms, render %.0f ms" % (
             1000.0 * t_export, gpu_ms))
+
+    # -- interactive viewport (docs/viewport.md) ------------------------------------------------
+    def view_update(self, context, depsgraph):
+        try:
+            vn = _native.load()
+            if getattr(self, "_vct_sync", None) is None:
+                self._vct_sync = viewport.ViewportSync(vn)
+                self._vct_last = None
+            changed = self._vct_sync.update(depsgraph, hud=depsgraph.scene.vct.show_hud)
+            if changed:
+                self._vct_last = None   # the image must be rendered again
+            self._vct_error = None
+        except Exception as ex:  # an exception must not escape into Blender's draw loop
+            traceback.print_exc()
+            self._vct_error = "%s: %s" % (type(ex).__name__, ex)
+            self.update_stats("", "VCT | Error: %s" % self._vct_error)
+
+    def view_draw(self, context, depsgraph):
+        sync = getattr(self, "_vct_sync", None)
+        if sync is None or sync.scene is None or getattr(self, "_vct_error", None):
+            return
+        try:
+            self._view_draw(context, depsgraph, sync)
+        except Exception as ex:
+            traceback.print_exc()
+            self._vct_error = "%s: %s" % (type(ex).__name__, ex)
+            self.update_stats("", "VCT | Error: %s" % self._vct_error)
+
+    def _view_draw(self, context, depsgraph, sync):
+        scene = depsgraph.scene
+        region, rv3d = context.region, context.region_data
+        viewport.COUNTERS["draws"] += 1
+        if sync.update_settings(context.scene, context.scene.vct.show_hud):
+            self._vct_last = None
+        width, height = viewport.render_size(region.width, region.height,
+                                             scene.vct.resolution_scale)
+        cam = viewport.viewport_camera(rv3d)
+        key = (width, height, cam.view.tobytes(), cam.projection.tobytes(), cam.ortho)
+        last = getattr(self, "_vct_last", None)
+        if last is None or last[0] != key:
+            t0 = time.perf_counter()
+            sync.scene.camera = cam.to_native(sync.vn)
+            renderer = native_renderer(sync.vn)
+            image, stats = renderer.render(sync.scene, sync.settings, width, height)
+            viewport.COUNTERS["renders"] += 1
+            viewport.COUNTERS["uploads"] += int(bool(stats["uploaded"]))
+            viewport.COUNTERS["voxelizations"] += int(bool(stats["voxelized"]))
+            texture = gpu.types.GPUTexture(
+                (width, height), format='RGBA16F',
+                data=gpu.types.Buffer('FLOAT', width * height * 4, image.ravel()))
+            frame_ms = 1000.0 * (time.perf_counter() - t0)
+            # Not converged: a bounce pass remains, draw again (spec Figure 5.24).
+            self._vct_last = (key if stats["converged"] else None, texture)
+            self.update_stats("", viewport.stats_line(stats, frame_ms, sync))
+            viewport.LAST_STATS.clear()
+            viewport.LAST_STATS.update(stats, frame_ms=frame_ms)
+            if not stats["converged"]:
+                self.tag_redraw()
+        texture = self._vct_last[1]
+
+        batch = viewport.region_batch(region.width, region.height)
+        gpu.state.blend_set('ALPHA_PREMULT')
+        self.bind_display_space_shader(scene)
+        shader = gpu.shader.from_builtin('2D_IMAGE')
+        shader.uniform_sampler("image", texture)
+        batch.draw(shader)
+        self.unbind_display_space_shader()
+        gpu.state.blend_set('NONE')
 
     @staticmethod
     def _render_region(render, image):

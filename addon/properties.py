@@ -187,6 +187,18 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         default=1.0, min=0.001, soft_max=4.0,
     )
 
+    # Interactive viewport (docs/viewport.md)
+    resolution_scale: FloatProperty(
+        name="Resolution Scale",
+        description="Viewport: render at this fraction of the viewport's size (upscaled by Blender)",
+        default=1.0, min=0.1, max=1.0, subtype='FACTOR',
+    )
+    show_hud: BoolProperty(
+        name="Profiler HUD",
+        description="Viewport: draw per-pass GPU times, memory and convergence into the image",
+        default=False,
+    )
+
     @classmethod
     def register(cls):
         bpy.types.Scene.vct = PointerProperty(

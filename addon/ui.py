@@ -16,72 +16,77 @@ class VCTButtonsPanel:
         return context.engine in cls.COMPAT_ENGINES
 
 
-class VCT_RENDER_PT_shadows(VCTButtonsPanel, Panel):
-    bl_label = "Shadows"
+def _split(layout):
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    return layout
+
+
+class VCT_RENDER_PT_presets(VCTButtonsPanel, Panel):
+    """Draft / Preview / Final, and the viewport's own settings."""
+    bl_label = "Presets and Viewport"
     bl_context = "render"
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
         vct = context.scene.vct
-
-        col = layout.column()
-        col.prop(vct, "shadow_map_size")
-        col.prop(vct, "shadow_filter")
-        sub = col.column()
-        sub.active = vct.shadow_filter == 'PCSS'
-        sub.prop(vct, "pcss_light_size_scale")
-
-        col = layout.column(align=True)
-        col.prop(vct, "shadow_bias_constant", text="Bias Constant")
-        col.prop(vct, "shadow_bias_normal", text="Normal")
+        row = layout.row(align=True)
+        for ident, label in (('DRAFT', "Draft"), ('PREVIEW', "Preview"), ('FINAL', "Final")):
+            row.operator("vct.apply_preset", text=label).preset = ident
+        col = _split(layout).column()
+        col.prop(vct, "resolution_scale")
+        col.prop(vct, "show_hud")
 
 
-class VCT_RENDER_PT_gi(VCTButtonsPanel, Panel):
-    bl_label = "Global Illumination"
+class VCT_RENDER_PT_voxels(VCTButtonsPanel, Panel):
+    bl_label = "Voxels"
     bl_context = "render"
 
     def draw_header(self, context):
         self.layout.prop(context.scene.vct, "gi", text="")
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         vct = context.scene.vct
         layout.active = vct.gi
-
         col = layout.column()
         col.prop(vct, "voxel_resolution")
-        col.prop(vct, "bounces")
-        col.prop(vct, "diffuse_cones")
+        col.prop(vct, "emittance_mode")
+        col.prop(vct, "raster_mode")
 
+
+class VCT_RENDER_PT_voxels_grid(VCTButtonsPanel, Panel):
+    bl_label = "Manual Grid"
+    bl_context = "render"
+    bl_parent_id = "VCT_RENDER_PT_voxels"
+    bl_options = {'DEFAULT_CLOSED'}
+
+    def draw_header(self, context):
+        self.layout.prop(context.scene.vct, "grid_override", text="")
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        vct = context.scene.vct
+        layout.active = vct.gi and vct.grid_override
+        col = layout.column()
+        col.prop(vct, "grid_min")
+        col.prop(vct, "grid_max")
+
+
+class VCT_RENDER_PT_cones(VCTButtonsPanel, Panel):
+    bl_label = "Cones"
+    bl_context = "render"
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        vct = context.scene.vct
+        layout.active = vct.gi
         col = layout.column(heading="Indirect", align=True)
         col.prop(vct, "indirect_diffuse", text="Diffuse")
         col.prop(vct, "indirect_specular", text="Specular")
         col.prop(vct, "ambient_occlusion")
-
         col = layout.column()
-        col.prop(vct, "emittance_mode")
-        col.prop(vct, "raster_mode")
-        col.prop(vct, "progressive", text="Progressive Viewport")
-
-
-class VCT_RENDER_PT_gi_cones(VCTButtonsPanel, Panel):
-    bl_label = "Cone Tracing"
-    bl_context = "render"
-    bl_parent_id = "VCT_RENDER_PT_gi"
-    bl_options = {'DEFAULT_CLOSED'}
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        vct = context.scene.vct
-        layout.active = vct.gi
-
-        col = layout.column()
+        col.prop(vct, "diffuse_cones")
         col.prop(vct, "step_scale")
         col.prop(vct, "opacity_threshold")
         col.prop(vct, "mip_bias")
@@ -90,43 +95,52 @@ class VCT_RENDER_PT_gi_cones(VCTButtonsPanel, Panel):
         col.prop(vct, "ao_distance_scale")
 
 
-class VCT_RENDER_PT_gi_grid(VCTButtonsPanel, Panel):
-    bl_label = "Manual Grid"
+class VCT_RENDER_PT_bounces(VCTButtonsPanel, Panel):
+    bl_label = "Bounces"
     bl_context = "render"
-    bl_parent_id = "VCT_RENDER_PT_gi"
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        vct = context.scene.vct
+        layout.active = vct.gi
+        col = layout.column()
+        col.prop(vct, "bounces")
+        col.prop(vct, "progressive", text="Progressive Viewport")
+
+
+class VCT_RENDER_PT_shadows(VCTButtonsPanel, Panel):
+    bl_label = "Shadows"
+    bl_context = "render"
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        vct = context.scene.vct
+        col = layout.column()
+        col.prop(vct, "shadow_map_size")
+        col.prop(vct, "shadow_filter")
+        sub = col.column()
+        sub.active = vct.shadow_filter == 'PCSS'
+        sub.prop(vct, "pcss_light_size_scale")
+        col = layout.column(align=True)
+        col.prop(vct, "shadow_bias_constant", text="Bias Constant")
+        col.prop(vct, "shadow_bias_normal", text="Normal")
+
+
+class VCT_RENDER_PT_debug(VCTButtonsPanel, Panel):
+    bl_label = "Debug"
+    bl_context = "render"
     bl_options = {'DEFAULT_CLOSED'}
 
-    def draw_header(self, context):
-        self.layout.prop(context.scene.vct, "grid_override", text="")
-
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         vct = context.scene.vct
-        layout.active = vct.gi and vct.grid_override
-
-        col = layout.column()
-        col.prop(vct, "grid_min")
-        col.prop(vct, "grid_max")
-
-
-class VCT_RENDER_PT_shading(VCTButtonsPanel, Panel):
-    bl_label = "Shading"
-    bl_context = "render"
-
-    def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        vct = context.scene.vct
-
         col = layout.column()
         col.prop(vct, "normal_mapping")
         col.prop(vct, "debug_view")
         sub = col.column()
         sub.active = vct.debug_view.startswith('VOXEL_')
         sub.prop(vct, "voxel_debug_mip")
+        col.prop(vct, "show_hud")
 
 
 class VCT_RENDER_PT_film(VCTButtonsPanel, Panel):
@@ -135,9 +149,7 @@ class VCT_RENDER_PT_film(VCTButtonsPanel, Panel):
     bl_options = {'DEFAULT_CLOSED'}
 
     def draw(self, context):
-        layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
+        layout = _split(self.layout)
         layout.prop(context.scene.render, "film_transparent", text="Transparent")
 
 
@@ -159,11 +171,13 @@ class VCT_LIGHT_PT_shadow(VCTButtonsPanel, Panel):
 
 
 classes = (
-    VCT_RENDER_PT_gi,
-    VCT_RENDER_PT_gi_cones,
-    VCT_RENDER_PT_gi_grid,
+    VCT_RENDER_PT_presets,
+    VCT_RENDER_PT_voxels,
+    VCT_RENDER_PT_voxels_grid,
+    VCT_RENDER_PT_cones,
+    VCT_RENDER_PT_bounces,
     VCT_RENDER_PT_shadows,
-    VCT_RENDER_PT_shading,
+    VCT_RENDER_PT_debug,
     VCT_RENDER_PT_film,
     VCT_LIGHT_PT_shadow,
 )

@@ -31,6 +31,7 @@ def export_settings(scene, final=True):
         "diffuse_cones": int(vct.diffuse_cones),
         "bounces": int(vct.bounces),
         "progressive": bool(vct.progressive) and not final,
+        "hud": bool(vct.show_hud) and not final,   # viewport only: never in a final render
         "step_scale": float(vct.step_scale),
         "opacity_threshold": float(vct.opacity_threshold),
         "mip_bias": float(vct.mip_bias),

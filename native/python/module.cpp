@@ -297,7 +297,8 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("specular_aperture_max", &Settings::specular_aperture_max)
       .def_readwrite("ao_distance_scale", &Settings::ao_distance_scale)
       .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip)
-      .def_readwrite("progressive", &Settings::progressive);
+      .def_readwrite("progressive", &Settings::progressive)
+      .def_readwrite("hud", &Settings::hud);
 
   py::class_<PyScene>(m, "Scene")
       .def(py::init<>())
@@ -404,6 +405,7 @@ PYBIND11_MODULE(vct_native, m) {
             std::memcpy(img.mutable_data(), res.rgba.data(), res.rgba.size() * sizeof(float));
             py::dict stats;
             stats["timings_ms"] = res.timings_ms;
+            stats["median_gpu_ms"] = res.median_gpu_ms;
             stats["cpu_ms"] = res.cpu_ms;
             stats["memory_bytes"] = res.memory_bytes;
             stats["triangles"] = res.triangles;

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace vct {
@@ -43,6 +44,51 @@ std::map<std::string, std::string> Renderer::info() const {
             epoxy_has_gl_extension("GL_INTEL_conservative_rasterization"))
                ? "1"
                : "0"}};
+}
+
+void Renderer::fill_stats(RenderResult& result, int width, int height) const {
+  result.width = width;
+  result.height = height;
+  result.timings_ms = timers_.last_ms();
+  result.triangles = gpu_scene_.triangles;
+  result.lights = gpu_scene_.lights.size();
+  result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
+  result.voxel_dims = voxel_pass_.layout().dims;
+  result.voxel_size = voxel_pass_.layout().voxel_size;
+  if (!voxel_pass_.warning().empty()) result.warnings.push_back(voxel_pass_.warning());
+  for (const auto& [name, bytes] : voxel_pass_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
+  result.memory_bytes.insert({{"vertices", gpu_scene_.vertex_bytes},
+                         {"indices", gpu_scene_.index_bytes},
+                         {"textures", gpu_scene_.texture_bytes},
+                         {"shadow_maps", shadow_pass_.memory_bytes()},
+                         {"gbuffer", gbuffer_.bytes},
+                         {"output", static_cast<size_t>(width) * height * 16}});
+}
+
+std::vector<std::string> Renderer::hud_lines(const RenderResult& r) const {
+  char buf[160];
+  std::vector<std::string> lines;
+  auto add = [&](const char* fmt, auto... args) {
+    std::snprintf(buf, sizeof(buf), fmt, args...);
+    lines.emplace_back(buf);
+  };
+  add("VCT  %dx%d", r.width, r.height);
+  add("frame %.1f ms (previous, CPU)", last_frame_ms_);
+  add("#GPU ms (median of 32)");
+  double total = 0.0;
+  for (const auto& [pass, ms] : r.median_gpu_ms) {
+    add("%-12s %8.2f", pass.c_str(), ms);
+    total += ms;
+  }
+  add("%-12s %8.2f", "sum", total);
+  add("#voxel memory (MiB)");
+  for (const auto& [name, bytes] : r.memory_bytes)
+    if (name.rfind("voxel_", 0) == 0) add("%-18s %6.2f", name.c_str() + 6, bytes / 1048576.0);
+  add("#scene");
+  add("triangles %zu  lights %zu  shadow maps %zu", r.triangles, r.lights, r.shadow_maps);
+  add("grid %dx%dx%d", r.voxel_dims.x, r.voxel_dims.y, r.voxel_dims.z);
+  add("bounces %d %s", r.bounces_done, r.converged ? "(converged)" : "(converging)");
+  return lines;
 }
 
 RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height) {
@@ -134,6 +180,14 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   }
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);
+  result.median_gpu_ms = timers_.median_ms();
+  fill_stats(result, width, height);
+  if (settings.hud) {
+    // After resolve(): the medians include this frame; the HUD itself is not timed.
+    if (!hud_pass_) hud_pass_ = std::make_unique<HudPass>(shaders_);
+    hud_pass_->execute(color_fbo_.get(), width, height, hud_lines(result));
+    if (!HudPass::available()) result.warnings.push_back("HUD: built without Dear ImGui");
+  }
 
   auto t2 = Clock::now();
   result.width = width;
@@ -149,20 +203,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
     if (!std::isfinite(v)) v = 0.0f;
   result.cpu_ms["readback"] = ms_since(t2);
 
-  result.timings_ms = timers_.last_ms();
-  result.triangles = gpu_scene_.triangles;
-  result.lights = gpu_scene_.lights.size();
-  result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
-  result.voxel_dims = voxel_pass_.layout().dims;
-  result.voxel_size = voxel_pass_.layout().voxel_size;
-  if (!voxel_pass_.warning().empty()) result.warnings.push_back(voxel_pass_.warning());
-  for (const auto& [name, bytes] : voxel_pass_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
-  result.memory_bytes.insert({{"vertices", gpu_scene_.vertex_bytes},
-                         {"indices", gpu_scene_.index_bytes},
-                         {"textures", gpu_scene_.texture_bytes},
-                         {"shadow_maps", shadow_pass_.memory_bytes()},
-                         {"gbuffer", gbuffer_.bytes},
-                         {"output", static_cast<size_t>(width) * height * 16}});
+  last_frame_ms_ = ms_since(t0);
   return result;
 }
 

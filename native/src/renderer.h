@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gpu_timer.h"
+#include "hud_pass.h"
 #include "passes.h"
 #include "voxel_pass.h"
 
@@ -16,6 +17,7 @@ struct RenderResult {
   int width = 0, height = 0;
   std::vector<float> rgba;  // row 0 = bottom
   std::map<std::string, double> timings_ms;    // GPU time per pass (this frame)
+  std::map<std::string, double> median_gpu_ms;  // median of the last 32 readings per pass
   std::map<std::string, double> cpu_ms;        // CPU wall time per stage
   std::map<std::string, size_t> memory_bytes;  // per resource
   size_t triangles = 0, lights = 0, shadow_maps = 0;
@@ -37,12 +39,19 @@ class Renderer {
   std::map<std::string, double> median_gpu_ms() const { return timers_.median_ms(); }
 
  private:
+  // Sizes, counts, memory and warnings of the frame into `result`.
+  void fill_stats(RenderResult& result, int width, int height) const;
+  // The HUD's text: per-pass GPU medians, frame time, voxel memory, scene, convergence.
+  std::vector<std::string> hud_lines(const RenderResult& r) const;
+
   ShaderLibrary shaders_;
   GpuScene gpu_scene_;
   ShadowPass shadow_pass_;
   GeometryPass geometry_pass_;
   DeferredPass deferred_pass_;
   VoxelPass voxel_pass_;
+  std::unique_ptr<HudPass> hud_pass_;  // built on first use
+  double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
   uint64_t voxelizations_ = 0;
   GBuffer gbuffer_;
   GlTexture color_;

@@ -65,6 +65,7 @@ def test_settings_map_every_property(default_scene):
     vct.max_distance = 2.0
     vct.specular_aperture_max = 0.25
     vct.ao_distance_scale = 0.5
+    vct.show_hud = True
     default_scene.render.film_transparent = True
     values = settings_export.export_settings(default_scene, final=False)
     assert values == pytest.approx({
@@ -76,9 +77,10 @@ def test_settings_map_every_property(default_scene):
         "raster_mode": "hardware", "indirect_diffuse": False, "indirect_specular": False,
         "ambient_occlusion": False, "diffuse_cones": 16, "bounces": 3, "progressive": True,
         "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
-        "specular_aperture_max": 0.25, "ao_distance_scale": 0.5})
-    # A final render shows every bounce: never progressive.
+        "specular_aperture_max": 0.25, "ao_distance_scale": 0.5, "hud": True})
+    # A final render shows every bounce and no HUD: never progressive.
     assert settings_export.export_settings(default_scene)["progressive"] is False
+    assert settings_export.export_settings(default_scene)["hud"] is False
 
 
 def test_every_native_setting_has_a_property(default_scene, vn):
