@@ -413,6 +413,7 @@ PYBIND11_MODULE(vct_native, m) {
             stats["shadow_maps"] = res.shadow_maps;
             stats["uploaded"] = res.uploaded;
             stats["voxelized"] = res.voxelized;
+            stats["shadows_drawn"] = res.shadows_drawn;
             stats["converged"] = res.converged;
             stats["bounces_done"] = res.bounces_done;
             stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);

@@ -49,7 +49,9 @@ class ShadowPass {
  public:
   explicit ShadowPass(const ShaderLibrary& shaders);
   // Output: one depth layer per light that casts a shadow (a 2D array; nothing when no light does).
-  void execute(const GpuScene& scene, const Settings& settings);
+  // The maps are redrawn only when the geometry (scene_key), a light or a shadow setting changed:
+  // orbiting the viewport reuses them. Returns whether it drew.
+  bool execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key);
   GLuint depth_array() const { return depth_.get(); }
   // Binds the maps to VCT_TEX_SHADOW_COMPARE (hardware PCF sampler) and VCT_TEX_SHADOW_DEPTH.
   void bind_for_sampling() const;
@@ -64,6 +66,7 @@ class ShadowPass {
   GlBuffer ubo_;
   int size_ = 0, layers_ = 0;
   size_t bytes_ = 0;
+  std::vector<uint8_t> key_;  // what the current maps were drawn from
 };
 
 struct GBuffer {

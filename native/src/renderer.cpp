@@ -145,10 +145,10 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
 
   auto t1 = Clock::now();
+  const uint64_t scene_key = (scene.id << 32) ^ scene.revision;  // geometry and materials
   timers_.begin("shadow");
-  shadow_pass_.execute(gpu_scene_, settings);
+  result.shadows_drawn = shadow_pass_.execute(gpu_scene_, settings, scene_key);
   timers_.end("shadow");
-  const uint64_t scene_key = (scene.id << 32) ^ scene.revision;
   result.voxelized = voxel_pass_.update(gpu_scene_, shadow_pass_, settings, scene_key,
                                         glm::clamp(scene.world_color, 0.0f, 65504.0f), timers_);
   if (result.voxelized) ++voxelizations_;

@@ -22,6 +22,7 @@ struct RenderResult {
   std::map<std::string, size_t> memory_bytes;  // per resource
   size_t triangles = 0, lights = 0, shadow_maps = 0;
   bool uploaded = false;  // whether this frame re-uploaded the scene
+  bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
   bool converged = true;   // multi-bounce light has reached the requested bounces
   int bounces_done = 0;

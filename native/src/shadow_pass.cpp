@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstring>
 
 #include "passes.h"
 
@@ -32,7 +33,12 @@ void ShadowPass::bind_for_sampling() const {
   glBindSampler(VCT_TEX_SHADOW_DEPTH, depth_sampler_.get());
 }
 
-void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
+bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key) {
+  std::vector<uint8_t> key(sizeof(scene_key) + scene.lights.size() * sizeof(interop::GpuLight));
+  std::memcpy(key.data(), &scene_key, sizeof(scene_key));
+  if (!scene.lights.empty())
+    std::memcpy(key.data() + sizeof(scene_key), scene.lights.data(), scene.lights.size() * sizeof(interop::GpuLight));
+  key.push_back(static_cast<uint8_t>(settings.shadow_filter));
   int needed = 0;
   for (const auto& l : scene.lights)
     if (l.shadow.x >= 0.0f) ++needed;
@@ -42,6 +48,7 @@ void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
     bytes_ = 0;
     layers_ = needed;
     size_ = settings.shadow_map_size;
+    key_.clear();
     if (needed > 0) {
       depth_ = make_texture(GL_TEXTURE_2D_ARRAY);
       glTextureStorage3D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, size_, size_, needed);
@@ -49,7 +56,9 @@ void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
       bytes_ = static_cast<size_t>(size_) * size_ * needed * 4;
     }
   }
-  if (needed == 0) return;
+  if (needed == 0) return false;
+  // (a re-allocation above cleared key_, so new maps are always drawn)
+  if (key == key_) return false;
   glUseProgram(program_.get());
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
   glViewport(0, 0, size_, size_);
@@ -86,6 +95,8 @@ void ShadowPass::execute(const GpuScene& scene, const Settings& settings) {
   }
   glDisable(GL_CLIP_DISTANCE0);
   check_gl("shadow pass");
+  key_ = std::move(key);
+  return true;
 }
 
 }  // namespace vct

@@ -301,3 +301,18 @@ def test_triangles_outside_an_override_grid_are_skipped(renderer):
                                                      grid_min=(-1, -1, 0), grid_max=(0, 1, 1)), 16, 16)
     assert np.isfinite(img).all()
     assert stats["voxel_dims"] == (16, 32, 16) or max(stats["voxel_dims"]) == 16
+
+
+def test_shadow_maps_are_reused_until_geometry_lights_or_shadow_settings_change(renderer):
+    scene = cornell()
+    st = settings(voxel_resolution=16)
+    _, a = renderer.render(scene, st, 16, 16)
+    _, b = renderer.render(scene, st, 24, 24)  # a new view/size: same shadows
+    assert a["shadows_drawn"] and not b["shadows_drawn"]
+    st.shadow_bias_normal = 2.0
+    _, c = renderer.render(scene, st, 16, 16)
+    assert c["shadows_drawn"]
+    scene.clear_lights()
+    scene.add_light(vn.Light(position=(0.1, 0, 1.9), intensity=(10,) * 3, fov=2.0))
+    _, d = renderer.render(scene, st, 16, 16)
+    assert d["shadows_drawn"]
