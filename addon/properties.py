@@ -41,6 +41,12 @@ RASTER_MODE_ITEMS = (
     ('HARDWARE', "Hardware", "GL_NV_conservative_raster where the GPU has it, else Software"),
 )
 
+GI_SUBSAMPLE_ITEMS = (
+    ('1', "Every Pixel", "Trace the final gather for every pixel"),
+    ('2', "1 in 2x2", "Trace one pixel in 2x2 and upsample with depth and normal weights"),
+    ('4', "1 in 4x4", "Trace one pixel in 4x4 and upsample with depth and normal weights"),
+)
+
 DIFFUSE_CONE_ITEMS = (
     ('1', "1", "One 120 degree cone"),
     ('5', "5", "Five 70 degree cones"),
@@ -139,6 +145,13 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         name="Ambient Occlusion",
         description="Darken the sky light by cone-traced occlusion",
         default=True,
+    )
+    gi_subsample: EnumProperty(
+        name="Gather Sub-sampling",
+        description="Trace indirect light for one pixel in NxN and upsample it (spec 8.1.8): "
+                    "fewer cone traces for softer detail",
+        items=GI_SUBSAMPLE_ITEMS,
+        default='1',
     )
     diffuse_cones: EnumProperty(
         name="Diffuse Cones",

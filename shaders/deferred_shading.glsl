@@ -68,6 +68,79 @@ vec3 light_contribution(GpuLight light, vec3 p, vec3 n, vec3 v, vec3 kd, vec3 ks
   return phong_brdf(kd, ks, ns, f0, n, l, v) * e;
 }
 
+layout(binding = VCT_TEX_INDIRECT_LO) uniform sampler2D indirect_lo;
+layout(binding = VCT_TEX_INDIRECT_LO_SPEC) uniform sampler2D indirect_lo_spec;
+
+// What the final gather has to trace for this view and these settings.
+void indirect_wants(out bool want_diffuse, out bool want_specular) {
+  int view = frame.counts.z;
+  int flags = voxel.modes.z;
+  bool gi = (flags & VCT_GI_ON) != 0;
+  bool radiance = (flags & VCT_GI_RADIANCE) != 0;
+  want_diffuse = gi && (view == VCT_DEBUG_AO || view == VCT_DEBUG_INDIRECT_DIFFUSE ||
+                        ((view == VCT_DEBUG_FULL) && ((flags & (VCT_GI_DIFFUSE | VCT_GI_AO)) != 0)));
+  want_specular = gi && radiance && (view == VCT_DEBUG_INDIRECT_SPECULAR ||
+                                     (view == VCT_DEBUG_FULL && (flags & VCT_GI_SPECULAR) != 0));
+}
+
+vec3 world_position_at(ivec2 pixel, float depth) {
+  vec2 ndc = (vec2(pixel) + 0.5) / frame.shadow_params.zw * 2.0 - 1.0;
+  vec4 w = frame.inv_view_proj * vec4(ndc, depth, 1.0);
+  return w.xyz / w.w;
+}
+
+// The full-resolution pixel a sub-sampled gather sample stands for.
+ivec2 indirect_source_pixel(ivec2 lo) {
+  int f = frame.gi.x;
+  return min(lo * f + f / 2, ivec2(frame.shadow_params.zw) - 1);
+}
+
+// Joint bilateral upsampling of the sub-sampled gather (spec 8.1.8): the four nearest samples,
+// weighted bilinearly and by how well their surface (plane distance, normal) matches this pixel's.
+Indirect upsample_indirect(ivec2 pixel, vec3 p, vec3 n) {
+  int f = frame.gi.x;
+  ivec2 lo_size = textureSize(indirect_lo, 0);
+  vec2 c = (vec2(pixel) - float(f / 2)) / float(f);
+  ivec2 base = ivec2(floor(c));
+  vec2 t = c - vec2(base);
+  float scale = 0.02 * length(p - frame.camera_position.xyz) + 1e-6;
+  vec4 sum_a = vec4(0.0);
+  vec3 sum_s = vec3(0.0);
+  float total = 0.0, best = -1.0;
+  vec4 best_a = vec4(0.0, 0.0, 0.0, 1.0);
+  vec3 best_s = vec3(0.0);
+  for (int k = 0; k < 4; ++k) {
+    ivec2 o = ivec2(k & 1, k >> 1);
+    ivec2 lo = clamp(base + o, ivec2(0), lo_size - 1);
+    ivec2 src = indirect_source_pixel(lo);
+    float d = texelFetch(gbuffer_depth, src, 0).r;
+    if (d <= 0.0) continue;
+    vec3 ni = oct_decode(texelFetch(gbuffer_normal, src, 0).xy);
+    vec3 pi = world_position_at(src, d);
+    float wb = (o.x == 1 ? t.x : 1.0 - t.x) * (o.y == 1 ? t.y : 1.0 - t.y);
+    float wg = exp(-abs(dot(pi - p, n)) / scale) * pow(max(dot(n, ni), 0.0), 8.0);
+    vec4 a = texelFetch(indirect_lo, lo, 0);
+    vec3 s = texelFetch(indirect_lo_spec, lo, 0).rgb;
+    if (wg > best) {
+      best = wg;
+      best_a = a;
+      best_s = s;
+    }
+    float w = wb * wg;
+    sum_a += w * a;
+    sum_s += w * s;
+    total += w;
+  }
+  Indirect r = Indirect(best_s, best_s, best_a.a, true);
+  r.diffuse = best_a.rgb;
+  if (total > 1e-4) {
+    r.diffuse = sum_a.rgb / total;
+    r.ao = sum_a.a / total;
+    r.specular = sum_s / total;
+  }
+  return r;
+}
+
 vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   float depth = texelFetch(gbuffer_depth, pixel, 0).r;
   if (depth <= 0.0) {  // reversed Z: 0 is the far plane, nothing was drawn
@@ -88,15 +161,12 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
 
   int view = frame.counts.z;
   int flags = voxel.modes.z;
-  bool gi = (flags & VCT_GI_ON) != 0;
   bool radiance = (flags & VCT_GI_RADIANCE) != 0;
-  bool want_diffuse = gi && (view == VCT_DEBUG_AO || view == VCT_DEBUG_INDIRECT_DIFFUSE ||
-                             ((view == VCT_DEBUG_FULL) &&
-                              ((flags & (VCT_GI_DIFFUSE | VCT_GI_AO)) != 0)));
-  bool want_specular = gi && radiance && (view == VCT_DEBUG_INDIRECT_SPECULAR ||
-                                          (view == VCT_DEBUG_FULL && (flags & VCT_GI_SPECULAR) != 0));
+  bool want_diffuse, want_specular;
+  indirect_wants(want_diffuse, want_specular);
   Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
-  if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
+  if (want_diffuse || want_specular)
+    ind = frame.gi.x > 1 ? upsample_indirect(pixel, p, n) : gather_indirect(p, n, v, ns, want_diffuse, want_specular);
   float n_dot_v = max(dot(n, v), 0.0);
   float fresnel_v = specular_fresnel(f0, n_dot_v);
   vec3 diffuse_weight = kd;  // as phong_brdf: the specular layer adds on top (Cycles 3.4)

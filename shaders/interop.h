@@ -45,6 +45,8 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_VOXEL_DIRECT 11      // mip 0 of the direct emittance (bounce input)
 #define VCT_TEX_VOXEL_NORMAL 12
 #define VCT_TEX_VOXEL_ALBEDO 13
+#define VCT_TEX_INDIRECT_LO 14       // sub-sampled gather: rgb diffuse, a AO
+#define VCT_TEX_INDIRECT_LO_SPEC 15  // sub-sampled gather: rgb specular
 
 #define VCT_IMG_OPACITY 0
 #define VCT_IMG_EMITTANCE 1          // r32ui: LDR moving average / CHDR max; rgba16f/rgba8 after fix-up
@@ -122,6 +124,7 @@ VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
   vec4 world_color;        // rgb: background radiance, a: film alpha of the background
   ivec4 counts;            // x: light count, y: shadow filter, z: debug view, w: normal mapping on
   vec4 shadow_params;      // x: PCSS light size scale, y: scene scale (m), z: viewport width, w: height
+  ivec4 gi;                // x: indirect light sub-sampling factor (1, 2, 4; spec 8.1.8), yzw: unused
 VCT_END_UBO(frame)
 
 VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)
@@ -147,7 +150,7 @@ VCT_END_UBO(voxel)
 static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 5 * 16, "FrameUniforms layout");
+static_assert(sizeof(FrameUniforms) == 2 * 64 + 6 * 16, "FrameUniforms layout");
 }  // namespace vct::interop
 #else
 VCT_BEGIN_SSBO(LightBuffer, VCT_SSBO_LIGHTS)

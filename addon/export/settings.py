@@ -29,6 +29,7 @@ def export_settings(scene, final=True):
         "indirect_specular": bool(vct.indirect_specular),
         "ambient_occlusion": bool(vct.ambient_occlusion),
         "diffuse_cones": int(vct.diffuse_cones),
+        "gi_subsample": int(vct.gi_subsample),
         "bounces": int(vct.bounces),
         "progressive": bool(vct.progressive) and not final,
         "hud": bool(vct.show_hud) and not final,   # viewport only: never in a final render

@@ -298,6 +298,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("ao_distance_scale", &Settings::ao_distance_scale)
       .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip)
       .def_readwrite("progressive", &Settings::progressive)
+      .def_readwrite("gi_subsample", &Settings::gi_subsample)
       .def_readwrite("hud", &Settings::hud);
 
   py::class_<PyScene>(m, "Scene")

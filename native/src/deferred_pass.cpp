@@ -4,6 +4,7 @@ namespace vct {
 
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
+      indirect_program_(shaders.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}})),
       point_sampler_(make_sampler()) {
   GLuint id = 0;
   glCreateVertexArrays(1, &id);
@@ -12,10 +13,7 @@ DeferredPass::DeferredPass(const ShaderLibrary& shaders)
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
-void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
-                           GLuint target, int width, int height) {
-  glUseProgram(program_.get());
-  glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const {
   glBindTextureUnit(VCT_TEX_GBUFFER_ALBEDO, g.albedo.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_MATERIAL, g.material.get());
@@ -25,9 +23,42 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     glBindSampler(unit, point_sampler_.get());
   shadows.bind_for_sampling();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
+}
+
+void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
+                           GLuint target, int width, int height, int gi_subsample) {
+  bind_inputs(scene, g, shadows);
+  if (gi_subsample > 1) {
+    int lw = (width + gi_subsample - 1) / gi_subsample, lh = (height + gi_subsample - 1) / gi_subsample;
+    if (lw != lo_w_ || lh != lo_h_ || !lo_diffuse_) {
+      lo_diffuse_ = make_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(lo_diffuse_.get(), 1, GL_RGBA16F, lw, lh);
+      lo_specular_ = make_texture(GL_TEXTURE_2D);
+      glTextureStorage2D(lo_specular_.get(), 1, GL_RGBA16F, lw, lh);
+      lo_w_ = lw;
+      lo_h_ = lh;
+      lo_bytes_ = static_cast<size_t>(lw) * lh * 16;
+    }
+    glUseProgram(indirect_program_.get());
+    glBindImageTexture(1, lo_diffuse_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glBindImageTexture(2, lo_specular_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glDispatchCompute(static_cast<GLuint>((lw + 7) / 8), static_cast<GLuint>((lh + 7) / 8), 1);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    glBindTextureUnit(VCT_TEX_INDIRECT_LO, lo_diffuse_.get());
+    glBindTextureUnit(VCT_TEX_INDIRECT_LO_SPEC, lo_specular_.get());
+    glBindSampler(VCT_TEX_INDIRECT_LO, point_sampler_.get());
+    glBindSampler(VCT_TEX_INDIRECT_LO_SPEC, point_sampler_.get());
+  } else if (lo_diffuse_) {  // sub-sampling turned off: release its textures
+    lo_diffuse_.reset();
+    lo_specular_.reset();
+    lo_w_ = lo_h_ = 0;
+    lo_bytes_ = 0;
+  }
+  glUseProgram(program_.get());
+  glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
   glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-  for (GLuint unit = 0; unit <= VCT_TEX_VOXEL_ALBEDO; ++unit) glBindSampler(unit, 0);
+  for (GLuint unit = 0; unit <= VCT_TEX_INDIRECT_LO_SPEC; ++unit) glBindSampler(unit, 0);
   check_gl("deferred pass");
 }
 

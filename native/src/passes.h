@@ -89,14 +89,21 @@ class GeometryPass {
 class DeferredPass {
  public:
   explicit DeferredPass(const ShaderLibrary& shaders);
-  // Output: the lit image in `target`, an RGBA32F texture of width x height.
+  // Output: the lit image in `target`, an RGBA32F texture of width x height. With a sub-sampling
+  // factor > 1 the cone-traced gather first runs for one pixel in factor^2 (spec 8.1.8) into
+  // half-float textures allocated only then, and the shading pass upsamples it.
   void execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
-               GLuint target, int width, int height);
+               GLuint target, int width, int height, int gi_subsample);
+  size_t memory_bytes() const { return lo_bytes_; }
 
  private:
-  GlProgram program_;
+  void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
+  GlProgram program_, indirect_program_;
   GlVertexArray empty_vao_;
   GlSampler point_sampler_;
+  GlTexture lo_diffuse_, lo_specular_;
+  int lo_w_ = 0, lo_h_ = 0;
+  size_t lo_bytes_ = 0;
 };
 
 }  // namespace vct

@@ -63,6 +63,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
                          {"shadow_maps", shadow_pass_.memory_bytes()},
                          {"gbuffer", gbuffer_.bytes},
                          {"output", static_cast<size_t>(width) * height * 16}});
+  if (deferred_pass_.memory_bytes()) result.memory_bytes["indirect_subsampled"] = deferred_pass_.memory_bytes();
 }
 
 std::vector<std::string> Renderer::hud_lines(const RenderResult& r) const {
@@ -140,6 +141,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   glm::vec3 extent = gpu_scene_.bounds_hi - gpu_scene_.bounds_lo;
   fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
                                static_cast<float>(width), static_cast<float>(height));
+  fu.gi = glm::ivec4(settings.gi_subsample, 0, 0, 0);
   glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
@@ -159,7 +161,8 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   geometry_pass_.execute(gpu_scene_, gbuffer_);
   timers_.end("geometry");
   timers_.begin("deferred");
-  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height);
+  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
+                         voxel_pass_.needs().any ? settings.gi_subsample : 1);
   timers_.end("deferred");
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||

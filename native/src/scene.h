@@ -100,6 +100,8 @@ struct Settings {
   // Viewport: at most one bounce pass per frame (spec 5.3.6.11, Figure 5.24); the image converges
   // over the following frames. Final renders run every bounce before shading.
   bool progressive = false;
+  // Final gather traced for one pixel in gi_subsample^2 and upsampled (1 = every pixel; 2, 4).
+  int gi_subsample = 1;
   // Viewport: draw the profiler HUD (spec U2, U6) into the image before read-back.
   bool hud = false;
 };

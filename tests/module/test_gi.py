@@ -316,3 +316,21 @@ def test_shadow_maps_are_reused_until_geometry_lights_or_shadow_settings_change(
     scene.add_light(vn.Light(position=(0.1, 0, 1.9), intensity=(10,) * 3, fov=2.0))
     _, d = renderer.render(scene, st, 16, 16)
     assert d["shadows_drawn"]
+
+
+@pytest.mark.parametrize("factor", [2, 4])
+def test_subsampled_gather_matches_the_full_gather(renderer, factor):
+    scene = cornell()
+    base = dict(voxel_resolution=32, bounces=1, emittance_mode="hdr")
+    full, s1 = renderer.render(scene, settings(gi_subsample=1, **base), 64, 64)
+    sub, s2 = renderer.render(scene, settings(gi_subsample=factor, **base), 64, 64)
+    assert "indirect_subsampled" not in s1["memory_bytes"]
+    assert s2["memory_bytes"]["indirect_subsampled"] == 16 * (64 // factor) ** 2
+    assert np.isfinite(sub).all()
+    ind_full = full[..., :3] - renderer.render(scene, settings(gi=False), 64, 64)[0][..., :3]
+    # Upsampling keeps the mean (measured: 0.13 % off at 2x2, 0.26 % at 4x4). Per pixel, the full
+    # gather's own voxel-plane stripes differ from the smoother upsampled result, so compare 4x4
+    # block means: worst 16 % / 17 % of the indirect maximum, at the red wall's silhouette.
+    assert abs(sub[..., :3].mean() - full[..., :3].mean()) < 0.01 * full[..., :3].mean()
+    blocks = lambda im: im[..., :3].reshape(16, 4, 16, 4, 3).mean(axis=(1, 3))
+    assert np.abs(blocks(sub) - blocks(full)).max() < 0.25 * ind_full.max()

@@ -57,6 +57,7 @@ def test_settings_map_every_property(default_scene):
     vct.raster_mode = 'HARDWARE'
     vct.indirect_diffuse = vct.indirect_specular = vct.ambient_occlusion = False
     vct.diffuse_cones = '16'
+    vct.gi_subsample = '4'
     vct.bounces = 3
     vct.progressive = True
     vct.step_scale = 0.25
@@ -75,7 +76,8 @@ def test_settings_map_every_property(default_scene):
         "gi": False, "voxel_resolution": 128, "grid_override": True,
         "grid_min": (-2.0, -3.0, -4.0), "grid_max": (2.0, 3.0, 4.0), "emittance_mode": "hdr",
         "raster_mode": "hardware", "indirect_diffuse": False, "indirect_specular": False,
-        "ambient_occlusion": False, "diffuse_cones": 16, "bounces": 3, "progressive": True,
+        "ambient_occlusion": False, "diffuse_cones": 16, "gi_subsample": 4, "bounces": 3,
+        "progressive": True,
         "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
         "specular_aperture_max": 0.25, "ao_distance_scale": 0.5, "hud": True})
     # A final render shows every bounce and no HUD: never progressive.
@@ -90,7 +92,8 @@ def test_every_native_setting_has_a_property(default_scene, vn):
 
 def test_every_enum_item_is_a_native_value(default_scene, vn):
     vct = default_scene.vct
-    for prop in ("shadow_filter", "debug_view", "emittance_mode", "raster_mode", "diffuse_cones"):
+    for prop in ("shadow_filter", "debug_view", "emittance_mode", "raster_mode", "diffuse_cones",
+                 "gi_subsample"):
         for item in vct.bl_rna.properties[prop].enum_items:
             setattr(vct, prop, item.identifier)
             st = settings_export.to_native(vn, settings_export.export_settings(default_scene))
