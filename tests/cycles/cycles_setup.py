@@ -88,3 +88,30 @@ def load_exr_pixels(path):
     img.pixels.foreach_get(buf)
     bpy.data.images.remove(img)
     return buf.reshape(h, w, 4)
+
+
+def configure_full_gi(scene, samples=1024, width=None, height=None, bounces=8, filter_width=0.01,
+                      seed=0):
+    """Cycles, CPU, full global illumination (the ground truth of the GI cross-check).
+
+    Everything of :func:`configure_direct_only` (CPU, no denoising, no adaptive sampling, no
+    clamping, no light-sampling threshold, 0.01 px Blackman-Harris = point sampling at pixel
+    centres, linear EXR), but with ``bounces`` for the total and for every per-type limit
+    (diffuse, glossy, transmission, transparent; volume 0: no volumes in the scenes).  Caustics
+    stay on as in Blender's defaults (physically right; VCT has none, the scenes are matte enough
+    that they hardly matter).  Blender's defaults are max 12 / diffuse 4 / glossy 4, which cuts
+    the diffuse interreflection of a Cornell box after four bounces; 8 of each are measured to
+    be converged (docs/accuracy.md).
+    """
+    configure_direct_only(scene, samples=samples, width=width, height=height,
+                          filter_width=filter_width, seed=seed)
+    c = scene.cycles
+    c.max_bounces = int(bounces)
+    c.diffuse_bounces = int(bounces)
+    c.glossy_bounces = int(bounces)
+    c.transmission_bounces = int(bounces)
+    c.transparent_max_bounces = max(int(bounces), 8)
+    c.volume_bounces = 0
+    c.caustics_reflective = True
+    c.caustics_refractive = True
+    c.blur_glossy = 0.0

@@ -8,20 +8,22 @@ Cycles ~2-3 s + Blender start-up, VCT ~0.3 s + start-up).
 
 Measured (2-core CI machine, Mesa EGL, Blender 3.4.1; relMSE eps 0.01; see docs/cycles-comparison.md):
                       relMSE    SSIM    mean VCT/Cycles
-  renderer as of 6cc99cb (Schlick Fresnel with F0 = 0 still -> 1 at grazing light, which removes
-  the diffuse of Specular-0 surfaces lit at grazing incidence):
+  renderer as of 6cc99cb / 3aeb540 (Schlick Fresnel with F0 = 0 still -> 1 at grazing light):
     spot              0.0143    0.940   0.937
     area              0.0318    0.906   0.928
     point             0.0231    0.938   0.958
     sun               0.0353    0.972   0.941
-  with that Fresnel term made 0 for F0 = 0 (shaders patched outside the repo, VCT_SHADER_DIR):
+  renderer 266059b (no Fresnel loss without a specular layer, sphere-light falloff
+  1/(d^2+r^2), one-sided lights clip casters behind them), 2026-12-13:
     spot              0.0012    0.9975  0.988
-    area              0.0137    0.966   0.957
-    point             0.0036    0.993   0.988
-    sun               0.0337    0.976   0.959   (relMSE: ~98 % from 34 px of light leaking
+    area              0.0135    0.9696  0.938   (mean: the sphere falloff is applied to area
+                                                 lights too, -2.6 %; radius 0 gives 0.973)
+    point             0.0036    0.9931  0.987
+    sun               0.0337    0.9755  0.959   (relMSE: 93 % from 30 px of light leaking
                                                  along wall/floor seams; mean: Cycles' principled
                                                  diffuse retro-reflection, light from the camera side)
-Thresholds: spot 0.01 (required), the others ~1.5-2x the fixed-renderer measurements.
+Thresholds (266059b): relMSE ~1.25-2.5x the measurement, SSIM 0.007-0.015 below it, mean within
+2x the measured deviation (area: kept at 7 %, the measured 6.2 % is the falloff bug above).
 Skips only when the native module is not built (build/python/vct_native*.so).
 """
 import glob
@@ -40,10 +42,10 @@ SAMPLES = 256
 
 # per light type: max relMSE, min SSIM (luminance), max |mean VCT / mean Cycles - 1|
 THRESHOLDS = {
-    'spot': (0.010, 0.97, 0.03),
-    'area': (0.025, 0.93, 0.07),
-    'point': (0.008, 0.97, 0.03),
-    'sun': (0.050, 0.95, 0.07),
+    'spot': (0.003, 0.99, 0.025),     # measured 0.0012 / 0.9975 / 0.988
+    'area': (0.018, 0.955, 0.07),     # measured 0.0135 / 0.9696 / 0.938
+    'point': (0.006, 0.985, 0.025),   # measured 0.0036 / 0.9931 / 0.987
+    'sun': (0.042, 0.965, 0.06),      # measured 0.0337 / 0.9755 / 0.959
 }
 
 NATIVE = glob.glob(os.path.join(ROOT, 'build', 'python', 'vct_native*.so'))

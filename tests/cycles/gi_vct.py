@@ -1,0 +1,160 @@
+"""VCT side of the GI cross-check: scene snapshots, VCT renders, the committed Cycles references.
+
+Used by tests/cycles/test_gi_vs_cycles.py and benchmarks/gi_tradeoff.py (plain Python, no bpy):
+
+    snaps = build_snapshots(['cornell_spot'], work)       # Blender: build the scene + export it
+    ref, info = load_reference('cornell_spot')            # float64 [H, W, 3], row 0 = bottom
+    r = Render(snaps['cornell_spot'], **PRESETS['final'])  # one cold VCT render (re-voxelizes)
+    m = metrics(r.rgb, ref)                                # relMSE (eps 0.01), SSIM, mean ratio
+
+The references are made by tests/cycles/gi_reference.py (Cycles CPU, full GI) at the sizes of
+gi_reference.SCENES; the snapshots are exported at the same sizes, so pixels line up.
+"""
+import glob
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+import compare  # noqa: E402
+import gi_reference  # noqa: E402
+
+SCENES = gi_reference.SCENES
+REF_DIR = gi_reference.REF_DIR
+NATIVE_DIR = os.path.join(ROOT, 'build', 'python')
+
+# The presets of docs/accuracy.md ("Presets"), as vct_native.Settings overrides on top of the
+# exported defaults, chosen from benchmarks/gi_tradeoff.py's measurements; 'default' is the
+# exported vct_native.Settings() unchanged (voxel_resolution 64, 9 cones, 1 bounce, LDR).
+PRESETS = {
+    'default': {},
+    'draft': {'voxel_resolution': 32, 'diffuse_cones': 5, 'emittance_mode': 'chdr', 'gi_subsample': 2},
+    'preview': {'diffuse_cones': 5, 'bounces': 2, 'emittance_mode': 'chdr', 'gi_subsample': 2},
+    'final': {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'},
+    'direct_only': {'gi': False},
+}
+
+# addon/presets.py's DRAFT / PREVIEW / FINAL as vct_native.Settings (as of git b62daa6), without
+# the viewport-only entries (resolution_scale, progressive): measured by benchmarks/gi_tradeoff.py.
+ADDON_PRESETS = {
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=1, gi_subsample=2, indirect_specular=False,
+                  bounces=1, step_scale=1.0, shadow_map_size=512, shadow_filter='pcf'),
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, gi_subsample=2, indirect_specular=False,
+                    bounces=2, step_scale=0.75, shadow_map_size=1024, shadow_filter='pcf'),
+    'FINAL': dict(voxel_resolution=128, diffuse_cones=9, gi_subsample=1, indirect_specular=True,
+                  bounces=2, step_scale=0.5, shadow_map_size=2048, shadow_filter='pcss'),
+}
+
+
+def native_built():
+    return bool(glob.glob(os.path.join(NATIVE_DIR, 'vct_native*.so')))
+
+
+def vct_native():
+    if NATIVE_DIR not in sys.path:
+        sys.path.insert(0, NATIVE_DIR)
+    import vct_native
+    return vct_native
+
+
+_RENDERER = None
+
+
+def renderer():
+    """One vct_native.Renderer per process (EGL context + shaders are made once)."""
+    global _RENDERER
+    if _RENDERER is None:
+        _RENDERER = vct_native().Renderer()
+    return _RENDERER
+
+
+def _run(cmd, log, env=None):
+    with open(log, 'w') as f:
+        p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, text=True, env=env, timeout=600)
+    with open(log) as f:
+        text = f.read()
+    if p.returncode != 0 or 'Traceback' in text:
+        raise RuntimeError('%s failed (rc %d); log: %s\n%s' % (os.path.basename(cmd[0]),
+                                                               p.returncode, log, text[-2000:]))
+    return text
+
+
+def build_snapshot(name, work, width=None, height=None):
+    """Build blender_scenes/NAME.py and export it at the reference size -> path of the .vctb."""
+    w, h = SCENES[name] if width is None else (width, height)
+    blend = gi_reference.build_scene(name, work)
+    out = os.path.join(work, '%s_%dx%d.vctb' % (name, w, h))
+    _run([os.path.join(ROOT, 'bin', 'vct-blender'), '-b', '--factory-startup', blend,
+          '--python-exit-code', '1', '--python', os.path.join(HERE, 'vct_snapshot.py'), '--',
+          '--out', out, '--width', str(w), '--height', str(h)],
+         os.path.join(work, 'snapshot_%s.log' % name))
+    if not os.path.exists(out):
+        raise RuntimeError('no snapshot written for %s (log in %s)' % (name, work))
+    return out
+
+
+def build_snapshots(names, work):
+    os.makedirs(work, exist_ok=True)
+    return {n: build_snapshot(n, work) for n in names}
+
+
+def load_reference(name, ref_dir=REF_DIR):
+    """(float64 [H, W, 3] linear RGB, row 0 = bottom; the reference's JSON)."""
+    img = np.load(os.path.join(ref_dir, name + '.npy')).astype(np.float64)
+    with open(os.path.join(ref_dir, name + '.json')) as f:
+        info = json.load(f)
+    return img, info
+
+
+def reference_is_current(name, ref_dir=REF_DIR):
+    """True when the scene scripts are those the committed reference was rendered from."""
+    _img, info = load_reference(name, ref_dir)
+    return info.get('scene_scripts_sha256_16') == gi_reference.scene_hash(name)
+
+
+class Render:
+    """One cold VCT render of a snapshot: the scene is loaded afresh, so everything is uploaded
+    and voxelized again (what pressing F12 on a changed scene costs).
+
+    Attributes: rgb (float64 [H, W, 3], row 0 = bottom), stats (render()'s dict), wall_ms (the
+    render() call), gpu_ms (sum of stats['timings_ms'], GL_TIMESTAMP per pass), voxel_bytes
+    (sum of the voxel_* entries of stats['memory_bytes']), settings (the overrides).
+    """
+
+    def __init__(self, snapshot, width=None, height=None, name=None, **overrides):
+        vn = vct_native()
+        scene, st = vn.Scene.load(snapshot)
+        for k, v in overrides.items():
+            if not hasattr(st, k):
+                raise AttributeError('vct_native.Settings has no %r' % k)
+            setattr(st, k, v)
+        if width is None:
+            width, height = SCENES[name] if name else _size_from_name(snapshot)
+        r = renderer()
+        t0 = time.perf_counter()
+        img, stats = r.render(scene, st, int(width), int(height))
+        self.wall_ms = 1000.0 * (time.perf_counter() - t0)
+        self.rgb = np.asarray(img[:, :, :3], dtype=np.float64)
+        self.stats = stats
+        self.gpu_ms = float(sum(stats['timings_ms'].values()))
+        self.voxel_bytes = int(sum(v for k, v in stats['memory_bytes'].items()
+                                   if k.startswith('voxel')))
+        self.settings = dict(overrides)
+
+
+def _size_from_name(snapshot):
+    stem = os.path.splitext(os.path.basename(snapshot))[0]
+    w, h = stem.rsplit('_', 1)[1].split('x')
+    return int(w), int(h)
+
+
+def metrics(img, ref):
+    """compare.metrics (relMSE eps 0.01 over R, G, B; SSIM of the compressed luminance; mean
+    luminance ratio test / reference) of two [H, W, 3] arrays of the same orientation."""
+    return compare.metrics(img, ref)
