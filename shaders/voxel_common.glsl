@@ -39,9 +39,15 @@ vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   vec3 c = clamp(tc, h, 1.0 - h);
   vec3 w = dir * dir;
   vec3 face = vec3(dir.x >= 0.0 ? 0.0 : 1.0, dir.y >= 0.0 ? 2.0 : 3.0, dir.z >= 0.0 ? 4.0 : 5.0);
-  return w.x * textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod) +
-         w.y * textureLod(tex, vec3((c.x + face.y) / 6.0, c.y, c.z), lod) +
-         w.z * textureLod(tex, vec3((c.x + face.z) / 6.0, c.y, c.z), lod);
+  vec4 sx = textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod);
+  vec4 sy = textureLod(tex, vec3((c.x + face.y) / 6.0, c.y, c.z), lod);
+  vec4 sz = textureLod(tex, vec3((c.x + face.z) / 6.0, c.y, c.z), lod);
+  // Faces are written only along the surface normal's real components (voxel_faces_of_normal),
+  // so a wall facing -y has no x face: renormalise the blend over the faces that hold a surface,
+  // else an oblique cone would see only d.y^2 of the wall's opacity and light.
+  float present = w.x * step(1e-4, sx.a) + w.y * step(1e-4, sy.a) + w.z * step(1e-4, sz.a);
+  vec4 r = w.x * sx + w.y * sy + w.z * sz;
+  return present > 1e-6 ? r / present : vec4(0.0);
 }
 
 // Listing 14: lerp between the two closest mips.

@@ -48,13 +48,13 @@ SCENES = list(gi_vct.SCENES)          # cornell_spot, cornell_area, atrium
 SETTINGS = ('default', 'final')
 
 # (scene, setting) -> (max relMSE, min SSIM, min mean VCT / Cycles)
-THRESHOLDS = {                                    # measured relMSE / SSIM / mean (266059b)
-    ('cornell_spot', 'default'): (0.23, 0.60, 0.49),  # 0.1976 / 0.6283 / 0.535
-    ('cornell_spot', 'final'): (0.155, 0.73, 0.57),   # 0.1346 / 0.7591 / 0.622
-    ('cornell_area', 'default'): (0.18, 0.72, 0.53),  # 0.1584 / 0.7486 / 0.578
-    ('cornell_area', 'final'): (0.13, 0.80, 0.59),    # 0.1150 / 0.8264 / 0.640
-    ('atrium', 'default'): (0.112, 0.83, 0.76),       # 0.0973 / 0.8637 / 0.811
-    ('atrium', 'final'): (0.093, 0.87, 0.86),         # 0.0810 / 0.8990 / 0.915
+THRESHOLDS = {            # measured relMSE / SSIM / mean, renormalised face blend (llvmpipe)
+    ('cornell_spot', 'default'): (0.21, 0.63, 0.51),  # 0.1851 / 0.6629 / 0.556
+    ('cornell_spot', 'final'): (0.11, 0.82, 0.65),    # 0.0934 / 0.8524 / 0.694
+    ('cornell_area', 'default'): (0.16, 0.76, 0.56),  # 0.1401 / 0.7914 / 0.602
+    ('cornell_area', 'final'): (0.09, 0.87, 0.67),    # 0.0741 / 0.9041 / 0.714
+    ('atrium', 'default'): (0.115, 0.83, 0.75),       # 0.1023 / 0.8599 / 0.793
+    ('atrium', 'final'): (0.07, 0.88, 0.87),          # 0.0598 / 0.9112 / 0.930
 }
 MAX_MEAN_RATIO = 1.10   # brighter than Cycles by more than this is a regression too (leaks)
 

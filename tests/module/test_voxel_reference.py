@@ -93,7 +93,12 @@ def sample(mips, tc, d, lod):
     def one(level):
         w = d * d
         faces = (0 if d[0] >= 0 else 1, 2 if d[1] >= 0 else 3, 4 if d[2] >= 0 else 5)
-        return sum(w[k] * sample_level(mips[level], tc, faces[k]) for k in range(3))
+        s = [sample_level(mips[level], tc, faces[k]) for k in range(3)]
+        # the blend is renormalised over the faces that hold a surface (alpha > 0)
+        present = sum(w[k] * (s[k][3] >= 1e-4) for k in range(3))
+        if present <= 1e-6:
+            return np.zeros(4)
+        return sum(w[k] * s[k] for k in range(3)) / present
     lo = math.floor(lod)
     a = one(lo)
     if lo == lod:
