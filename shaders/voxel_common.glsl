@@ -115,31 +115,34 @@ float cone_set_ratio(int n) {
   return n >= 16 ? 0.7279 : (n >= 9 ? 1.0411 : (n >= 5 ? 1.4004 : 3.4641));
 }
 
-// Cone i of set n: xyz direction (tangent space), w its weight.
+// Polar angle of the rings of each set (the centre cone is at 0).
+float cone_ring_theta(int n, int i) {
+  if (n == 16) return radians(i <= 5 ? 30.0 : 62.0);
+  return radians(n == 5 ? 48.0 : 52.0);
+}
+
+// Sum of the cosine weights of a set, to normalise them to 1.
+float cone_set_weight_sum(int n) {
+  if (n == 16) return 1.0 + 5.0 * cos(radians(30.0)) + 10.0 * cos(radians(62.0));
+  return 1.0 + float(n - 1) * cos(cone_ring_theta(n, 1));
+}
+
+// Cone i of set n: xyz direction (tangent space), w its weight (cosine weight, each cone
+// covering about the same solid angle, normalised over the set).
 vec4 cone_set_cone(int n, int i) {
   if (n == 1) return vec4(0.0, 0.0, 1.0, 1.0);
-  float theta, phi;
-  int ring_first;
-  if (i == 0) {
-    theta = 0.0;
-    phi = 0.0;
-  } else if (n == 16) {
-    bool inner = i <= 5;
-    theta = radians(inner ? 30.0 : 62.0);
-    phi = inner ? float(i - 1) * (2.0 * VCT_PI / 5.0) : (float(i - 6) + 0.5) * (2.0 * VCT_PI / 10.0);
-  } else {
-    int ring = n - 1;
-    theta = radians(n == 5 ? 48.0 : 52.0);
-    phi = float(i - 1) * (2.0 * VCT_PI / float(ring));
+  float theta = 0.0, phi = 0.0;
+  if (i > 0) {
+    theta = cone_ring_theta(n, i);
+    if (n == 16) {
+      bool inner = i <= 5;
+      phi = inner ? float(i - 1) * (2.0 * VCT_PI / 5.0) : (float(i - 6) + 0.5) * (2.0 * VCT_PI / 10.0);
+    } else {
+      phi = float(i - 1) * (2.0 * VCT_PI / float(n - 1));
+    }
   }
   vec3 d = vec3(sin(theta) * cos(phi), sin(theta) * sin(phi), cos(theta));
-  // cosine weight, each cone covering about the same solid angle; normalised below
-  float total = 0.0;
-  for (int j = 0; j < n; ++j) {
-    float t = j == 0 ? 0.0 : (n == 16 ? radians(j <= 5 ? 30.0 : 62.0) : radians(n == 5 ? 48.0 : 52.0));
-    total += cos(t);
-  }
-  return vec4(d, cos(theta) / total);
+  return vec4(d, cos(theta) / cone_set_weight_sum(n));
 }
 
 mat3 tangent_frame(vec3 n) {

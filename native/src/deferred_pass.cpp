@@ -6,9 +6,6 @@ DeferredPass::DeferredPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
       indirect_program_(shaders.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}})),
       point_sampler_(make_sampler()) {
-  GLuint id = 0;
-  glCreateVertexArrays(1, &id);
-  empty_vao_.reset(id);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }

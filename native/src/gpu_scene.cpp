@@ -144,7 +144,6 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
 
 void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
   lights.clear();
-  frustums.clear();
   glm::vec3 lo = bounds_lo, hi = bounds_hi;
   if (!has_geometry) lo = hi = glm::vec3(0.0f);
   int layer = 0;
@@ -164,7 +163,6 @@ void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
     g.clip = glm::vec4(fr.near_plane, fr.far_plane, 0.0f, 0.0f);
     if (shadowed) ++layer;
     lights.push_back(g);
-    frustums.push_back(fr);
   }
   upload_buffer(light_buffer, light_capacity, lights.data(), lights.size() * sizeof(interop::GpuLight));
 }

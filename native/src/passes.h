@@ -30,7 +30,6 @@ struct GpuScene {
   GlBuffer material_buffer;
   size_t material_capacity = 0;
   std::vector<interop::GpuLight> lights;
-  std::vector<LightFrustum> frustums;
   GlBuffer light_buffer;
   size_t light_capacity = 0;
   glm::vec3 bounds_lo{0.0f}, bounds_hi{0.0f};
@@ -99,7 +98,6 @@ class DeferredPass {
  private:
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
   GlProgram program_, indirect_program_;
-  GlVertexArray empty_vao_;
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;
   int lo_w_ = 0, lo_h_ = 0;

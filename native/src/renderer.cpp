@@ -153,7 +153,6 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   timers_.end("shadow");
   result.voxelized = voxel_pass_.update(gpu_scene_, shadow_pass_, settings, scene_key,
                                         glm::clamp(scene.world_color, 0.0f, 65504.0f), timers_);
-  if (result.voxelized) ++voxelizations_;
   result.converged = voxel_pass_.converged();
   result.bounces_done = voxel_pass_.needs().radiance ? voxel_pass_.bounces_done() : 0;
   voxel_pass_.bind_for_tracing();

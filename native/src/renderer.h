@@ -53,7 +53,6 @@ class Renderer {
   VoxelPass voxel_pass_;
   std::unique_ptr<HudPass> hud_pass_;  // built on first use
   double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
-  uint64_t voxelizations_ = 0;
   GBuffer gbuffer_;
   GlTexture color_;
   GlFramebuffer color_fbo_;

@@ -165,6 +165,7 @@ void VoxelPass::upload_uniforms(const Settings& s, int pass_value) {
   u.trace2 = glm::vec4(s.specular_aperture_max, s.ao_distance_scale * longest, kHdrScale,
                        static_cast<float>(s.voxel_debug_mip));
   u.pass = glm::ivec4(pass_value, 6, 0, 0);
+  uniforms_ = u;
   glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_VOXEL, ubo_.get());
 }
@@ -370,10 +371,8 @@ void VoxelPass::build_mips(GLuint texture, bool opacity_only, bool rgba8) {
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, texture);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
   for (int level = 0; level + 1 < layout_.levels; ++level) {
-    interop::VoxelUniforms u{};
-    glGetNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
-    u.pass.x = level;
-    glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+    uniforms_.pass.x = level;
+    glNamedBufferSubData(ubo_.get(), 0, sizeof(uniforms_), &uniforms_);
     glBindImageTexture(VCT_IMG_MIP_DST, texture, level + 1, GL_TRUE, 0, GL_WRITE_ONLY, fmt);
     glm::ivec3 d1 = glm::max(layout_.dims >> (level + 1), glm::ivec3(1));
     glDispatchCompute(groups(6 * d1.x, 4), groups(d1.y, 4), groups(d1.z, 4));
@@ -400,10 +399,8 @@ void VoxelPass::draw_debug(const Settings& s) {
   int attribute = s.debug_view == DebugView::VoxelOpacity ? 0 : (s.debug_view == DebugView::VoxelEmittance ? 1 : 2);
   int mip = std::clamp(s.voxel_debug_mip, 0, layout_.levels - 1);
   glm::ivec3 d = glm::max(layout_.dims >> mip, glm::ivec3(1));
-  interop::VoxelUniforms u{};
-  glGetNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
-  u.trace2.w = static_cast<float>(mip);
-  glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
+  uniforms_.trace2.w = static_cast<float>(mip);
+  glNamedBufferSubData(ubo_.get(), 0, sizeof(uniforms_), &uniforms_);
   glUseProgram(debug_program_.get());
   glUniform1i(0, attribute);
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, traced_);

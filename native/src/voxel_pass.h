@@ -73,6 +73,7 @@ class VoxelPass {
   GLuint program(const std::string& file, const std::string& defines);
 
   GlBuffer ubo_;
+  interop::VoxelUniforms uniforms_{};  // CPU copy of ubo_: passes change one field and re-upload
   GlFramebuffer empty_fbo_;
   GlSampler trace_sampler_;
   VoxelGridLayout layout_;
