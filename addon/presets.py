@@ -2,25 +2,12 @@
 
 import bpy
 
-# Each preset sets these properties of ``scene.vct``; everything else is left as it is.
-PRESETS = {
-    'DRAFT': dict(resolution_scale=0.25, voxel_resolution=32, diffuse_cones='1', gi_subsample='2',
-                  indirect_specular=False, bounces=1, progressive=True, step_scale=1.0,
-                  shadow_map_size=512, shadow_filter='PCF'),
-    'PREVIEW': dict(resolution_scale=0.5, voxel_resolution=64, diffuse_cones='5', gi_subsample='2',
-                    indirect_specular=False, bounces=2, progressive=True, step_scale=0.75,
-                    shadow_map_size=1024, shadow_filter='PCF'),
-    'FINAL': dict(resolution_scale=1.0, voxel_resolution=128, diffuse_cones='9', gi_subsample='1',
-                  indirect_specular=True, bounces=2, progressive=True, step_scale=0.5,
-                  shadow_map_size=2048, shadow_filter='PCSS'),
-}
+from . import preset_table
 
-PRESET_ITEMS = (
-    ('DRAFT', "Draft", "Fastest: quarter resolution viewport, 32 voxels, one diffuse cone"),
-    ('PREVIEW', "Preview", "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, "
-                           "no specular cones"),
-    ('FINAL', "Final", "Quality: full resolution, 128 voxels, 9 diffuse cones, specular, PCSS"),
-)
+# Each preset sets these properties of ``scene.vct``; everything else is left as it is.
+PRESETS = {name: preset_table.addon_values(name) for name in preset_table.PRESETS}
+
+PRESET_ITEMS = tuple((name, name.title(), preset_table.DESCRIPTIONS[name]) for name in preset_table.PRESETS)
 
 
 def apply_preset(vct, name):

@@ -127,7 +127,7 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         name="Emittance",
         description="How light injected into the voxels is stored",
         items=EMITTANCE_MODE_ITEMS,
-        default='LDR',
+        default='CHDR',  # measured: LDR clips and loses light at equal cost (docs/accuracy.md)
     )
     raster_mode: EnumProperty(
         name="Conservative Raster",
@@ -162,7 +162,7 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
     bounces: IntProperty(
         name="Bounces",
         description="Indirect bounces: 0 none, 1 the final gather, n adds n - 1 voxel bounce passes",
-        default=1, min=0, max=16,
+        default=2, min=0, max=16,  # one bounce pass: docs/accuracy.md
     )
     progressive: BoolProperty(
         name="Progressive",

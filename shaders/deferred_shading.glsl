@@ -22,9 +22,8 @@ struct Indirect {
   bool valid;
 };
 
-// Final gather (spec 5.3.6.9): diffuse cones over the hemisphere, one specular cone along the
-// reflection, AO from the same traces. Cones start one voxel off the surface along the normal, so
-// a surface never occludes itself at grazing cone angles.
+// Final gather (spec 5.3.6.9): diffuse cones over the hemisphere (gather_diffuse), one specular
+// cone along the reflection, AO from the same traces; all start one voxel off the surface.
 Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bool want_specular) {
   Indirect r = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
   int flags = voxel.modes.z;
@@ -33,21 +32,10 @@ Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bo
   vec3 origin = p + n * voxel.origin_voxel.w;
   vec3 sky = frame.world_color.rgb;
   if (want_diffuse) {
-    int count = cone_set_size(voxel.modes.w);
-    float ratio = cone_set_ratio(count);
-    mat3 tbn = tangent_frame(n);
-    float ao = 0.0;
-    for (int i = 0; i < count; ++i) {
-      vec4 c = cone_set_cone(count, i);
-      vec3 d = normalize(tbn * c.xyz);
-      ConeResult t = radiance ? cone_trace(voxel_radiance, origin, d, ratio, voxel.trace.w)
-                              : cone_trace(voxel_opacity, origin, d, ratio, voxel.trace.w);
-      vec3 l = radiance ? t.radiance : vec3(0.0);
-      if (t.escaped) l += (1.0 - t.opacity) * sky;  // sky light through what is left
-      r.diffuse += c.w * l;
-      ao += c.w * (1.0 - t.occlusion);
-    }
-    r.ao = ao;
+    Gather g = radiance ? gather_diffuse(voxel_radiance, true, p, n, sky)
+                        : gather_diffuse(voxel_opacity, false, p, n, sky);
+    r.diffuse = g.radiance;
+    r.ao = g.ao;
   }
   if (want_specular && radiance) {
     // Aperture of the Phong lobe: where cos^ns falls to one half, capped by the setting.

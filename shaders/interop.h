@@ -49,7 +49,7 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_INDIRECT_LO_SPEC 15  // sub-sampled gather: rgb specular
 
 #define VCT_IMG_OPACITY 0
-#define VCT_IMG_EMITTANCE 1          // r32ui: LDR moving average / CHDR max; rgba16f/rgba8 after fix-up
+#define VCT_IMG_EMITTANCE 1          // r32ui: LDR moving average (RGBA8 + count) / CHDR max, mip 0
 #define VCT_IMG_NORMAL 2
 #define VCT_IMG_ALBEDO 3
 #define VCT_IMG_MIP_SRC 4
@@ -89,6 +89,11 @@ using uvec4 = glm::uvec4;
 #define VCT_GI_RADIANCE 8            // a radiance grid exists (else only opacity)
 #define VCT_GI_NORMALS 16            // voxelization writes normals and albedo (bounces)
 #define VCT_GI_ON 32
+
+// Traced grids store extinction, not coverage (docs/gi.md): alpha = optical depth across one voxel
+// of that level / VCT_SIGMA_MAX, rgb = radiance * alpha. A full voxel (coverage 1) has optical
+// depth VCT_SIGMA_MAX (transmittance e^-24 = 4e-11). Mip 0 is written as (radiance, 0 or 1).
+#define VCT_SIGMA_MAX 24.0
 
 #define VCT_HDR_WORDS 7              // per voxel face: R, G, B as (lo, hi) 64-bit fixed point, count
 

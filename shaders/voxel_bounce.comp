@@ -10,11 +10,7 @@ layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D previous;
 layout(binding = VCT_TEX_VOXEL_DIRECT) uniform sampler3D direct_tex;
 layout(binding = VCT_TEX_VOXEL_NORMAL) uniform sampler3D normal_tex;
 layout(binding = VCT_TEX_VOXEL_ALBEDO) uniform sampler3D albedo_tex;
-#ifdef VCT_MIP_RGBA8
-layout(binding = VCT_IMG_MIP_DST, rgba8) uniform writeonly image3D dst;
-#else
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
-#endif
 
 void main() {
   ivec3 tc = ivec3(gl_GlobalInvocationID);
@@ -36,17 +32,8 @@ void main() {
   }
   vec3 albedo = texelFetch(albedo_tex, tc, 0).rgb;
   vec3 p = voxel.origin_voxel.xyz + (vec3(v) + 0.5) * voxel.origin_voxel.w;
-  int count = cone_set_size(voxel.modes.w);
-  float ratio = cone_set_ratio(count);
-  mat3 tbn = tangent_frame(n);
-  vec3 gathered = vec3(0.0);
-  for (int i = 0; i < count; ++i) {
-    vec4 c = cone_set_cone(count, i);
-    ConeResult r = cone_trace(previous, p, normalize(tbn * c.xyz), ratio, voxel.trace.w);
-    vec3 l = r.radiance;
-    if (r.escaped) l += (1.0 - r.opacity) * frame.world_color.rgb;
-    gathered += c.w * l;
-  }
+  // The same gather as the final one, from the voxel centre (one voxel off along the normal).
+  vec3 gathered = gather_diffuse(previous, true, p, n, frame.world_color.rgb).radiance;
   vec3 result = direct.rgb + albedo * gathered;
   if (any(isnan(result))) result = direct.rgb;
   imageStore(dst, tc, vec4(min(result, vec3(65504.0)), direct.a));

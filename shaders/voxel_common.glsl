@@ -31,13 +31,15 @@ int voxel_linear_index(ivec3 tc) {
 }
 
 // One mip of a packed anisotropic texture (Listing 15): the three faces facing the trace's
-// origin, each trilinear, weighted by the squared direction; coordinates clamped to each face's
-// box shrunk by half a voxel so that faces never bleed into each other.
+// origin, each trilinear, coordinates clamped to each face's box shrunk by half a voxel so that
+// faces never bleed into each other. Faces are weighted by |d_k| / sum |d| — the share of the
+// cube's projected area along d that face k's axis covers (a sheet across the voxel blocks that
+// share of the rays crossing it) — not Listing 15's d_k^2 (docs/gi.md).
 vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   ivec3 d = max(voxel.dims.xyz >> int(lod), ivec3(1));
   vec3 h = 0.5 / vec3(d);
   vec3 c = clamp(tc, h, 1.0 - h);
-  vec3 w = dir * dir;
+  vec3 w = abs(dir) / max(abs(dir.x) + abs(dir.y) + abs(dir.z), 1e-6);
   vec3 face = vec3(dir.x >= 0.0 ? 0.0 : 1.0, dir.y >= 0.0 ? 2.0 : 3.0, dir.z >= 0.0 ? 4.0 : 5.0);
   vec4 sx = textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod);
   vec4 sy = textureLod(tex, vec3((c.x + face.y) / 6.0, c.y, c.z), lod);
@@ -45,65 +47,106 @@ vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   // Faces are written only along the surface normal's real components (voxel_faces_of_normal),
   // so a wall facing -y has no x face: renormalise the blend over the faces that hold a surface,
   // else an oblique cone would see only d.y^2 of the wall's opacity and light.
-  float present = w.x * step(1e-4, sx.a) + w.y * step(1e-4, sy.a) + w.z * step(1e-4, sz.a);
-  vec4 r = w.x * sx + w.y * sy + w.z * sz;
-  return present > 1e-6 ? r / present : vec4(0.0);
+  return w.x * sx + w.y * sy + w.z * sz;
 }
 
-// Listing 14: lerp between the two closest mips.
+// Listing 14: lerp between the two closest mips, in extinction form. The result is per mip-0
+// voxel width (level l's optical depth spans 2^l voxels), so that a blend of two levels is a
+// blend of densities: rgb = radiance * density, a = density / VCT_SIGMA_MAX.
 vec4 voxel_sample(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   float lo = floor(lod);
-  vec4 a = voxel_sample_mip(tex, tc, dir, lo);
+  vec4 a = voxel_sample_mip(tex, tc, dir, lo) * exp2(-lo);
   if (lo == lod) return a;
-  return mix(a, voxel_sample_mip(tex, tc, dir, lo + 1.0), lod - lo);
+  return mix(a, voxel_sample_mip(tex, tc, dir, lo + 1.0) * exp2(-lo - 1.0), lod - lo);
 }
 
-// Listing 16 (Engel et al. 2004): opacity for a step `factor` times the nominal one.
-float correct_opacity(float opacity, float factor) {
-  return 1.0 - pow(1.0 - clamp(opacity, 0.0, 1.0), factor);
+// Coverage (Listing 16's opacity, eq. 5.5-5.6's alpha) <-> the extinction form the grids store.
+vec4 voxel_to_coverage(vec4 s) {
+  float alpha = 1.0 - exp(-VCT_SIGMA_MAX * s.a);
+  return s.a > 0.0 ? vec4(s.rgb * (alpha / s.a), alpha) : vec4(0.0);
+}
+vec4 voxel_to_extinction(vec4 c) {
+  // (1 - alpha rounds to 0 in float for alpha near 1: clamp the transmittance, not alpha)
+  float a = min(-log(max(1.0 - c.a, exp(-VCT_SIGMA_MAX))) / VCT_SIGMA_MAX, 1.0);
+  return c.a > 0.0 ? vec4(c.rgb * (a / c.a), a) : vec4(0.0);
 }
 
 struct ConeResult {
-  vec3 radiance;     // gathered emitted radiance (premultiplied, front to back)
-  float opacity;     // accumulated opacity
+  vec3 radiance;     // gathered emitted radiance (front to back)
+  float opacity;     // accumulated opacity (1 - transmittance)
   float occlusion;   // distance-weighted occlusion for AO (spec 5.3.6.12)
   bool escaped;      // left the grid with transparency left: the rest sees the sky
 };
 
-// Listing 10, in world units: first sample one mip-0 voxel along the direction (Listing 12) to
-// leave the starting voxel; sphere diameter = distance * cone ratio; step = diameter * step scale;
-// lod = log2(diameter / first step). The opacity correction is relative to the sample's own
-// footprint (step / diameter), so halving the step scale does not double the accumulated opacity.
-ConeResult cone_trace(sampler3D tex, vec3 origin, vec3 dir, float cone_ratio, float max_dist) {
+// Distance along dir at which a ray from origin (inside the grid) leaves it.
+float voxel_grid_exit(vec3 origin, vec3 dir) {
+  vec3 lo = voxel.origin_voxel.xyz, hi = lo + voxel.extent.xyz;
+  vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
+  vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
+  return max(min(t.x, min(t.y, t.z)), 0.0);
+}
+
+// Cone tracing (Listing 10) as a quadrature of an emission-absorption volume. The cone is cut
+// into segments of length diameter * step scale; each is sampled at its midpoint at the mip whose
+// voxels match the cone's diameter there, and absorbs exp(-density * length): an energy-
+// consistent estimate whatever the step, the mip bias or the lod clamp (docs/gi.md). The last
+// segment is clipped at the grid's border or max_dist, so no surface near the border is skipped
+// and nothing jumps as a segment crosses it. The first voxel along the direction is skipped
+// (Listing 12). A trace that stops at the opacity threshold fills the rest with what it has seen.
+#ifndef VCT_SURFACE_CLEARANCE
+#define VCT_SURFACE_CLEARANCE 1.0
+#endif
+ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir, float cone_ratio,
+                           float max_dist) {
   float v = voxel.origin_voxel.w;
-  float min_dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
   float max_lod = float(voxel.dims.w - 1);
-  float dist = min_dist;
-  float step_len = min_dist;
   float ao_range = max(voxel.trace2.y, 1e-6);
-  ConeResult r = ConeResult(vec3(0.0), 0.0, 0.0, false);
   vec3 inv_extent = 1.0 / voxel.extent.xyz;
-  for (int i = 0; i < 512; ++i) {
-    if (dist > max_dist || r.opacity >= voxel.trace.y) return r;
-    vec3 tc = (origin + dir * dist - voxel.origin_voxel.xyz) * inv_extent;
-    if (any(lessThan(tc, vec3(0.0))) || any(greaterThan(tc, vec3(1.0)))) {
-      r.escaped = true;
+  ConeResult r = ConeResult(vec3(0.0), 0.0, 0.0, false);
+  vec3 tc0 = (origin - voxel.origin_voxel.xyz) * inv_extent;
+  if (any(lessThan(tc0, vec3(0.0))) || any(greaterThan(tc0, vec3(1.0)))) {
+    r.escaped = true;
+    return r;
+  }
+  float exit_dist = voxel_grid_exit(origin, dir);
+  float end = min(exit_dist, max_dist);
+  float dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
+  for (int i = 0; i < 512 && dist < end; ++i) {
+    if (r.opacity >= voxel.trace.y) {
+      // Stopped early: the unseen rest is assumed to look like what was seen.
+      float rest = 1.0 - r.opacity;
+      r.radiance *= 1.0 / r.opacity;
+      r.occlusion += rest / (1.0 + dist / ao_range);
+      r.opacity = 1.0;
       return r;
     }
-    float diameter = max(dist * cone_ratio, min_dist);
-    float lod = clamp(log2(diameter / min_dist) + voxel.trace.z, 0.0, max_lod);
-    vec4 s = voxel_sample(tex, tc, dir, lod);
-    float a = correct_opacity(s.a, step_len / diameter);
-    vec3 e = s.a > 1e-6 ? s.rgb * (a / s.a) : vec3(0.0);
-    r.radiance += (1.0 - r.opacity) * e;
+    float seg = min(max(dist * cone_ratio, v) * voxel.trace.x, end - dist);
+    float mid = dist + 0.5 * seg;
+    float diameter = max(mid * cone_ratio, v);
+    float lod = clamp(log2(diameter / v) + voxel.trace.z, 0.0, max_lod);
+    vec3 q = origin + dir * mid;
+    // Samples whose filter footprint (one voxel of the sampled lod) would reach behind the surface
+    // the cone starts from are lifted off it along its normal: the coarse voxel that holds the
+    // surface also holds its back side (the outside of a wall), which faces the cone.
+    float footprint = v * exp2(lod);
+    q += surface_n * max(0.0, VCT_SURFACE_CLEARANCE * footprint - (dot(dir, surface_n) * mid + v));
+    vec4 s = voxel_sample(tex, (q - voxel.origin_voxel.xyz) * inv_extent, dir, lod);
+    float a = 1.0 - exp(-VCT_SIGMA_MAX * s.a * seg / v);
+    vec3 e = s.a > 1e-9 ? s.rgb * (a / s.a) : vec3(0.0);
+    float t = 1.0 - r.opacity;
+    r.radiance += t * e;
     // Obscurance (Zhukov et al. 1998): occluders count less the farther they are.
-    r.occlusion += (1.0 - r.occlusion) * a / (1.0 + dist / ao_range);
-    r.opacity += (1.0 - r.opacity) * a;
-    float next = diameter * voxel.trace.x;
-    dist += next;
-    step_len = next;
+    r.occlusion += t * a / (1.0 + mid / ao_range);
+    r.opacity += t * a;
+    dist += seg;
   }
+  r.escaped = dist >= exit_dist && exit_dist <= max_dist;
   return r;
+}
+
+// A cone from a point in free space (probes, tests).
+ConeResult cone_trace(sampler3D tex, vec3 origin, vec3 dir, float cone_ratio, float max_dist) {
+  return cone_trace_from(tex, origin, vec3(0.0), dir, cone_ratio, max_dist);
 }
 
 // Diffuse cone sets over the hemisphere (1, 5, 9, 16 cones): directions in the tangent frame
@@ -148,4 +191,30 @@ vec4 cone_set_cone(int n, int i) {
 mat3 tangent_frame(vec3 n) {
   vec3 t = normalize(abs(n.z) < 0.999 ? cross(n, vec3(0.0, 0.0, 1.0)) : cross(n, vec3(1.0, 0.0, 0.0)));
   return mat3(t, cross(n, t), n);
+}
+
+struct Gather {
+  vec3 radiance;   // cosine-weighted average incoming radiance (sky included)
+  float ao;        // 1 - cosine-weighted occlusion
+};
+
+// Diffuse gather (spec 5.3.6.9-10) at a surface point p with normal n, shared by the final gather,
+// the bounce pass and the probes: the cone set over the hemisphere around n, from one voxel off
+// the surface along n (so a surface never occludes itself at grazing cone angles). `radiance`
+// false: an opacity-only grid, only AO is meaningful.
+Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
+  int count = cone_set_size(voxel.modes.w);
+  float ratio = cone_set_ratio(count);
+  mat3 tbn = tangent_frame(n);
+  vec3 origin = p + n * voxel.origin_voxel.w;
+  Gather g = Gather(vec3(0.0), 0.0);
+  for (int i = 0; i < count; ++i) {
+    vec4 c = cone_set_cone(count, i);
+    ConeResult t = cone_trace_from(tex, origin, n, normalize(tbn * c.xyz), ratio, voxel.trace.w);
+    vec3 l = radiance ? t.radiance : vec3(0.0);
+    if (t.escaped) l += (1.0 - t.opacity) * sky;  // sky light through what is left
+    g.radiance += c.w * l;
+    g.ao += c.w * (1.0 - t.occlusion);
+  }
+  return g;
 }

@@ -1,8 +1,8 @@
 #version 450 core
 // Emittance fix-up after voxelization (spec Figure 5.17): turns what the atomics left into the
 // traced radiance texture (rgb emittance, a opacity) and, for bounces, a copy of the direct light.
-//   LDR:  in place on the RGBA8 texture (through its r32ui view): the fragment counter in alpha
-//         becomes opacity ("emittance opacity fix").
+//   LDR:  expands the RGBA8 moving average (Listing 7, counter in alpha) into RGBA16F; the
+//         counter becomes opacity ("emittance opacity fix").
 //   CHDR: expands the max-packed format of Listing 9 into RGBA16F.
 //   HDR:  divides the 64-bit fixed-point sums by the fragment count into RGBA16F.
 #include "interop.h"
@@ -11,8 +11,8 @@
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
 layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform uimage3D packed_img;
-#ifndef VCT_FIXUP_LDR
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D radiance_img;
+#ifdef VCT_FIXUP_HDR
 layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_sums[]; };
 #endif
 layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
@@ -23,10 +23,8 @@ void main() {
   vec4 value;
 #if defined(VCT_FIXUP_LDR)
   uint p = imageLoad(packed_img, tc).r;
-  uint count = p >> 24u;
-  uint fixed_value = count > 0u ? ((p & 0x00FFFFFFu) | 0xFF000000u) : 0u;
-  imageStore(packed_img, tc, uvec4(fixed_value));
-  value = vec4(uvec4(fixed_value, fixed_value >> 8u, fixed_value >> 16u, fixed_value >> 24u) & 0xFFu) / 255.0;
+  value = (p >> 24u) > 0u ? vec4(vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0, 1.0) : vec4(0.0);
+  imageStore(radiance_img, tc, value);
 #elif defined(VCT_FIXUP_CHDR)
   uint p = imageLoad(packed_img, tc).r;
   vec3 c = vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0;

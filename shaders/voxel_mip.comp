@@ -1,22 +1,23 @@
 #version 450 core
 // Directional pre-integration of one mip level (spec 5.3.6.7, eq. 5.5-5.6): for each face, the
 // 2x2x2 children are composited front to back in pairs along the direction the face is seen
-// from, and the four pairs averaged.
+// from, and the four pairs averaged. Compositing is done on coverage; the grids store extinction
+// (VCT_SIGMA_MAX in interop.h), so each child is converted on the way in and the result on the
+// way out.
 #include "interop.h"
+#include "voxel_common.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D src;   // level L, read by texelFetch
 #if defined(VCT_MIP_OPACITY)
-layout(binding = VCT_IMG_MIP_DST, r8) uniform writeonly image3D dst;
-#elif defined(VCT_MIP_RGBA8)
-layout(binding = VCT_IMG_MIP_DST, rgba8) uniform writeonly image3D dst;
+layout(binding = VCT_IMG_MIP_DST, r16f) uniform writeonly image3D dst;
 #else
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 #endif
 
 vec4 fetch(ivec3 v, int face, int dim_x, int level) {
   // (the opacity grid is swizzled to read as (0, 0, 0, opacity))
-  return texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level);
+  return voxel_to_coverage(texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level));
 }
 
 void main() {
@@ -42,7 +43,7 @@ void main() {
       sum.a += f.a + (1.0 - f.a) * k.a;        // eq. 5.5
       sum.rgb += f.rgb + (1.0 - f.a) * k.rgb;  // eq. 5.6
     }
-  sum *= 0.25;
+  sum = voxel_to_extinction(sum * 0.25);
 #ifdef VCT_MIP_OPACITY
   imageStore(dst, ivec3(id), vec4(sum.a));
 #else

@@ -1,6 +1,7 @@
 #version 450 core
-// Voxelization fragment stage (spec 5.3.6.2-5.3.6.5): conservative clip, then per voxel face
-// (three faces chosen by the normal, Listing 4): opacity, diffuse emittance = direct diffuse light
+// Voxelization fragment stage (spec 5.3.6.2-5.3.6.5): conservative clip, then for each voxel the
+// triangle crosses in this pixel's column, per voxel face (the faces chosen by the normal,
+// Listing 4): opacity, diffuse emittance = direct diffuse light
 // with PCF visibility plus emission (spec 8.1.4), and for bounces the averaged normal and albedo.
 #include "interop.h"
 #include "shading_math.h"
@@ -13,11 +14,12 @@ in vec3 gs_normal;
 in vec2 gs_uv;
 flat in vec4 gs_aabb;
 flat in int gs_axis;
+flat in vec2 gs_depth_range;
 
 layout(binding = VCT_TEX_BASE_COLOR) uniform sampler2D base_color_tex;
 layout(location = 0) uniform uint material_index;
 
-layout(binding = VCT_IMG_OPACITY, r8) uniform writeonly image3D opacity_img;
+layout(binding = VCT_IMG_OPACITY, r16f) uniform writeonly image3D opacity_img;
 layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform coherent uimage3D emittance_img;
 layout(binding = VCT_IMG_NORMAL, r32ui) uniform coherent uimage3D normal_img;
 layout(binding = VCT_IMG_ALBEDO, r32ui) uniform coherent uimage3D albedo_img;
@@ -77,45 +79,17 @@ void atomic_add_fixed(uint word, float value) {
   if (hi != 0u) atomicAdd(hdr_sums[word + 1u], hi);
 }
 
-void main() {
-  // Software conservative rasterization, second half: clip to the grown bounding box.
-  vec3 vdims = voxel_view_dims(gs_axis);
-  if (voxel.modes.y == VCT_RASTER_SOFTWARE) {
-    vec2 ndc = gl_FragCoord.xy / vdims.xy * 2.0 - 1.0;
-    if (any(lessThan(ndc, gs_aabb.xy)) || any(greaterThan(ndc, gs_aabb.zw))) discard;
-  }
-  ivec3 v = ivec3(floor(gs_grid));
-  if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, voxel.dims.xyz))) discard;
-
-  vec3 n = gs_normal;
-  float len = length(n);
-  n = len > 1e-20 ? n / len : vec3(0.0, 0.0, 1.0);
+// Writes one surface side (normal n) into voxel v: opacity, emittance, normal and albedo of the
+// faces the normal picks (Listing 4).
+void write_side(ivec3 v, vec3 n, vec3 radiance, vec3 albedo, int flags) {
   ivec3 faces = voxel_faces_of_normal(n);
-  int flags = voxel.modes.z;
-
-  if ((flags & VCT_GI_RADIANCE) == 0) {
-    for (int k = 0; k < 3; ++k)
-      if (faces[k] >= 0) imageStore(opacity_img, voxel_texel(v, faces[k]), vec4(1.0));
-    return;
-  }
-  GpuMaterial m = materials.items[material_index];
-  vec3 albedo = m.kd.rgb;
-  if (m.textures.x != 0) albedo *= texture(base_color_tex, gs_uv).rgb;
-  albedo = clamp(albedo, 0.0, 1.0);
-  vec3 p = voxel.origin_voxel.xyz + gs_grid * voxel.origin_voxel.w;
-  vec3 e = vec3(0.0);
-  for (int i = 0; i < frame.counts.x; ++i) {
-    vec3 l;
-    // PCF visibility: one comparison tap per fragment (spec 5.3.6.4).
-    e += incident_light(lights.items[i], p, n, min(frame.counts.y, VCT_SHADOW_PCF), 1.0, l);
-  }
-  vec3 radiance = albedo / VCT_PI * e + m.emission_f0.rgb;
-  if (any(isnan(radiance))) radiance = vec3(0.0);
-  radiance = clamp(radiance, vec3(0.0), vec3(65504.0));
-
   for (int k = 0; k < 3; ++k) {
     if (faces[k] < 0) continue;
     ivec3 tc = voxel_texel(v, faces[k]);
+    if ((flags & VCT_GI_RADIANCE) == 0) {
+      imageStore(opacity_img, tc, vec4(1.0));
+      continue;
+    }
     int mode = voxel.modes.x;
     if (mode == VCT_EMITTANCE_LDR) {
       atomic_average(VCT_AVG_EMITTANCE, tc, radiance);
@@ -132,5 +106,59 @@ void main() {
       atomic_average(VCT_AVG_NORMAL, tc, n * 0.5 + 0.5);
       atomic_average(VCT_AVG_ALBEDO, tc, albedo);
     }
+  }
+}
+
+// Diffuse emittance of one side of the surface at p (spec 5.3.6.4): direct light with PCF
+// visibility, plus emission (spec 8.1.4).
+vec3 side_radiance(vec3 p, vec3 n, vec3 albedo, GpuMaterial m) {
+  vec3 e = vec3(0.0);
+  for (int i = 0; i < frame.counts.x; ++i) {
+    vec3 l;
+    e += incident_light(lights.items[i], p, n, min(frame.counts.y, VCT_SHADOW_PCF), 1.0, l);
+  }
+  vec3 radiance = albedo / VCT_PI * e + m.emission_f0.rgb;
+  if (any(isnan(radiance))) radiance = vec3(0.0);
+  return clamp(radiance, vec3(0.0), vec3(65504.0));
+}
+
+void main() {
+  // Software conservative rasterization, second half: clip to the grown bounding box.
+  vec3 vdims = voxel_view_dims(gs_axis);
+  if (voxel.modes.y == VCT_RASTER_SOFTWARE) {
+    vec2 ndc = gl_FragCoord.xy / vdims.xy * 2.0 - 1.0;
+    if (any(lessThan(ndc, gs_aabb.xy)) || any(greaterThan(ndc, gs_aabb.zw))) discard;
+  }
+  // Every voxel the triangle crosses within this pixel's column along the dominant axis (up to
+  // three at 45 degrees), not only the one at the pixel centre's depth: one voxel per fragment
+  // leaves diagonal staircases that cones slip through.
+  vec3 view_pos = gs_axis == 0 ? gs_grid.yzx : (gs_axis == 1 ? gs_grid.zxy : gs_grid.xyz);
+  float half_range = 0.5 * (abs(dFdx(view_pos.z)) + abs(dFdy(view_pos.z)));
+  float z_lo = clamp(view_pos.z - half_range, gs_depth_range.x, gs_depth_range.y);
+  float z_hi = clamp(view_pos.z + half_range, gs_depth_range.x, gs_depth_range.y);
+  int k_lo = int(floor(min(z_lo, view_pos.z))), k_hi = int(floor(max(z_hi, view_pos.z)));
+  k_hi = min(k_hi, k_lo + 2);
+
+  vec3 n = gs_normal;
+  float len = length(n);
+  n = len > 1e-20 ? n / len : vec3(0.0, 0.0, 1.0);
+  int flags = voxel.modes.z;
+  vec3 albedo = vec3(0.0), radiance = vec3(0.0);
+  if ((flags & VCT_GI_RADIANCE) != 0) {
+    GpuMaterial m = materials.items[material_index];
+    albedo = m.kd.rgb;
+    if (m.textures.x != 0) albedo *= texture(base_color_tex, gs_uv).rgb;
+    albedo = clamp(albedo, 0.0, 1.0);
+    vec3 p = voxel.origin_voxel.xyz + gs_grid * voxel.origin_voxel.w;
+    radiance = side_radiance(p, n, albedo, m);
+  }
+  // Only the side the normal points to is written. Writing the back side too (Blender surfaces
+  // are two-sided) puts a face looking back at every surface's own cones into the coarse voxels
+  // that hold the surface: AO next to a floor fell from 1.0 to 0.08 (docs/gi.md).
+  for (int k = k_lo; k <= k_hi; ++k) {
+    vec3 cell = vec3(floor(view_pos.xy), float(k));
+    ivec3 v = ivec3(gs_axis == 0 ? cell.zxy : (gs_axis == 1 ? cell.yzx : cell.xyz));
+    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, voxel.dims.xyz))) continue;
+    write_side(v, n, radiance, albedo, flags);
   }
 }

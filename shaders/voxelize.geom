@@ -17,6 +17,7 @@ out vec3 gs_normal;
 out vec2 gs_uv;
 flat out vec4 gs_aabb;   // NDC bounding box (xy min, zw max) for conservative clipping
 flat out int gs_axis;
+flat out vec2 gs_depth_range;  // the triangle's extent along the dominant axis (voxels)
 
 // Swizzles grid coordinates so that the dominant axis becomes depth.
 vec3 to_view(vec3 g, int axis) {
@@ -40,6 +41,8 @@ void main() {
     p[i] = vec3(v.xy / vdims.xy * 2.0 - 1.0, v.z / vdims.z);
   }
   vec2 half_pixel = 1.0 / vdims.xy;  // NDC spans 2 across the viewport
+  vec3 zs = vec3(p[0].z, p[1].z, p[2].z) * vdims.z;
+  vec2 depth_range = vec2(min(zs.x, min(zs.y, zs.z)), max(zs.x, max(zs.y, zs.z)));
   vec4 aabb = vec4(min(p[0].xy, min(p[1].xy, p[2].xy)) - half_pixel,
                    max(p[0].xy, max(p[1].xy, p[2].xy)) + half_pixel);
   vec3 q[3] = p;
@@ -73,6 +76,7 @@ void main() {
     gs_uv = vs_uv[i];
     gs_aabb = aabb;
     gs_axis = axis;
+    gs_depth_range = depth_range;
     gl_ViewportIndex = axis;
     gl_Position = vec4(q[i].xy, q[i].z, 1.0);
     EmitVertex();

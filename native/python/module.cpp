@@ -458,6 +458,32 @@ PYBIND11_MODULE(vct_native, m) {
             return d;
           })
       .def(
+          "gather_diffuse",
+          [](PyRenderer& r, py::object points, py::object normals) {
+            auto o = as_array<float>(points, 3, "points");
+            auto d = as_array<float>(normals, 3, "normals");
+            if (o.shape(0) != d.shape(0))
+              throw py::value_error("gather_diffuse: points and normals need the same length");
+            std::vector<glm::vec4> ov, dv;
+            for (py::ssize_t i = 0; i < o.shape(0); ++i) {
+              glm::vec3 n(d.at(i, 0), d.at(i, 1), d.at(i, 2));
+              if (!(glm::length(n) > 1e-6f)) throw py::value_error("gather_diffuse: a normal is zero or NaN");
+              ov.emplace_back(o.at(i, 0), o.at(i, 1), o.at(i, 2), 0.0f);
+              dv.emplace_back(n, 0.0f);
+            }
+            std::vector<glm::vec4> res;
+            {
+              py::gil_scoped_release release;
+              res = r.thread->run([&] { return r.renderer->voxels().trace_probes(ov, dv, 0.0f, true); });
+            }
+            py::array_t<float> a({static_cast<py::ssize_t>(res.size()), py::ssize_t(4)});
+            std::memcpy(a.mutable_data(), res.data(), res.size() * sizeof(glm::vec4));
+            return a;
+          },
+          py::arg("points"), py::arg("normals"),
+          "The renderer's diffuse gather (final gather and bounce passes) at surface points with normals,\n"
+          "through the last render's voxel grid: [N, 4] cosine-weighted incoming radiance rgb + AO.")
+      .def(
           "trace_cones",
           [](PyRenderer& r, py::object origins, py::object dirs, py::object ratios, float max_dist) {
             auto o = as_array<float>(origins, 3, "origins");

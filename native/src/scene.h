@@ -83,13 +83,13 @@ struct Settings {
   int voxel_resolution = 64;         // voxels along the grid's longest axis, 16..512
   bool grid_override = false;        // use grid_min/grid_max instead of the scene bounds
   glm::vec3 grid_min{-1.0f}, grid_max{1.0f};
-  EmittanceMode emittance_mode = EmittanceMode::Ldr;
+  EmittanceMode emittance_mode = EmittanceMode::Chdr;
   RasterMode raster_mode = RasterMode::Software;
   bool indirect_diffuse = true;
   bool indirect_specular = true;
   bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion
   int diffuse_cones = 9;             // 1, 5, 9 or 16
-  int bounces = 1;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
+  int bounces = 2;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
   float step_scale = 0.5f;
   float opacity_threshold = 0.95f;
   float mip_bias = 0.0f;

@@ -25,8 +25,11 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
   int res = floor_pow2(std::clamp(resolution, 1, 1 << 14));
   VoxelGridLayout g;
   for (;;) {
-    // A 2 % margin keeps geometry on the bounds inside the grid.
-    float voxel = longest * 1.02f / static_cast<float>(res);
+    // Half a voxel of margin along the longest axis: geometry on the bounds lies inside the
+    // border voxels (never on the grid's edge), and no empty shell of whole voxels surrounds the
+    // scene — at coarse mips such a shell dilutes the coverage of the walls next to it, and cones
+    // leak through a closed room's walls (docs/gi.md, furnace tests).
+    float voxel = res > 1 ? longest / static_cast<float>(res - 1) : longest * 1.02f;
     glm::ivec3 dims;
     for (int a = 0; a < 3; ++a) {
       // the smallest power of two that covers the axis

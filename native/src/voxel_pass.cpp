@@ -1,6 +1,7 @@
 #include "voxel_pass.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -100,20 +101,16 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
   if (same) return;
   release();
   const glm::ivec3 packed(6 * g.dims.x, g.dims.y, g.dims.z);
-  const bool ldr = s.emittance_mode == EmittanceMode::Ldr;
   if (n.radiance) {
-    GLenum fmt = ldr ? GL_RGBA8 : GL_RGBA16F;
-    size_t texel = ldr ? 4 : 8;
+    // Traced grids are RGBA16F in every emittance mode: their mips hold extinction, which 8 bits
+    // cannot carry (docs/gi.md). LDR and CHDR voxelize into an R32UI texture of mip 0.
     int grids = n.bounce ? (s.progressive ? 3 : 2) : 1;
-    for (int i = 0; i < grids; ++i) {
-      grids_[i] = make_3d(fmt, packed, g.levels);
-      if (ldr) grid_views_[i] = make_view(grids_[i], GL_R32UI);
-    }
-    memory_["radiance"] = bytes_3d(packed, g.levels, texel);
-    if (grids > 1) memory_["radiance_bounce"] = (grids - 1) * bytes_3d(packed, g.levels, texel);
-    if (s.emittance_mode == EmittanceMode::Chdr) {
-      chdr_packed_ = make_3d(GL_R32UI, packed, 1);
-      memory_["emittance_chdr"] = bytes_3d(packed, 1, 4);
+    for (int i = 0; i < grids; ++i) grids_[i] = make_3d(GL_RGBA16F, packed, g.levels);
+    memory_["radiance"] = bytes_3d(packed, g.levels, 8);
+    if (grids > 1) memory_["radiance_bounce"] = (grids - 1) * bytes_3d(packed, g.levels, 8);
+    if (s.emittance_mode != EmittanceMode::Hdr) {
+      packed_emittance_ = make_3d(GL_R32UI, packed, 1);
+      memory_[s.emittance_mode == EmittanceMode::Ldr ? "emittance_ldr" : "emittance_chdr"] = bytes_3d(packed, 1, 4);
     }
     if (s.emittance_mode == EmittanceMode::Hdr) {
       hdr_bytes_ = static_cast<size_t>(packed.x) * packed.y * packed.z * VCT_HDR_WORDS * 4;
@@ -132,11 +129,11 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
     }
   }
   if (n.opacity) {
-    opacity_ = make_3d(GL_R8, packed, g.levels);
+    opacity_ = make_3d(GL_R16F, packed, g.levels);
     // Sample it as (0, 0, 0, opacity), like the radiance grid's alpha.
     const GLint swizzle[4] = {GL_ZERO, GL_ZERO, GL_ZERO, GL_RED};
     glTextureParameteriv(opacity_.get(), GL_TEXTURE_SWIZZLE_RGBA, swizzle);
-    memory_["opacity"] = bytes_3d(packed, g.levels, 1);
+    memory_["opacity"] = bytes_3d(packed, g.levels, 2);
   }
   check_gl("voxel grid allocation");  // GL_OUT_OF_MEMORY surfaces here
   needs_ = n;
@@ -172,11 +169,10 @@ void VoxelPass::upload_uniforms(const Settings& s, int pass_value) {
 
 void VoxelPass::release() {
   for (auto& t : grids_) t.reset();
-  for (auto& t : grid_views_) t.reset();
   display_ = chain_ = -1;
   chain_bounces_ = 0;
   display_complete_ = false;
-  chdr_packed_.reset(); opacity_.reset();
+  packed_emittance_.reset(); opacity_.reset();
   direct_.reset(); normal_.reset(); normal_view_.reset(); albedo_.reset(); albedo_view_.reset();
   hdr_sums_.reset();
   memory_.clear();
@@ -220,6 +216,7 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
                  s.shadow_bias_normal})
     append(key, v);
   append(key, world_color);
+  world_color_ = world_color;
 
   // Out of GPU memory: halve the grid until it fits, and say so.
   for (;;) {
@@ -240,7 +237,6 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
   upload_uniforms(s, 0);
   target_bounces_ = std::max(s.bounces, 1);
   progressive_ = s.progressive;
-  const bool ldr = s.emittance_mode == EmittanceMode::Ldr;
   bool changed = key != key_;
   if (changed) {
     // Voxelize into a grid that is not on display (progressive) or into grid 0.
@@ -253,8 +249,8 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
     if (n.radiance) fixup(s, target);
     timers.end("voxel_fixup");
     timers.begin("voxel_mips");
-    if (n.radiance) build_mips(grids_[target].get(), false, ldr);
-    if (n.opacity) build_mips(opacity_.get(), true, false);
+    if (n.radiance) build_mips(grids_[target].get(), false);
+    if (n.opacity) build_mips(opacity_.get(), true);
     timers.end("voxel_mips");
     key_ = std::move(key);
     if (n.radiance) {
@@ -273,8 +269,8 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
     // Final renders: every bounce now. Progressive: one bounce pass per frame.
     do {
       int to = free_grid();
-      bounce(s, grids_[chain_].get(), grids_[to].get(), ldr);
-      build_mips(grids_[to].get(), false, ldr);
+      bounce(s, grids_[chain_].get(), grids_[to].get());
+      build_mips(grids_[to].get(), false);
       chain_ = to;
       ++chain_bounces_;
       if (!display_complete_) display_ = chain_;
@@ -304,16 +300,14 @@ void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const
   const GLuint zero = 0;
   if (opacity_) glClearTexImage(opacity_.get(), 0, GL_RED, GL_UNSIGNED_BYTE, &zero);
   if (needs_.radiance) glClearTexImage(grids_[target].get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
-  if (chdr_packed_) glClearTexImage(chdr_packed_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (packed_emittance_) glClearTexImage(packed_emittance_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (normal_) glClearTexImage(normal_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (albedo_) glClearTexImage(albedo_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (hdr_sums_) glClearNamedBufferData(hdr_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 
-  if (opacity_) glBindImageTexture(VCT_IMG_OPACITY, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R8);
-  if (s.emittance_mode == EmittanceMode::Ldr && grid_views_[target])
-    glBindImageTexture(VCT_IMG_EMITTANCE, grid_views_[target].get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
-  if (chdr_packed_)
-    glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (opacity_) glBindImageTexture(VCT_IMG_OPACITY, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
+  if (packed_emittance_)
+    glBindImageTexture(VCT_IMG_EMITTANCE, packed_emittance_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (normal_view_)
     glBindImageTexture(VCT_IMG_NORMAL, normal_view_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (albedo_view_)
@@ -351,21 +345,18 @@ void VoxelPass::fixup(const Settings& s, int target) {
                        : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
                                                                  : "#define VCT_FIXUP_HDR\n";
   glUseProgram(program("voxel_fixup.comp", define));
-  if (s.emittance_mode == EmittanceMode::Ldr)
-    glBindImageTexture(VCT_IMG_EMITTANCE, grid_views_[target].get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
-  else
-    glBindImageTexture(VCT_IMG_MIP_DST, grids_[target].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  if (chdr_packed_)
-    glBindImageTexture(VCT_IMG_EMITTANCE, chdr_packed_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  glBindImageTexture(VCT_IMG_MIP_DST, grids_[target].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  if (packed_emittance_)
+    glBindImageTexture(VCT_IMG_EMITTANCE, packed_emittance_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (direct_) glBindImageTexture(VCT_IMG_DIRECT, direct_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   const glm::ivec3 d = layout_.dims;
   glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
 }
 
-void VoxelPass::build_mips(GLuint texture, bool opacity_only, bool rgba8) {
-  const char* define = opacity_only ? "#define VCT_MIP_OPACITY\n" : (rgba8 ? "#define VCT_MIP_RGBA8\n" : "");
-  GLenum fmt = opacity_only ? GL_R8 : (rgba8 ? GL_RGBA8 : GL_RGBA16F);
+void VoxelPass::build_mips(GLuint texture, bool opacity_only) {
+  const char* define = opacity_only ? "#define VCT_MIP_OPACITY\n" : "";
+  GLenum fmt = opacity_only ? GL_R16F : GL_RGBA16F;
   GLuint prog = program("voxel_mip.comp", define);
   glUseProgram(prog);
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, texture);
@@ -380,15 +371,15 @@ void VoxelPass::build_mips(GLuint texture, bool opacity_only, bool rgba8) {
   }
 }
 
-void VoxelPass::bounce(const Settings& s, GLuint from, GLuint to, bool rgba8) {
+void VoxelPass::bounce(const Settings& s, GLuint from, GLuint to) {
   (void)s;
-  glUseProgram(program("voxel_bounce.comp", rgba8 ? "#define VCT_MIP_RGBA8\n" : ""));
+  glUseProgram(program("voxel_bounce.comp", ""));
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, from);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, direct_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, normal_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, albedo_.get());
-  glBindImageTexture(VCT_IMG_MIP_DST, to, 0, GL_TRUE, 0, GL_WRITE_ONLY, rgba8 ? GL_RGBA8 : GL_RGBA16F);
+  glBindImageTexture(VCT_IMG_MIP_DST, to, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   const glm::ivec3 d = layout_.dims;
   glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
@@ -439,12 +430,23 @@ glm::ivec3 VoxelPass::read_back(const std::string& what, int mip, std::vector<fl
       out[i + 3] = out[i];
       out[i] = 0.0f;
     }
+  if (what != "direct")  // extinction form (interop.h) -> coverage: premultiplied rgb, opacity
+    for (size_t i = 0; i < out.size(); i += 4) {
+      float a = out[i + 3];
+      float alpha = a > 0.0f ? 1.0f - std::exp(-static_cast<float>(VCT_SIGMA_MAX) * a) : 0.0f;
+      float k = a > 0.0f ? alpha / a : 0.0f;
+      out[i] *= k;
+      out[i + 1] *= k;
+      out[i + 2] *= k;
+      out[i + 3] = alpha;
+    }
   check_gl("voxel read back");
   return d;
 }
 
 std::vector<glm::vec4> VoxelPass::trace_probes(const std::vector<glm::vec4>& origins,
-                                               const std::vector<glm::vec4>& dirs, float max_dist) {
+                                               const std::vector<glm::vec4>& dirs, float max_dist,
+                                               bool gather) {
   if (!traced_) throw std::invalid_argument("trace_cones: no voxel grid with these settings");
   std::vector<glm::vec4> data;
   for (size_t i = 0; i < origins.size(); ++i) {
@@ -460,6 +462,8 @@ std::vector<glm::vec4> VoxelPass::trace_probes(const std::vector<glm::vec4>& ori
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_PROBES, buf.get());
   glUniform1i(0, static_cast<int>(origins.size()));
   glUniform1f(1, max_dist);
+  glUniform1i(2, gather ? 1 : 0);
+  glUniform3f(3, world_color_.x, world_color_.y, world_color_.z);
   glDispatchCompute(groups(static_cast<int>(origins.size()), 64), 1, 1);
   glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
   glGetNamedBufferSubData(buf.get(), 0, static_cast<GLsizeiptr>(data.size() * sizeof(glm::vec4)), data.data());

@@ -52,9 +52,12 @@ class VoxelPass {
   // Read-back for tests and tools: level `mip` of the traced radiance ("radiance": rgba) or of the
   // opacity grid ("opacity"), as floats [Z][Y][6X][4]; returns the dims of that level.
   glm::ivec3 read_back(const std::string& what, int mip, std::vector<float>& out) const;
-  // Traces cones with the deferred pass' tracer (GPU), for comparison with a CPU reference.
+  // Probes with the renderer's own tracer (GPU). gather false: one cone per probe (origin,
+  // direction + cone ratio) -> rgb radiance + opacity. gather true: the diffuse gather of the final
+  // and bounce passes at (point, normal) -> rgb radiance + AO, with the last render's sky.
   std::vector<glm::vec4> trace_probes(const std::vector<glm::vec4>& origins,
-                                      const std::vector<glm::vec4>& dirs_ratio, float max_dist);
+                                      const std::vector<glm::vec4>& dirs_ratio, float max_dist,
+                                      bool gather = false);
 
  private:
   void release();
@@ -62,9 +65,9 @@ class VoxelPass {
   void upload_uniforms(const Settings& s, int pass_value);
   void voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s, int target);
   void fixup(const Settings& s, int target);
-  void build_mips(GLuint texture, bool opacity_only, bool rgba8);
+  void build_mips(GLuint texture, bool opacity_only);
   int free_grid() const;
-  void bounce(const Settings& s, GLuint from, GLuint to, bool rgba8);
+  void bounce(const Settings& s, GLuint from, GLuint to);
 
   const ShaderLibrary& shaders_;
   GlProgram voxelize_program_, debug_program_;
@@ -85,21 +88,22 @@ class VoxelPass {
   bool hw_conservative_ = false;
   std::string warning_;
   // Textures (each exists only when needed).
-  // Traced radiance grids (+ r32ui views for LDR atomics). Final renders use two (ping-pong
+  // Traced radiance grids (RGBA16F, extinction form). Final renders use two (ping-pong
   // bounces); progressive ones three (spec Figure 5.24): one complete grid keeps being shown while
   // the other two carry the new bounce chain, one bounce pass per frame.
-  std::array<GlTexture, 3> grids_, grid_views_;
+  std::array<GlTexture, 3> grids_;
   int display_ = -1;         // grid the deferred pass reads
   int chain_ = -1;           // newest grid of the bounce chain in progress
   int chain_bounces_ = 0;    // bounces that grid holds (1 = direct emittance only)
   bool display_complete_ = false;
-  GlTexture chdr_packed_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
+  GlTexture packed_emittance_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
   GlBuffer hdr_sums_;
   size_t hdr_bytes_ = 0;
   std::map<std::string, size_t> memory_;
   GLuint traced_ = 0;  // the grid the deferred pass reads
   // What the current voxel data was made from.
   std::vector<uint8_t> key_;
+  glm::vec3 world_color_{0.0f};  // sky radiance of the last update (probes)
 };
 
 }  // namespace vct

@@ -29,27 +29,22 @@ SCENES = gi_reference.SCENES
 REF_DIR = gi_reference.REF_DIR
 NATIVE_DIR = os.path.join(ROOT, 'build', 'python')
 
-# The presets of docs/accuracy.md ("Presets"), as vct_native.Settings overrides on top of the
-# exported defaults, chosen from benchmarks/gi_tradeoff.py's measurements; 'default' is the
-# exported vct_native.Settings() unchanged (voxel_resolution 64, 9 cones, 1 bounce, LDR).
-PRESETS = {
-    'default': {},
-    'draft': {'voxel_resolution': 32, 'diffuse_cones': 5, 'emittance_mode': 'chdr', 'gi_subsample': 2},
-    'preview': {'diffuse_cones': 5, 'bounces': 2, 'emittance_mode': 'chdr', 'gi_subsample': 2},
-    'final': {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'},
-    'direct_only': {'gi': False},
-}
+# The presets: addon/preset_table.py is the one table (the add-on reads it too), in
+# vct_native.Settings terms; 'default' is the exported vct_native.Settings() unchanged (the add-on's
+# defaults: voxel_resolution 64, 9 cones, 2 bounces, CHDR).
+def _load_preset_table():
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        'vct_preset_table', os.path.join(ROOT, 'addon', 'preset_table.py'))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
-# addon/presets.py's DRAFT / PREVIEW / FINAL as vct_native.Settings (as of git b62daa6), without
-# the viewport-only entries (resolution_scale, progressive): measured by benchmarks/gi_tradeoff.py.
-ADDON_PRESETS = {
-    'DRAFT': dict(voxel_resolution=32, diffuse_cones=1, gi_subsample=2, indirect_specular=False,
-                  bounces=1, step_scale=1.0, shadow_map_size=512, shadow_filter='pcf'),
-    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, gi_subsample=2, indirect_specular=False,
-                    bounces=2, step_scale=0.75, shadow_map_size=1024, shadow_filter='pcf'),
-    'FINAL': dict(voxel_resolution=128, diffuse_cones=9, gi_subsample=1, indirect_specular=True,
-                  bounces=2, step_scale=0.5, shadow_map_size=2048, shadow_filter='pcss'),
-}
+
+PRESET_TABLE = _load_preset_table()
+PRESETS = {'default': {}, 'direct_only': {'gi': False}}
+PRESETS.update({name.lower(): dict(values) for name, values in PRESET_TABLE.PRESETS.items()})
+ADDON_PRESETS = {}  # (one table now: the add-on's presets are PRESETS' draft / preview / final)
 
 
 def native_built():

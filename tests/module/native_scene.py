@@ -67,7 +67,8 @@ def box(scene, lo, hi, material, inward=False):
         ([[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, -s, 0]),
     ]
     for corners, n in faces:
-        quad(scene, corners, n, material)
+        # inward: reverse the winding with the normal, so that front faces face the inside
+        quad(scene, corners[::-1] if inward else corners, n, material)
 
 
 def settings(**kw):

@@ -149,7 +149,7 @@ def thin_strip_scene(width):
 
 
 def test_software_conservative_rasterization_closes_thin_walls(renderer):
-    voxel = 8.0 * 1.02 / 32
+    voxel = 8.0 / 31  # half a voxel of margin on the longest axis
     counts = {}
     for mode in ("off", "software"):
         st = settings(voxel_resolution=32, raster_mode=mode, debug_view="ao", indirect_diffuse=False,

@@ -1,5 +1,7 @@
-"""CPU references of the mip pre-integration (spec eq. 5.5-5.6) and of the cone tracer (Listings
-10-16) on a small grid, against what the GPU computed."""
+"""CPU copies of the mip pre-integration (spec eq. 5.5-5.6, on coverage) and of the cone tracer
+(shaders/voxel_common.glsl) on a small grid, against what the GPU computed. Both are
+transliterations: they pin the plumbing (layouts, filtering, face choice, the extinction form),
+not the physics, which test_furnace.py checks against closed forms."""
 import math
 
 import numpy as np
@@ -89,16 +91,24 @@ def sample_level(level, tc, face):
     return acc
 
 
+SIGMA_MAX = 24.0  # shaders/interop.h VCT_SIGMA_MAX
+
+
+def to_extinction(level):
+    """read_voxels' coverage form (premultiplied rgb, alpha) -> the stored extinction form
+    (rgb = radiance * a, a = optical depth / SIGMA_MAX)."""
+    a = np.minimum(-np.log(np.maximum(1.0 - level[..., 3], math.exp(-SIGMA_MAX))) / SIGMA_MAX, 1.0)
+    k = np.where(level[..., 3] > 0, a / np.maximum(level[..., 3], 1e-30), 0.0)
+    return np.concatenate([level[..., :3] * k[..., None], a[..., None]], axis=-1)
+
+
 def sample(mips, tc, d, lod):
+    """voxel_sample: the three-face blend (|d| weights), levels lerped as densities per mip-0 voxel."""
     def one(level):
-        w = d * d
+        w = np.abs(d) / max(np.abs(d).sum(), 1e-6)
         faces = (0 if d[0] >= 0 else 1, 2 if d[1] >= 0 else 3, 4 if d[2] >= 0 else 5)
         s = [sample_level(mips[level], tc, faces[k]) for k in range(3)]
-        # the blend is renormalised over the faces that hold a surface (alpha > 0)
-        present = sum(w[k] * (s[k][3] >= 1e-4) for k in range(3))
-        if present <= 1e-6:
-            return np.zeros(4)
-        return sum(w[k] * s[k] for k in range(3)) / present
+        return sum(w[k] * s[k] for k in range(3)) * 2.0 ** -level
     lo = math.floor(lod)
     a = one(lo)
     if lo == lod:
@@ -107,28 +117,35 @@ def sample(mips, tc, d, lod):
 
 
 def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, threshold=0.95):
+    """A NumPy copy of shaders/voxel_common.glsl cone_trace (a transliteration: it pins the
+    plumbing — texture layout, filtering, face choice — not the physics; the furnace tests do)."""
     v = info["voxel_size"]
     o = np.array(info["origin"])
     extent = np.array(info["dims"], float) * v
-    min_dist = v / max(abs(d).max(), 1e-6)
-    dist, step = min_dist, min_dist
+    tc0 = (origin - o) / extent
+    if (tc0 < 0).any() or (tc0 > 1).any():
+        return np.zeros(4)
+    inv = 1.0 / np.maximum(np.abs(d), 1e-8)
+    exit_dist = max(float(np.min(np.where(d >= 0, o + extent - origin, origin - o) * inv)), 0.0)
+    end = min(exit_dist, max_dist)
+    dist = v / max(abs(d).max(), 1e-6)
     rad, op = np.zeros(3), 0.0
     for _ in range(512):
-        if dist > max_dist or op >= threshold:
+        if dist >= end:
             break
-        tc = (origin + d * dist - o) / extent
-        if (tc < 0).any() or (tc > 1).any():
+        if op >= threshold:
+            rad, op = rad / op, 1.0
             break
-        diam = max(dist * ratio, min_dist)
-        lod = min(max(math.log2(diam / min_dist), 0.0), info["levels"] - 1)
-        s = sample(mips, tc, d, lod)
-        a = 1 - (1 - min(max(s[3], 0), 1)) ** (step / diam)
-        e = s[:3] * (a / s[3]) if s[3] > 1e-6 else np.zeros(3)
+        seg = min(max(dist * ratio, v) * step_scale, end - dist)
+        mid = dist + 0.5 * seg
+        diam = max(mid * ratio, v)
+        lod = min(max(math.log2(diam / v), 0.0), info["levels"] - 1)
+        s = sample(mips, (origin + d * mid - o) / extent, d, lod)
+        a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
+        e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
         rad += (1 - op) * e
         op += (1 - op) * a
-        nxt = diam * step_scale
-        dist += nxt
-        step = nxt
+        dist += seg
     return np.array([*rad, op])
 
 
@@ -144,7 +161,8 @@ def test_cone_tracer_matches_cpu_reference(renderer, grid):
     origins, dirs, ratios = (np.array(a, np.float32) for a in (origins, dirs, ratios))
     max_dist = 3.0
     gpu = renderer.trace_cones(origins, dirs, ratios, max_dist)
-    cpu = np.array([cpu_cone_trace(info, mips, origins[i].astype(float), dirs[i].astype(float),
+    ext = [to_extinction(m) for m in mips]
+    cpu = np.array([cpu_cone_trace(info, ext, origins[i].astype(float), dirs[i].astype(float),
                                    float(ratios[i]), max_dist) for i in range(len(origins))])
     assert (cpu[:, 3] > 0.05).sum() > 10, "the probes should hit something"
     # llvmpipe filters with reduced-precision weights: allow 1 % of the range

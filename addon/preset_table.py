@@ -1,0 +1,45 @@
+"""The one table of the Draft / Preview / Final presets, in the renderer's terms
+(vct_native.Settings attribute names and values), read by the add-on (presets.py) and by the
+speed/accuracy sweep (tests/cycles/gi_vct.py, benchmarks/gi_tradeoff.py). Plain Python: no bpy.
+
+Chosen from the measured front of docs/accuracy.md ("Presets"): each is the most accurate
+setting measured at its cost. VIEWPORT entries only concern the interactive viewport.
+"""
+
+PRESETS = {
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+                  gi_subsample=2),
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+                    gi_subsample=2),
+    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=3, emittance_mode='hdr',
+                  gi_subsample=1),
+}
+
+VIEWPORT = {
+    'DRAFT': dict(resolution_scale=0.25, progressive=True),
+    'PREVIEW': dict(resolution_scale=0.5, progressive=True),
+    'FINAL': dict(resolution_scale=1.0, progressive=True),
+}
+
+DESCRIPTIONS = {
+    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces",
+    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces",
+    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 3 bounces, HDR emittance",
+}
+
+# Renderer values -> the add-on's property values (enum identifiers are strings, upper case).
+_ENUM_UPPER = ('emittance_mode', 'raster_mode', 'shadow_filter')
+_ENUM_STR = ('diffuse_cones', 'gi_subsample')
+
+
+def addon_values(name):
+    """The preset as values of the add-on's scene.vct properties."""
+    out = {}
+    for key, value in PRESETS[name].items():
+        if key in _ENUM_UPPER:
+            value = value.upper()
+        elif key in _ENUM_STR:
+            value = str(value)
+        out[key] = value
+    out.update(VIEWPORT[name])
+    return out

@@ -1,0 +1,123 @@
+"""Furnace tests of the voxel cone tracer (pbrt / Photon style): scenes whose answer is a closed
+form, independent of the shader code.
+
+- Closed furnace: inside a closed box whose opaque walls all emit radiance L, the light arriving
+  at any interior point from any direction is L, so the cosine-weighted diffuse gather must be
+  L — for every cone set, grid size, mip bias and step, from the centre to one voxel from a wall.
+  Probed with Renderer.gather_diffuse, the very gather the final and bounce passes run.
+- Bounce furnace: the same box with albedo rho; a camera inside sees the walls at
+  L (1 - rho^(n+1)) / (1 - rho) after n bounces (`bounces` = n: the final gather is the last).
+- Open furnace: a plane under a uniform sky and nothing else: indirect light = rho * L_sky, AO = 1.
+
+Tolerances are the goals of issue 7: 3 % (closed), 5 % (bounces), 2 % (open).
+"""
+import itertools
+
+import numpy as np
+import pytest
+from native_scene import box, ortho_top_camera, plane_scene, settings, vn
+
+L = 0.4
+
+
+def closed_box(emission=L, kd=0.0):
+    """A 2 m cube seen from inside; every wall emits `emission` and reflects `kd`; no lights."""
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(kd,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
+    box(s, (-1, -1, -1), (1, 1, 1), m, inward=True)
+    s.world_color = (0.0, 0.0, 0.0)
+    # inside, at z = 0.5, looking down at the floor 1.5 m away
+    view = np.eye(4)
+    view[2, 3] = -0.5
+    near, far = 0.01, 3.0
+    proj = np.diag([1 / 0.9, 1 / 0.9, -2.0 / (far - near), 1.0])
+    proj[2, 3] = -(far + near) / (far - near)
+    s.camera = vn.Camera(view, proj, near, far, True)
+    return s
+
+
+def interior_probes(voxel):
+    """Points from the centre to one voxel from a wall, with normals facing into the room and
+    oblique ones: (points [N, 3], normals [N, 3])."""
+    pts, nrm = [], []
+    for t in np.linspace(0.0, 1.0 - 1.5 * voxel, 6):
+        pts += [(t, 0.1, -0.05), (t, 0.1, -0.05), (0.05, -0.1, t), (-0.3, t, 0.2)]
+        nrm += [(-1, 0, 0), (0, 0, 1), (0.3, 0.4, -0.866), (0.577, -0.577, 0.577)]
+    return np.array(pts, np.float32), np.array(nrm, np.float32)
+
+
+CLOSED_CASES = (
+    [(res, cones, 0.0, 0.5) for res, cones in itertools.product((16, 32, 64, 128), (1, 5, 9, 16))]
+    + [(64, cones, bias, step) for cones in (1, 5, 9, 16) for bias, step in
+       ((-1.0, 0.5), (1.0, 0.5), (0.0, 0.25), (0.0, 1.0))]
+    + [(16, 9, 1.0, 1.0), (128, 16, -1.0, 0.25), (256, 9, 0.0, 0.5)]
+)
+# HDR's fixed-point sums take 28 B per voxel face: 2.8 GB at 256^3, past what llvmpipe binds as one
+# storage buffer (it crashed there: noted on issue 10); grids of 256 run in CHDR.
+MODE_FOR_RES = {256: "chdr"}
+
+
+@pytest.mark.parametrize("res,cones,bias,step", CLOSED_CASES)
+def test_closed_furnace_gathers_the_walls_radiance(renderer, res, cones, bias, step):
+    st = settings(voxel_resolution=res, diffuse_cones=cones, mip_bias=bias, step_scale=step,
+                  emittance_mode=MODE_FOR_RES.get(res, "hdr"), bounces=1, indirect_specular=False)
+    renderer.render(closed_box(), st, 8, 8)
+    points, normals = interior_probes(renderer.voxel_grid()["voxel_size"])
+    g = renderer.gather_diffuse(points, normals)
+    ratio = g[:, :3] / L
+    assert np.isfinite(ratio).all()
+    assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
+
+
+@pytest.mark.parametrize("mode", ["ldr", "chdr", "hdr"])
+def test_closed_furnace_in_every_emittance_mode(renderer, mode):
+    st = settings(voxel_resolution=32, diffuse_cones=9, emittance_mode=mode, bounces=1,
+                  indirect_specular=False)
+    renderer.render(closed_box(), st, 8, 8)
+    points, normals = interior_probes(renderer.voxel_grid()["voxel_size"])
+    ratio = renderer.gather_diffuse(points, normals)[:, :3] / L
+    # LDR stores 8 bits (L = 0.4 -> 102/255), CHDR 8 bits and a scale: 1 % quantisation
+    assert np.abs(ratio - 1.0).max() <= 0.03, (mode, ratio.min(), ratio.max())
+
+
+@pytest.mark.parametrize("rho", [0.5, 0.8])
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+def test_bounce_furnace_follows_the_geometric_series(renderer, rho, n):
+    emission = 0.1
+    st = settings(voxel_resolution=32, diffuse_cones=9, emittance_mode="hdr", bounces=n,
+                  indirect_specular=False, ambient_occlusion=False)
+    img, stats = renderer.render(closed_box(emission, rho), st, 32, 32)
+    assert stats["bounces_done"] == n
+    expected = emission * (1.0 - rho ** (n + 1)) / (1.0 - rho)
+    floor = img[4:-4, 4:-4, :3]
+    assert np.isfinite(floor).all()
+    got = floor.mean()
+    assert abs(got / expected - 1.0) <= 0.05, (rho, n, got, expected)
+    assert floor.max() / floor.min() < 1.05, "a furnace is uniform"
+
+
+@pytest.mark.parametrize("rho", [0.5, 0.8])
+def test_bounce_furnace_in_chdr_and_ldr(renderer, rho):
+    emission = 0.1
+    for mode in ("chdr", "ldr"):
+        st = settings(voxel_resolution=32, diffuse_cones=9, emittance_mode=mode, bounces=2,
+                      indirect_specular=False)
+        img, _ = renderer.render(closed_box(emission, rho), st, 32, 32)
+        expected = emission * (1.0 - rho ** 3) / (1.0 - rho)
+        got = img[4:-4, 4:-4, :3].mean()
+        assert abs(got / expected - 1.0) <= 0.05, (mode, rho, got, expected)
+
+
+@pytest.mark.parametrize("cones", [1, 5, 9, 16])
+def test_open_furnace_plane_under_a_uniform_sky(renderer, cones):
+    rho, sky = 0.6, (0.3, 0.5, 0.7)
+    scene, _ = plane_scene(4.0, kd=rho)
+    scene.world_color = sky
+    scene.camera = ortho_top_camera(3.0)
+    st = settings(voxel_resolution=32, diffuse_cones=cones, indirect_specular=False, debug_view="indirect_diffuse")
+    img, _ = renderer.render(scene, st, 32, 32)
+    assert np.allclose(img[..., :3], rho * np.array(sky), rtol=0.02), (img[..., :3].min(), img[..., :3].max())
+    st = settings(voxel_resolution=32, diffuse_cones=cones, indirect_diffuse=False, indirect_specular=False,
+                  debug_view="ao")
+    img, _ = renderer.render(scene, st, 32, 32)
+    assert img[..., 0].min() > 0.98, img[..., 0].min()
