@@ -56,6 +56,7 @@ using uvec4 = glm::uvec4;
 #define VCT_IMG_MIP_DST 5
 #define VCT_IMG_OPACITY_DST 6
 #define VCT_IMG_DIRECT 7
+#define VCT_IMG_COVERAGE 8           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1
 
 // ---- enumerations ----
 #define VCT_SHADOW_NONE 0
@@ -94,6 +95,8 @@ using uvec4 = glm::uvec4;
 // of that level / VCT_SIGMA_MAX, rgb = radiance * alpha. A full voxel (coverage 1) has optical
 // depth VCT_SIGMA_MAX (transmittance e^-24 = 4e-11). Mip 0 is written as (radiance, 0 or 1).
 #define VCT_SIGMA_MAX 24.0
+
+#define VCT_COVERAGE_ONE 65536.0
 
 #define VCT_HDR_WORDS 7              // per voxel face: R, G, B as (lo, hi) 64-bit fixed point, count
 

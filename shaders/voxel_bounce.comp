@@ -34,7 +34,9 @@ void main() {
   vec3 p = voxel.origin_voxel.xyz + (vec3(v) + 0.5) * voxel.origin_voxel.w;
   // The same gather as the final one, from the voxel centre (one voxel off along the normal).
   vec3 gathered = gather_diffuse(previous, true, p, n, frame.world_color.rgb).radiance;
-  vec3 result = direct.rgb + albedo * gathered;
-  if (any(isnan(result))) result = direct.rgb;
-  imageStore(dst, tc, vec4(min(result, vec3(65504.0)), direct.a));
+  // Mip 0 is in extinction form (radiance * a, a): the face's own radiance is rgb / a.
+  vec3 own = direct.rgb / direct.a;
+  vec3 result = own + albedo * gathered;
+  if (any(isnan(result))) result = own;
+  imageStore(dst, tc, vec4(min(result, vec3(65504.0)) * direct.a, direct.a));
 }

@@ -94,7 +94,7 @@ float voxel_grid_exit(vec3 origin, vec3 dir) {
 // and nothing jumps as a segment crosses it. The first voxel along the direction is skipped
 // (Listing 12). A trace that stops at the opacity threshold fills the rest with what it has seen.
 #ifndef VCT_SURFACE_CLEARANCE
-#define VCT_SURFACE_CLEARANCE 1.0
+#define VCT_SURFACE_CLEARANCE 1.5
 #endif
 ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir, float cone_ratio,
                            float max_dist) {
@@ -123,11 +123,18 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     float seg = min(max(dist * cone_ratio, v) * voxel.trace.x, end - dist);
     float mid = dist + 0.5 * seg;
     float diameter = max(mid * cone_ratio, v);
-    float lod = clamp(log2(diameter / v) + voxel.trace.z, 0.0, max_lod);
+    // A positive mip bias may coarsen the sample only up to voxels the size of the distance
+    // travelled: a coarser voxel would contain the cone's origin and spread what lies ahead of it
+    // over what lies behind (a wall 1.5 voxels away absorbed 93 % instead of all).
+    float base_lod = log2(diameter / v);
+    float lod = clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
+    if (voxel.trace.z < 0.0) lod = clamp(base_lod + voxel.trace.z, 0.0, max_lod);
     vec3 q = origin + dir * mid;
-    // Samples whose filter footprint (one voxel of the sampled lod) would reach behind the surface
-    // the cone starts from are lifted off it along its normal: the coarse voxel that holds the
-    // surface also holds its back side (the outside of a wall), which faces the cone.
+    // Samples whose filter footprint would reach the voxel of the sampled lod that holds the
+    // surface the cone starts from are lifted off it along its normal: that voxel also holds the
+    // surface's back side (the outside of a wall), which faces the cone. Trilinear filtering
+    // reaches one voxel from the sample, and the surface's voxel centre lies up to half a voxel
+    // above it: 1.5 voxels of clearance.
     float footprint = v * exp2(lod);
     q += surface_n * max(0.0, VCT_SURFACE_CLEARANCE * footprint - (dot(dir, surface_n) * mid + v));
     vec4 s = voxel_sample(tex, (q - voxel.origin_voxel.xyz) * inv_extent, dir, lod);

@@ -27,7 +27,7 @@ void main() {
     n[axis] = sgn;
     vec3 color;
     if (shown == 0) {
-      color = vec3(value.a) * (0.55 + 0.45 * abs(dot(n, normalize(vec3(0.3, 0.5, 0.8)))));
+      color = vec3(1.0 - exp(-VCT_SIGMA_MAX * value.a)) * (0.55 + 0.45 * abs(dot(n, normalize(vec3(0.3, 0.5, 0.8)))));
     } else if (shown == 1) {
       color = value.rgb / max(value.a, 1e-6);
     } else {

@@ -10,27 +10,40 @@
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 
+layout(binding = VCT_IMG_COVERAGE, r32ui) uniform readonly uimage3D coverage_img;
+#ifdef VCT_FIXUP_OPACITY
+layout(binding = VCT_IMG_MIP_DST, r16f) uniform writeonly image3D opacity_img;
+#else
 layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform uimage3D packed_img;
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D radiance_img;
+#endif
 #ifdef VCT_FIXUP_HDR
 layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_sums[]; };
 #endif
+#ifndef VCT_FIXUP_OPACITY
 layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
+#endif
 
 void main() {
   ivec3 tc = ivec3(gl_GlobalInvocationID);
   if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
+  // Opacity from the summed coverage of the surfaces in the face, in extinction form.
+  float coverage = min(float(imageLoad(coverage_img, tc).r) / VCT_COVERAGE_ONE, 1.0);
+#ifdef VCT_FIXUP_OPACITY
+  imageStore(opacity_img, tc, vec4(voxel_to_extinction(vec4(0.0, 0.0, 0.0, coverage)).a));
+  return;
+#else
   vec4 value;
-#if defined(VCT_FIXUP_LDR)
+#endif
+#if defined(VCT_FIXUP_OPACITY)
+#elif defined(VCT_FIXUP_LDR)
   uint p = imageLoad(packed_img, tc).r;
   value = (p >> 24u) > 0u ? vec4(vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0, 1.0) : vec4(0.0);
-  imageStore(radiance_img, tc, value);
 #elif defined(VCT_FIXUP_CHDR)
   uint p = imageLoad(packed_img, tc).r;
   vec3 c = vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0;
   float s = float((p >> 24u) & 0x7Fu);
   value = (p >> 31u) != 0u ? vec4(c * s, 1.0) : vec4(0.0);
-  imageStore(radiance_img, tc, value);
 #else
   uint base = uint(voxel_linear_index(tc)) * uint(VCT_HDR_WORDS);
   uint count = hdr_sums[base + 6u];
@@ -41,7 +54,11 @@ void main() {
       sum[c] = float(hdr_sums[base + uint(2 * c) + 1u]) * 4294967296.0 + float(hdr_sums[base + uint(2 * c)]);
     value = vec4(min(sum / (voxel.trace2.z * float(count)), vec3(65504.0)), 1.0);
   }
-  imageStore(radiance_img, tc, value);
 #endif
+#ifndef VCT_FIXUP_OPACITY
+  // (radiance, 1) -> extinction form with the face's coverage: (radiance * a, a)
+  value = value.a > 0.0 && coverage > 0.0 ? voxel_to_extinction(vec4(value.rgb * coverage, coverage)) : vec4(0.0);
+  imageStore(radiance_img, tc, value);
   if ((voxel.modes.z & VCT_GI_NORMALS) != 0) imageStore(direct_img, tc, value);
+#endif
 }

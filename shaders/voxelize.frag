@@ -15,11 +15,12 @@ in vec2 gs_uv;
 flat in vec4 gs_aabb;
 flat in int gs_axis;
 flat in vec2 gs_depth_range;
+flat in vec2 gs_tri[3];
 
 layout(binding = VCT_TEX_BASE_COLOR) uniform sampler2D base_color_tex;
 layout(location = 0) uniform uint material_index;
 
-layout(binding = VCT_IMG_OPACITY, r16f) uniform writeonly image3D opacity_img;
+layout(binding = VCT_IMG_COVERAGE, r32ui) uniform coherent uimage3D coverage_img;
 layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform coherent uimage3D emittance_img;
 layout(binding = VCT_IMG_NORMAL, r32ui) uniform coherent uimage3D normal_img;
 layout(binding = VCT_IMG_ALBEDO, r32ui) uniform coherent uimage3D albedo_img;
@@ -79,17 +80,39 @@ void atomic_add_fixed(uint word, float value) {
   if (hi != 0u) atomicAdd(hdr_sums[word + 1u], hi);
 }
 
-// Writes one surface side (normal n) into voxel v: opacity, emittance, normal and albedo of the
-// faces the normal picks (Listing 4).
-void write_side(ivec3 v, vec3 n, vec3 radiance, vec3 albedo, int flags) {
+// Fraction of the pixel covered by the triangle (4 x 4 samples; a mesh's triangles share its
+// samples, so a watertight mesh covers each sample once), and the surface's area in voxel v as a
+// share of the voxel face, per axis: coverage along the dominant axis, scaled by |n_k| / |n_dom|
+// for the other axes (the patch's projected areas).
+float pixel_coverage() {
+  vec2 a = gs_tri[0], b = gs_tri[1], c = gs_tri[2];
+  float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+  if (area == 0.0) return 0.0;
+  float sgn = area > 0.0 ? 1.0 : -1.0;
+  int inside = 0;
+  for (int i = 0; i < 16; ++i) {
+    vec2 q = floor(gl_FragCoord.xy) + (vec2(i & 3, i >> 2) + 0.5) * 0.25;
+    float e0 = sgn * ((b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x));
+    float e1 = sgn * ((c.x - b.x) * (q.y - b.y) - (c.y - b.y) * (q.x - b.x));
+    float e2 = sgn * ((a.x - c.x) * (q.y - c.y) - (a.y - c.y) * (q.x - c.x));
+    if (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0) ++inside;
+  }
+  return float(inside) / 16.0;
+}
+
+// Writes the surface (normal n) into voxel v: coverage (fixed point, summed), emittance, normal
+// and albedo of the faces the normal picks (Listing 4). `coverage`: share of the voxel's face
+// along the dominant axis that this fragment's patch covers.
+void write_side(ivec3 v, vec3 n, float coverage, vec3 radiance, vec3 albedo, int flags) {
   ivec3 faces = voxel_faces_of_normal(n);
+  vec3 a = abs(n);
+  float dominant = max(a[gs_axis], 1e-6);
   for (int k = 0; k < 3; ++k) {
     if (faces[k] < 0) continue;
     ivec3 tc = voxel_texel(v, faces[k]);
-    if ((flags & VCT_GI_RADIANCE) == 0) {
-      imageStore(opacity_img, tc, vec4(1.0));
-      continue;
-    }
+    float c = min(coverage * a[k] / dominant, 1.0);
+    imageAtomicAdd(coverage_img, tc, uint(c * VCT_COVERAGE_ONE + 0.5));
+    if ((flags & VCT_GI_RADIANCE) == 0) continue;
     int mode = voxel.modes.x;
     if (mode == VCT_EMITTANCE_LDR) {
       atomic_average(VCT_AVG_EMITTANCE, tc, radiance);
@@ -138,6 +161,8 @@ void main() {
   float z_hi = clamp(view_pos.z + half_range, gs_depth_range.x, gs_depth_range.y);
   int k_lo = int(floor(min(z_lo, view_pos.z))), k_hi = int(floor(max(z_hi, view_pos.z)));
   k_hi = min(k_hi, k_lo + 2);
+  float coverage = pixel_coverage();
+  if (coverage <= 0.0) return;
 
   vec3 n = gs_normal;
   float len = length(n);
@@ -155,10 +180,17 @@ void main() {
   // Only the side the normal points to is written. Writing the back side too (Blender surfaces
   // are two-sided) puts a face looking back at every surface's own cones into the coarse voxels
   // that hold the surface: AO next to a floor fell from 1.0 to 0.08 (docs/gi.md).
+  // The pixel's patch is shared among the voxels of its depth range, by the depth each holds.
+  float z0 = min(z_lo, view_pos.z), z1 = max(z_hi, view_pos.z);
   for (int k = k_lo; k <= k_hi; ++k) {
     vec3 cell = vec3(floor(view_pos.xy), float(k));
     ivec3 v = ivec3(gs_axis == 0 ? cell.zxy : (gs_axis == 1 ? cell.yzx : cell.xyz));
+    // geometry on the grid's upper border (it has no margin) belongs to the border voxels
+    ivec3 border = ivec3(greaterThanEqual(v, voxel.dims.xyz)) & ivec3(lessThanEqual(gs_grid, vec3(voxel.dims.xyz) + 1e-3));
+    v -= border;
     if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, voxel.dims.xyz))) continue;
-    write_side(v, n, radiance, albedo, flags);
+    float share = z1 - z0 > 1e-4 ? (min(z1, float(k + 1)) - max(z0, float(k))) / (z1 - z0) : 1.0;
+    if (share <= 0.0) continue;
+    write_side(v, n, coverage * share, radiance, albedo, flags);
   }
 }

@@ -18,6 +18,7 @@ out vec2 gs_uv;
 flat out vec4 gs_aabb;   // NDC bounding box (xy min, zw max) for conservative clipping
 flat out int gs_axis;
 flat out vec2 gs_depth_range;  // the triangle's extent along the dominant axis (voxels)
+flat out vec2 gs_tri[3];       // the (unexpanded) triangle in viewport pixels, for its coverage
 
 // Swizzles grid coordinates so that the dominant axis becomes depth.
 vec3 to_view(vec3 g, int axis) {
@@ -77,6 +78,7 @@ void main() {
     gs_aabb = aabb;
     gs_axis = axis;
     gs_depth_range = depth_range;
+    for (int j = 0; j < 3; ++j) gs_tri[j] = (p[j].xy + 1.0) * 0.5 * vdims.xy;
     gl_ViewportIndex = axis;
     gl_Position = vec4(q[i].xy, q[i].z, 1.0);
     EmitVertex();

@@ -25,11 +25,12 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
   int res = floor_pow2(std::clamp(resolution, 1, 1 << 14));
   VoxelGridLayout g;
   for (;;) {
-    // Half a voxel of margin along the longest axis: geometry on the bounds lies inside the
-    // border voxels (never on the grid's edge), and no empty shell of whole voxels surrounds the
-    // scene — at coarse mips such a shell dilutes the coverage of the walls next to it, and cones
-    // leak through a closed room's walls (docs/gi.md, furnace tests).
-    float voxel = res > 1 ? longest / static_cast<float>(res - 1) : longest * 1.02f;
+    // No margin along the longest axis: the grid's border is the scene's, so the walls of a
+    // closed room cover its border voxels whole at every mip. Any margin leaves the border voxels
+    // partly empty, and at coarse mips that dilutes the walls' coverage: cones leak through a
+    // closed room (docs/gi.md, furnace tests). Geometry on the border is voxelized into the
+    // border voxels.
+    float voxel = longest / static_cast<float>(res);
     glm::ivec3 dims;
     for (int a = 0; a < 3; ++a) {
       // the smallest power of two that covers the axis

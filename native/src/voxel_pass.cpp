@@ -128,6 +128,11 @@ void VoxelPass::allocate(const VoxelGridLayout& g, const Settings& s, const Need
       memory_["albedo"] = bytes_3d(packed, 1, 4);
     }
   }
+  if (n.radiance || n.opacity) {
+    // Summed surface coverage per face (fixed point), turned into opacity by the fix-up.
+    coverage_ = make_3d(GL_R32UI, packed, 1);
+    memory_["coverage"] = bytes_3d(packed, 1, 4);
+  }
   if (n.opacity) {
     opacity_ = make_3d(GL_R16F, packed, g.levels);
     // Sample it as (0, 0, 0, opacity), like the radiance grid's alpha.
@@ -172,7 +177,7 @@ void VoxelPass::release() {
   display_ = chain_ = -1;
   chain_bounces_ = 0;
   display_complete_ = false;
-  packed_emittance_.reset(); opacity_.reset();
+  packed_emittance_.reset(); opacity_.reset(); coverage_.reset();
   direct_.reset(); normal_.reset(); normal_view_.reset(); albedo_.reset(); albedo_view_.reset();
   hdr_sums_.reset();
   memory_.clear();
@@ -246,7 +251,7 @@ bool VoxelPass::update(const GpuScene& scene, const ShadowPass& shadows, const S
     voxelize(scene, shadows, s, target);
     timers.end("voxelize");
     timers.begin("voxel_fixup");
-    if (n.radiance) fixup(s, target);
+    fixup(s, target);
     timers.end("voxel_fixup");
     timers.begin("voxel_mips");
     if (n.radiance) build_mips(grids_[target].get(), false);
@@ -298,14 +303,14 @@ int VoxelPass::free_grid() const {
 
 void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const Settings& s, int target) {
   const GLuint zero = 0;
-  if (opacity_) glClearTexImage(opacity_.get(), 0, GL_RED, GL_UNSIGNED_BYTE, &zero);
+  if (coverage_) glClearTexImage(coverage_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (needs_.radiance) glClearTexImage(grids_[target].get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (packed_emittance_) glClearTexImage(packed_emittance_.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (normal_) glClearTexImage(normal_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (albedo_) glClearTexImage(albedo_.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (hdr_sums_) glClearNamedBufferData(hdr_sums_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 
-  if (opacity_) glBindImageTexture(VCT_IMG_OPACITY, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
+  glBindImageTexture(VCT_IMG_COVERAGE, coverage_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (packed_emittance_)
     glBindImageTexture(VCT_IMG_EMITTANCE, packed_emittance_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (normal_view_)
@@ -341,6 +346,15 @@ void VoxelPass::voxelize(const GpuScene& scene, const ShadowPass& shadows, const
 }
 
 void VoxelPass::fixup(const Settings& s, int target) {
+  glBindImageTexture(VCT_IMG_COVERAGE, coverage_.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+  const glm::ivec3 d = layout_.dims;
+  if (needs_.opacity) {  // AO-only: coverage -> the opacity grid's mip 0
+    glUseProgram(program("voxel_fixup.comp", "#define VCT_FIXUP_OPACITY\n"));
+    glBindImageTexture(VCT_IMG_MIP_DST, opacity_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
+    glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
+  if (!needs_.radiance) return;
   const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_FIXUP_LDR\n"
                        : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
                                                                  : "#define VCT_FIXUP_HDR\n";
@@ -349,7 +363,6 @@ void VoxelPass::fixup(const Settings& s, int target) {
   if (packed_emittance_)
     glBindImageTexture(VCT_IMG_EMITTANCE, packed_emittance_.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (direct_) glBindImageTexture(VCT_IMG_DIRECT, direct_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  const glm::ivec3 d = layout_.dims;
   glDispatchCompute(groups(6 * d.x, 4), groups(d.y, 4), groups(d.z, 4));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
 }

@@ -96,7 +96,7 @@ class VoxelPass {
   int chain_ = -1;           // newest grid of the bounce chain in progress
   int chain_bounces_ = 0;    // bounces that grid holds (1 = direct emittance only)
   bool display_complete_ = false;
-  GlTexture packed_emittance_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
+  GlTexture packed_emittance_, coverage_, opacity_, direct_, normal_, normal_view_, albedo_, albedo_view_;
   GlBuffer hdr_sums_;
   size_t hdr_bytes_ = 0;
   std::map<std::string, size_t> memory_;

@@ -104,7 +104,8 @@ def test_emittance_modes_agree_in_range_and_hdr_keeps_bright_values(renderer):
     grids = {}
     for mode in ("ldr", "chdr", "hdr"):
         scene = cornell(light_intensity=3.0)  # in range: emittance well below 1
-        renderer.render(scene, settings(emittance_mode=mode, voxel_resolution=16), 16, 16)
+        # one bounce: the grid holds what voxelization injected (bounce passes are RGBA16F)
+        renderer.render(scene, settings(emittance_mode=mode, voxel_resolution=16, bounces=1), 16, 16)
         grids[mode] = renderer.read_voxels("radiance", 0)
     occupied = grids["hdr"][..., 3] > 0
     assert occupied.sum() > 100
@@ -118,7 +119,8 @@ def test_emittance_modes_agree_in_range_and_hdr_keeps_bright_values(renderer):
 
     bright = {}
     for mode in ("ldr", "hdr"):
-        renderer.render(cornell(light_intensity=3000.0), settings(emittance_mode=mode, voxel_resolution=16), 16, 16)
+        renderer.render(cornell(light_intensity=3000.0),
+                        settings(emittance_mode=mode, voxel_resolution=16, bounces=1), 16, 16)
         bright[mode] = renderer.read_voxels("radiance", 0)
     assert bright["ldr"][..., :3].max() <= 1.0
     assert bright["hdr"][..., :3].max() > 5.0
