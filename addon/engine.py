@@ -12,6 +12,7 @@ import gpu
 import numpy as np
 
 from . import _native
+from . import compat
 from . import export
 from . import viewport
 
@@ -182,7 +183,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         batch = viewport.region_batch(region.width, region.height)
         gpu.state.blend_set('ALPHA_PREMULT')
         self.bind_display_space_shader(scene)
-        shader = gpu.shader.from_builtin('2D_IMAGE')
+        shader = gpu.shader.from_builtin(compat.image_shader_name())
         shader.uniform_sampler("image", texture)
         batch.draw(shader)
         self.unbind_display_space_shader()

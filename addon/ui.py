@@ -3,6 +3,8 @@
 import bpy
 from bpy.types import Panel
 
+from . import compat
+
 ENGINE = 'VCT'
 
 
@@ -206,13 +208,14 @@ EXTRA_PANELS = {
 
 
 def get_panels():
+    eevee = compat.eevee_engine()  # EEVEE's id differs between versions
     panels = []
     for panel in bpy.types.Panel.__subclasses__():
         engines = getattr(panel, 'COMPAT_ENGINES', None)
         if engines is None:
             continue
         name = panel.__name__
-        if name in EXTRA_PANELS or ('BLENDER_RENDER' in engines and name not in EXCLUDE_PANELS
+        if (name in EXTRA_PANELS and eevee in engines) or ('BLENDER_RENDER' in engines and name not in EXCLUDE_PANELS
                                     and not name.startswith('VIEWLAYER_PT_freestyle')):
             panels.append(panel)
     return panels

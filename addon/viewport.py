@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from . import compat
 from . import export
 from .export import camera as camera_export
 from .export import light as light_export
@@ -205,12 +206,12 @@ _BATCHES = {}
 
 
 def region_batch(width, height):
-    """A quad covering a region of ``width`` x ``height`` pixels, for the 2D_IMAGE shader."""
+    """A quad covering a region of ``width`` x ``height`` pixels, for the image shader (compat.image_shader_name)."""
     batch = _BATCHES.get((width, height))
     if batch is None:
         import gpu
         from gpu_extras.batch import batch_for_shader
-        shader = gpu.shader.from_builtin('2D_IMAGE')
+        shader = gpu.shader.from_builtin(compat.image_shader_name())
         batch = batch_for_shader(shader, 'TRI_FAN', {
             "pos": ((0, 0), (width, 0), (width, height), (0, height)),
             "texCoord": ((0, 0), (1, 0), (1, 1), (0, 1)),

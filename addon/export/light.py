@@ -1,4 +1,4 @@
-"""Lights: Blender lights -> ``vct_native.Light`` list, radiometry matched to Cycles 3.4.
+"""Lights: Blender lights -> ``vct_native.Light`` list, radiometry matched to that version's Cycles.
 
 Every native light is one shadow frustum; Blender lights that emit into more than one frustum's
 worth of directions become several (see docs/mapping.md):
@@ -16,17 +16,19 @@ import math
 
 import numpy as np
 
+from .. import compat
+
 HALF_PI = 0.5 * math.pi
 
+# The factors of the running Blender's Cycles (compat.radiometry, measured per version):
 # Cycles 3.x spot lights: spot_attenuation() scales the emission by dot(light axis, direction)
-# on top of the cone, i.e. a cosine profile. One constant so that the verification against
-# Cycles can change it in one place.
-SPOT_PROFILE_POWER = 1.0
-
+# on top of the cone, i.e. a cosine profile; 4.x dropped it.
 # Area lights: Cycles' eval_fac = 0.25 / area turns power into radiance L = P / (4 A), so a
 # one-sided Lambertian emitter of area A has on-axis intensity L * A = P / 4.
-AREA_INTENSITY_PER_WATT = 0.25
-POINT_INTENSITY_PER_WATT = 1.0 / (4.0 * math.pi)
+RADIOMETRY = compat.radiometry()
+SPOT_PROFILE_POWER = RADIOMETRY.spot_profile
+AREA_INTENSITY_PER_WATT = RADIOMETRY.area_per_watt
+POINT_INTENSITY_PER_WATT = RADIOMETRY.point_per_watt
 
 # A single square frustum wider than this spreads its shadow map too thin; wider spots use the
 # 5-frustum hemicube of an area light instead (native fov must stay below 3.05 rad).

@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .. import compat
+
 HALF_MAX = 65504.0  # largest finite float16: the renderer may store textures and radiance as half
 
 # Roughness -> Phong exponent. Blender's microfacet models use alpha = roughness^2; the Phong lobe
@@ -29,7 +31,9 @@ def phong_exponent(roughness):
     return min(max(2.0 / alpha2 - 2.0, PHONG_MIN), PHONG_MAX)
 
 
-# Schlick F0 of a dielectric: Blender's Principled "Specular" is F0 / 0.08 (0.5 -> F0 = 0.04).
+# Schlick F0 of a dielectric: Blender 3.x's Principled "Specular" is F0 / 0.08 (0.5 -> F0 = 0.04);
+# 4.0+ derives F0 from the IOR (compat.f0_per_specular). The default IOR 1.5 with Specular IOR
+# Level 0.5 gives the same 0.04.
 SPECULAR_TO_F0 = 0.08
 
 
@@ -82,8 +86,9 @@ def srgb_to_linear(c):
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4).astype(np.float32)
 
 
-# Colour spaces whose byte pixels are already linear (or data) and must not be decoded.
-_LINEAR_SPACES = {'Non-Color', 'Raw', 'Linear', 'Linear ACES', 'Linear ACEScg', 'XYZ'}
+# Colour spaces whose byte pixels are already linear (or data) and must not be decoded: their
+# names depend on the Blender version.
+_LINEAR_SPACES = compat.linear_colorspaces()
 
 
 def image_pixels(image, keep_srgb=False):
@@ -228,23 +233,32 @@ class _Inputs:
 # --- shaders ------------------------------------------------------------------------------------
 
 def principled(node, inputs):
+    sock = compat.principled_socket
     base, base_tex, base_srgb = inputs.color(node.inputs['Base Color'], keep_srgb=True)
     metallic, _ = inputs.value(node.inputs['Metallic'])
-    specular, spec_tex = inputs.value(node.inputs['Specular'], texture_ok=True)
+    specular, spec_tex = inputs.value(node.inputs[sock('specular')], texture_ok=True)
     roughness, _ = inputs.value(node.inputs['Roughness'])
-    emission, _, _ = inputs.color(node.inputs['Emission'])
+    emission, _, _ = inputs.color(node.inputs[sock('emission')])
     strength, _ = inputs.value(node.inputs['Emission Strength'])
     normal_tex, normal_strength = inputs.normal_map(node.inputs['Normal'])
+    if compat.principled_v2():
+        ior, _ = inputs.value(node.inputs[sock('ior')])
+        tint, _, _ = inputs.color(node.inputs[sock('specular_tint')])
+    else:
+        ior, tint = 1.5, (1.0, 1.0, 1.0)
+    for socket_name, label in compat.principled_unsupported_layers():
+        socket = node.inputs.get(socket_name)
+        if socket is not None and (socket.is_linked or float(socket.default_value) != 0.0):
+            inputs.problems.append("%s not supported: ignored" % label)
 
     metallic = min(max(metallic, 0.0), 1.0)
     specular = max(specular, 0.0)
-    white = (1.0, 1.0, 1.0)
     return MaterialDesc(
         kd=tuple(c * (1.0 - metallic) for c in base),
-        ks=_mix(white, base, metallic),
+        ks=_mix(tint, base, metallic),
         ns=phong_exponent(roughness),
         # With a Specular texture the texture's R scales ks, so F0 is that of Specular = 1.
-        f0=SPECULAR_TO_F0 * specular * (1.0 - metallic) + metallic,
+        f0=compat.f0_per_specular(ior) * specular * (1.0 - metallic) + metallic,
         emission=_clamp_radiance(tuple(c * strength for c in emission)),
         base_color_texture=base_tex,
         base_color_srgb=base_srgb,
@@ -303,7 +317,7 @@ def export_material(material, textures=None):
     problems = []
     if material is None:
         return DEFAULT_MATERIAL, problems
-    if not material.use_nodes or material.node_tree is None:
+    if not compat.uses_nodes(material):
         return nodeless(material), problems
 
     out = output_node(material.node_tree)

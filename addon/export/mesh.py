@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import compat
+
 # Since Blender 3.0 curves, surfaces, text and metaballs reach render engines as extra instances
 # of type MESH holding their evaluated geometry (the object itself is listed too, and must be
 # skipped, or it would render twice), as Cycles' object_is_geometry() relies on.
@@ -42,14 +44,13 @@ class LocalMesh:
 def local_mesh(mesh):
     """Triangulated arrays of a ``bpy.types.Mesh`` (object space), or None if it has no faces.
 
-    Calls ``calc_loop_triangles`` and ``calc_normals_split`` on ``mesh``: pass a temporary mesh
+    Calls ``calc_loop_triangles`` (and on 3.x ``calc_normals_split``) on ``mesh``: pass a temporary mesh
     (``Object.to_mesh()``), never user data.
     """
     mesh.calc_loop_triangles()
     num_tris = len(mesh.loop_triangles)
     if num_tris == 0:
         return None
-    mesh.calc_normals_split()  # per-loop normals: honours flat/smooth, auto smooth, custom normals
 
     num_verts = len(mesh.vertices)
     num_loops = len(mesh.loops)
@@ -60,9 +61,7 @@ def local_mesh(mesh):
     mesh.loops.foreach_get("vertex_index", loop_vert)
     positions = co.reshape(-1, 3)[loop_vert]
 
-    normals = np.empty(num_loops * 3, dtype=np.float32)
-    mesh.loops.foreach_get("normal", normals)
-    normals = normals.reshape(-1, 3)
+    normals = compat.corner_normals(mesh)  # honours flat/smooth, sharp edges, custom normals
 
     uv_layer = mesh.uv_layers.active
     if uv_layer is not None and len(uv_layer.data) == num_loops:

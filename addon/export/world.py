@@ -2,6 +2,8 @@
 
 import math
 
+from .. import compat
+
 HALF_MAX = 65504.0
 
 
@@ -16,7 +18,7 @@ def export_world(world):
     problems = []
     if world is None:
         return (0.0, 0.0, 0.0), problems
-    if not world.use_nodes or world.node_tree is None:
+    if not compat.uses_nodes(world):
         return _clamp(tuple(world.color[:3])), problems
 
     tree = world.node_tree

@@ -59,12 +59,23 @@ def add_cube(scene, name="Cube", location=(0.0, 0.0, 0.0), size=2.0):
     return obj
 
 
+# Principled inputs renamed in Blender 4.0 (at the default IOR 1.5 the same F0 per unit).
+RENAMED_4 = {"Specular": "Specular IOR Level", "Emission": "Emission Color"}
+
+
+def principled_input(node, key):
+    """``node.inputs[key]`` with ``key`` a Blender 3.x name, renamed where this Blender has."""
+    if bpy.app.version >= (4, 0, 0):
+        key = RENAMED_4.get(key, key)
+    return node.inputs[key]
+
+
 def principled_material(name="Mat", **inputs):
     mat = bpy.data.materials.new(name)
     mat.use_nodes = True
     node = mat.node_tree.nodes["Principled BSDF"]
     for key, value in inputs.items():
-        node.inputs[key].default_value = value
+        principled_input(node, key).default_value = value
     return mat, node
 
 

@@ -9,6 +9,11 @@ import pytest
 from conftest import add_cube, add_light, depsgraph, rad
 from vct.export import light as light_export
 
+# Cycles' radiometry of this Blender, measured (docs/cycles-comparison.md): 3.x spots have an
+# extra cosine and area lights an on-axis intensity of P/4; from 4.0 no extra cosine and P/pi.
+SPOT_PROFILE = 1.0 if bpy.app.version < (4, 0, 0) else 0.0
+AREA_PER_WATT = 0.25 if bpy.app.version < (4, 0, 0) else 1.0 / math.pi
+
 
 def export(bounds=None):
     return light_export.export_lights(depsgraph(), bounds)
@@ -48,7 +53,7 @@ def test_spot_light_is_one_cone_along_its_minus_z_axis(empty_scene):
     assert d.fov == pytest.approx(rad(60))
     assert d.cone_cos == pytest.approx(math.cos(rad(30)))
     assert d.cone_smooth == pytest.approx((1 - math.cos(rad(30))) * 0.2)
-    assert d.profile_power == light_export.SPOT_PROFILE_POWER == 1.0
+    assert d.profile_power == light_export.SPOT_PROFILE_POWER == SPOT_PROFILE
     assert d.intensity == pytest.approx(tuple(np.array((0.2, 0.4, 1.0)) * 500 / (4 * math.pi)))
     assert d.radius == pytest.approx(0.1)
     assert d.position == pytest.approx((0, 0, 2))
@@ -65,13 +70,13 @@ def test_wide_spot_light_is_split_into_a_hemicube(empty_scene):
     assert axes(descs) == sorted([(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0)])
 
 
-def test_area_light_is_a_lambertian_hemicube_of_power_over_4(empty_scene):
+def test_area_light_is_a_lambertian_hemicube_of_power_over_4_or_pi(empty_scene):
     add_light(empty_scene, 'AREA', energy=100.0, color=(1.0, 0.8, 0.6), shape='RECTANGLE',
               size=2.0, size_y=1.0, scale=(1.5, 1.0, 1.0), location=(0, 0, 3))
     descs = export()
     assert len(descs) == 5
     for d in descs:
-        assert d.intensity == pytest.approx((25.0, 20.0, 15.0))
+        assert d.intensity == pytest.approx(tuple(100.0 * AREA_PER_WATT * c for c in (1.0, 0.8, 0.6)))
         assert d.profile_axis == pytest.approx((0, 0, -1), abs=1e-6)
         assert d.profile_power == 1.0
         assert d.fov == pytest.approx(math.pi / 2)

@@ -4,7 +4,8 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import add_cube, depsgraph, image, image_node, principled_material, shader_material
+from conftest import (add_cube, depsgraph, image, image_node, principled_input, principled_material,
+                      shader_material)
 from vct.export import material as material_export
 from vct.export.material import DEFAULT_MATERIAL, export_material, phong_exponent
 
@@ -105,7 +106,7 @@ def test_normal_map_node_gives_normal_texture_and_strength(empty_scene):
 def test_specular_texture(empty_scene):
     mat, node = principled_material()
     image_node(mat, image("spec", 2, 2, (0.3, 0.3, 0.3, 1.0), colorspace="Non-Color"),
-               node.inputs["Specular"])
+               principled_input(node, "Specular"))
     desc, problems = export_material(mat)
     assert problems == []
     assert desc.specular_texture is not None
@@ -174,6 +175,8 @@ def test_material_output_without_surface_is_black(empty_scene):
     assert problems == [] and desc.kd == (0, 0, 0) and desc.ks == (0, 0, 0)
 
 
+@pytest.mark.skipif(bpy.app.version >= (5, 0, 0),
+                    reason="Blender 5.0 ignores use_nodes: see the test after this one")
 def test_nodeless_material_uses_viewport_colours(empty_scene):
     mat = bpy.data.materials.new("Plain")
     mat.use_nodes = False
@@ -227,3 +230,42 @@ def test_material_descs_are_accepted_by_the_native_module(empty_scene, vn):
     scene = vn.Scene()
     assert scene.add_material(native) == 0
     assert scene.add_material(DEFAULT_MATERIAL.to_native(vn)) == 1
+
+
+V2 = bpy.app.version >= (4, 0, 0)
+
+
+@pytest.mark.skipif(not V2, reason="Principled v2 (F0 from the IOR) is Blender 4.0+")
+@pytest.mark.parametrize("ior, level", [(1.5, 0.5), (1.33, 0.5), (2.0, 1.0), (1.5, 0.0), (1.45, 0.8)])
+def test_principled_v2_f0_comes_from_the_ior(empty_scene, ior, level):
+    # Cycles 4.x (kernel/svm/closure.h): F0 = ((ior - 1) / (ior + 1))^2 * 2 * Specular IOR Level.
+    mat, _ = principled_material(IOR=ior, **{"Specular IOR Level": level})
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.f0 == pytest.approx(((ior - 1) / (ior + 1)) ** 2 * 2 * level)
+
+
+@pytest.mark.skipif(not V2, reason="Specular Tint is a colour from Blender 4.0")
+def test_principled_v2_specular_tint_colours_the_dielectric_specular(empty_scene):
+    mat, _ = principled_material(**{"Specular Tint": (1.0, 0.5, 0.25, 1.0), "Metallic": 0.0})
+    assert export_material(mat)[0].ks == pytest.approx((1.0, 0.5, 0.25))
+
+
+def test_coat_sheen_and_transmission_are_reported_as_unsupported(empty_scene):
+    names = (("Coat Weight", "Sheen Weight", "Transmission Weight") if V2 else
+             ("Clearcoat", "Sheen", "Transmission"))
+    labels = ("Coat", "Sheen", "Transmission") if V2 else ("Clearcoat", "Sheen", "Transmission")
+    mat, _ = principled_material(**{n: 0.5 for n in names})
+    desc, problems = export_material(mat)
+    for label in labels:
+        assert any(p.startswith(label + " not supported") for p in problems), problems
+    assert desc.f0 == pytest.approx(0.04)  # the rest of the node still maps
+
+
+@pytest.mark.skipif(bpy.app.version < (5, 0, 0), reason="use_nodes is honoured before 5.0")
+def test_use_nodes_off_still_renders_the_node_tree_on_5_0(empty_scene):
+    # 5.0 deprecated Material.use_nodes: Cycles and EEVEE shade the node tree regardless.
+    mat, _ = principled_material(**{"Base Color": (0.1, 0.2, 0.3, 1.0)})
+    mat.use_nodes = False
+    mat.diffuse_color = (0.9, 0.9, 0.9, 1.0)
+    assert export_material(mat)[0].kd == pytest.approx((0.1, 0.2, 0.3))

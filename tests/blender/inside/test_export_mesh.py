@@ -172,6 +172,35 @@ def test_smooth_shading_shares_normals_across_faces(empty_scene):
     assert np.einsum("ij,ij->i", radial, m.normals).min() > 0.99
 
 
+def _sharp_by_angle(mesh, degrees):
+    """Sharp edges above ``degrees``: auto smooth before 4.1, sharp_edge data after."""
+    if bpy.app.version >= (4, 1, 0):
+        mesh.set_sharp_from_angle(angle=np.radians(degrees))
+    else:
+        mesh.use_auto_smooth = True
+        mesh.auto_smooth_angle = np.radians(degrees)
+
+
+def test_sharp_edges_of_a_smooth_cube_give_face_normals(empty_scene):
+    bpy.ops.mesh.primitive_cube_add(size=2.0)
+    bpy.ops.object.shade_smooth()
+    _sharp_by_angle(bpy.context.active_object.data, 30.0)
+    m = export()[0][0]
+    # every corner normal is its face's axis: one component +-1, the others 0
+    assert np.abs(m.normals).max(axis=1) == pytest.approx(1.0, abs=1e-5)
+    assert np.sort(np.abs(m.normals), axis=1)[:, :2] == pytest.approx(0.0, abs=1e-5)
+
+
+def test_custom_normals_are_exported(empty_scene):
+    bpy.ops.mesh.primitive_uv_sphere_add(segments=8, ring_count=4)
+    mesh = bpy.context.active_object.data
+    if bpy.app.version < (4, 1, 0):
+        mesh.use_auto_smooth = True  # custom normals need it before 4.1
+    mesh.normals_split_custom_set([(0.0, 0.0, 1.0)] * len(mesh.loops))
+    m = export()[0][0]
+    assert m.normals == pytest.approx(np.tile((0.0, 0.0, 1.0), (len(m.normals), 1)), abs=1e-4)
+
+
 def test_non_finite_vertices_drop_their_triangles(default_scene):
     cube = bpy.data.objects["Cube"]
     cube.data.vertices[0].co = (float("nan"), 0.0, 0.0)

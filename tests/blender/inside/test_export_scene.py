@@ -17,6 +17,8 @@ def test_world_background_node_is_colour_times_strength(default_scene):
     assert color == pytest.approx((0.2, 0.4, 0.6))
 
 
+@pytest.mark.skipif(bpy.app.version >= (5, 0, 0),
+                    reason="Blender 5.0 ignores use_nodes: see the test after this one")
 def test_world_without_nodes_uses_its_colour(default_scene):
     world = default_scene.world
     world.use_nodes = False
