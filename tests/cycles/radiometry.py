@@ -1,4 +1,4 @@
-"""Measure Cycles' light radiometry (Blender 3.4) against analytic formulas.
+"""Measure Cycles' light radiometry (of the Blender running it) against analytic formulas.
 
 Run:  blender -b --factory-startup --python tests/cycles/radiometry.py -- --out /tmp/radiometry.json
       [--quick]   (fewer, smaller renders; used by the pytest)
@@ -35,6 +35,12 @@ def new_scene(res):
     world = bpy.data.worlds.new('black')
     world.use_nodes = False
     world.color = (0.0, 0.0, 0.0)
+    if world.node_tree is not None:
+        # Blender 5.0 shades every world with its nodes (use_nodes is deprecated and ignored): a
+        # new world's Background is grey 0.05, which would add 0.04 to every pixel here.
+        for node in world.node_tree.nodes:
+            if node.type == 'BACKGROUND':
+                node.inputs['Strength'].default_value = 0.0
     scene.world = world
     bpy.ops.mesh.primitive_plane_add(size=PLANE, location=(0, 0, 0))
     cam_data = bpy.data.cameras.new('cam')
@@ -66,7 +72,8 @@ def set_material(obj, kind):
         spec, rough = {'principled_spec0_r0.5': (0.0, 0.5), 'principled_spec0_r1': (0.0, 1.0),
                        'principled_spec0_r0': (0.0, 0.0),
                        'principled_default': (0.5, 0.5)}[kind]
-        bsdf.inputs['Specular'].default_value = spec
+        # 'Specular IOR Level' since 4.0: at the default IOR 1.5 the same F0 (0.08 * value)
+        bsdf.inputs['Specular IOR Level' if 'Specular IOR Level' in bsdf.inputs else 'Specular'].default_value = spec
         bsdf.inputs['Roughness'].default_value = rough
     nt.links.new(bsdf.outputs[0], out.inputs['Surface'])
     obj.data.materials.clear()
