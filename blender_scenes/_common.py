@@ -57,6 +57,13 @@ def black_world(scene, color=(0.0, 0.0, 0.0), strength=1.0):
     return world
 
 
+def principled_input(bsdf, name):
+    """A Principled BSDF input by its Blender 3.x name ('Specular', 'Emission'), renamed in 4.0
+    ('Specular IOR Level', 'Emission Color'; at the default IOR 1.5 the same F0)."""
+    new = {'Specular': 'Specular IOR Level', 'Emission': 'Emission Color'}.get(name)
+    return bsdf.inputs[new] if new and new in bsdf.inputs else bsdf.inputs[name]
+
+
 def principled(name, base_color, roughness=0.5, specular=0.0, metallic=0.0,
                emission=None, emission_strength=1.0):
     """A Principled BSDF material.  Defaults are a matte, pure-diffuse surface: Specular 0 (no
@@ -67,10 +74,10 @@ def principled(name, base_color, roughness=0.5, specular=0.0, metallic=0.0,
     bsdf = mat.node_tree.nodes['Principled BSDF']
     bsdf.inputs['Base Color'].default_value = (base_color[0], base_color[1], base_color[2], 1.0)
     bsdf.inputs['Roughness'].default_value = roughness
-    bsdf.inputs['Specular'].default_value = specular
+    principled_input(bsdf, 'Specular').default_value = specular
     bsdf.inputs['Metallic'].default_value = metallic
     if emission is not None:
-        bsdf.inputs['Emission'].default_value = (emission[0], emission[1], emission[2], 1.0)
+        principled_input(bsdf, 'Emission').default_value = (emission[0], emission[1], emission[2], 1.0)
         bsdf.inputs['Emission Strength'].default_value = emission_strength
     mat.diffuse_color = (base_color[0], base_color[1], base_color[2], 1.0)  # viewport colour
     return mat

@@ -88,8 +88,11 @@ class MeshBuilder:
             me.materials.append(m)
         me.polygons.foreach_set('material_index', self.mat)
         me.polygons.foreach_set('use_smooth', self.smooth)
-        me.use_auto_smooth = True
-        me.auto_smooth_angle = 35.0 * DEG
+        if hasattr(me, 'set_sharp_from_angle'):   # Blender 4.1+: auto smooth became edge data
+            me.set_sharp_from_angle(angle=35.0 * DEG)
+        else:
+            me.use_auto_smooth = True
+            me.auto_smooth_angle = 35.0 * DEG
         me.update()
         ob = bpy.data.objects.new(name, me)
         collection.objects.link(ob)
