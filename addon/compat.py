@@ -105,6 +105,17 @@ def corner_normals(mesh, version=None):
     return out.reshape(-1, 3)
 
 
+# --- render results ------------------------------------------------------------------------------
+
+def set_pass_pixels(render_pass, rgba):
+    """Write float32 [H, W, 4] pixels into a RenderPass. 3.x takes one 4-sequence per pixel;
+    4.x/5.0's ``rect.foreach_set`` wants the flat array (W * H * 4 floats)."""
+    if VERSION >= (4, 0, 0):
+        render_pass.rect.foreach_set(rgba.reshape(-1))
+    else:
+        render_pass.rect.foreach_set(rgba.reshape(-1, 4))
+
+
 # --- viewport ------------------------------------------------------------------------------------
 
 def image_shader_name(version=None):

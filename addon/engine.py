@@ -111,7 +111,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         result = self.begin_result(0, 0, width, height, layer=depsgraph.view_layer.name)
         try:
             # row 0 is the bottom in both; the pass wants one RGBA tuple per pixel.
-            result.layers[0].passes["Combined"].rect.foreach_set(image.reshape(-1, 4))
+            compat.set_pass_pixels(result.layers[0].passes["Combined"], image)
         finally:
             self.end_result(result)
         self.update_progress(1.0)

@@ -71,10 +71,8 @@ def _render(**kw):
     global status
     try:
         bpy.ops.render.render(write_still=not kw.get('animation'), **kw)
-    except RuntimeError as ex:
-        text = str(ex).strip()
-        # The operator's error reports reach the terminal only through the exception.
-        print(text if text.startswith('Error') else 'Error: ' + text, flush=True)
+    except RuntimeError:
+        # The operator has printed its error report ('Error: ...') already.
         status = 1
 
 
@@ -110,7 +108,11 @@ def main():
                 scene.render.threads = n
         elif arg in {'-f', '--render-frame'}:
             scene.frame_set(int(val))
+            # Blender's -f fills the #'s of the output path with the frame; write_still does not.
+            path = scene.render.filepath
+            scene.render.filepath = scene.render.frame_path(frame=int(val))
             _render()
+            scene.render.filepath = path
         elif arg in {'-a', '--render-anim'}:
             _render(animation=True)
         elif arg == '--addons':

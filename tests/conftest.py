@@ -18,6 +18,10 @@ VCT_BLENDER = os.environ.get("VCT_BLENDER", "").strip()
 WHEEL = bool(VCT_BLENDER) and not VCT_BLENDER.startswith("3.")
 if WHEEL:
     os.environ["BLENDER"] = os.path.join(REPO, "bin", "bpy-blender")
+    # Resolved now: tests that sandbox HOME must still find the venv.
+    os.environ.setdefault("VCT_BPY_PYTHON", os.path.join(
+        os.environ.get("VCT_CACHE", os.path.expanduser("~/.cache/vct")),
+        "bpy-" + VCT_BLENDER, "bin", "python"))
 
 # Tests that need Blender's GUI (Xvfb): the wheel is Blender without windows.
 GUI_ONLY = {"test_interactive.py", "test_viewport.py"}

@@ -43,7 +43,7 @@ for path in sys.argv[sys.argv.index('--') + 1:]:
         mats[m.name] = {'use_nodes': m.use_nodes, 'nodes': nodes}
     cam = sc.camera
     out[bpy.path.basename(path)] = {
-        'triangles': tris, 'lights': lights, 'materials': mats,
+        'blender': list(bpy.app.version), 'triangles': tris, 'lights': lights, 'materials': mats,
         'camera': {'type': cam.data.type, 'location': list(cam.location),
                    'forward': list(cam.matrix_world.to_3x3() @ __import__('mathutils').Vector((0, 0, -1))),
                    'angle': cam.data.angle, 'ortho_scale': cam.data.ortho_scale},
@@ -122,7 +122,8 @@ def test_plane_spot(scenes):
 def test_materials(scenes):
     m = scenes['materials']
     mats = m['materials']
-    assert mats['nodeless']['use_nodes'] is False
+    # Blender 5.0 deprecated use_nodes: it stays True and the node tree renders (docs/mapping.md)
+    assert mats['nodeless']['use_nodes'] is (tuple(m['blender']) >= (5, 0, 0))
     assert 'ShaderNodeBsdfGlass' in mats['glass_unsupported']['nodes']
     assert 'ShaderNodeNormalMap' in mats['normal_map']['nodes']
     assert 'ShaderNodeTexImage' in mats['textured']['nodes']

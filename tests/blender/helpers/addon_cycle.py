@@ -39,7 +39,8 @@ print("VCT_ADDON_DEFAULTS " + json.dumps({
     k: getattr(bpy.context.scene.vct, k) for k in (
         "shadow_map_size", "shadow_filter", "pcss_light_size_scale", "shadow_bias_constant",
         "shadow_bias_normal", "normal_mapping", "debug_view")}), flush=True)
-bpy.context.scene.render.engine = 'BLENDER_EEVEE'
+import vct.compat  # noqa: E402
+bpy.context.scene.render.engine = vct.compat.eevee_engine()
 addon_utils.disable("vct", default_set=True)
 state("disabled")
 addon_utils.enable("vct", default_set=True)
