@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Blender as a Python module: one venv per supported bpy wheel (PyPI), outside the repository.
 #
-#   scripts/setup-bpy.sh [VERSION ...]      default: every version in VCT_BPY_VERSIONS below
+#   scripts/setup-bpy.sh [VERSION ...]      default: $VCT_BPY_VERSIONS, else the supported ones
+#   scripts/setup-bpy.sh --list             print the supported versions (newest 4.5 LTS first)
 #
 # Each venv is ${VCT_CACHE:-$HOME/.cache/vct}/bpy-VERSION, made with /usr/bin/python3 -m venv (the
 # wheels of 4.2-5.0 are cp311, the ABI of Debian's Python 3.11 that the native module is built for)
@@ -13,6 +14,7 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 CACHE="${VCT_CACHE:-$HOME/.cache/vct}"
 # The supported wheels: the newest 4.5 LTS and the newest 5.x (both cp311).
 DEFAULT_VERSIONS="4.5.17 5.0.1"
+if [ "${1:-}" = "--list" ]; then echo "$DEFAULT_VERSIONS"; exit 0; fi
 VERSIONS=("$@")
 ((${#VERSIONS[@]})) || read -r -a VERSIONS <<<"${VCT_BPY_VERSIONS:-$DEFAULT_VERSIONS}"
 
