@@ -48,6 +48,17 @@ def _find_extension(directory):
     return None
 
 
+def _other_builds(directory):
+    """'vct_native' files in ``directory`` built for another Python, as (path, 'X.Y' or tag)."""
+    import glob
+    import re
+    found = []
+    for path in sorted(glob.glob(os.path.join(directory, MODULE_NAME + ".*"))):
+        m = re.search(r"\.cpython-(\d)(\d+)-", os.path.basename(path))
+        found.append((path, "%s.%s" % m.groups() if m else os.path.basename(path)[len(MODULE_NAME):]))
+    return found
+
+
 def find():
     """Path of the extension that ``load`` would import, or None."""
     for _label, directory in search_dirs():
@@ -67,8 +78,16 @@ def load():
     for label, directory in search_dirs():
         path = _find_extension(directory)
         if path is None:
-            tried.append("%s (%s): no %s%s" % (
-                directory, label, MODULE_NAME, importlib.machinery.EXTENSION_SUFFIXES[0]))
+            others = _other_builds(directory) if os.path.isdir(directory) else []
+            if others:
+                tried.append("%s (%s): %s, but this Blender runs Python %s and needs %s%s" % (
+                    directory, label, "; ".join("%s is built for Python %s" % (os.path.basename(p), v)
+                                                for p, v in others),
+                    "%d.%d.%d" % sys.version_info[:3], MODULE_NAME,
+                    importlib.machinery.EXTENSION_SUFFIXES[0]))
+            else:
+                tried.append("%s (%s): no %s%s" % (
+                    directory, label, MODULE_NAME, importlib.machinery.EXTENSION_SUFFIXES[0]))
             continue
         spec = importlib.util.spec_from_file_location(MODULE_NAME, path)
         try:
@@ -82,6 +101,8 @@ def load():
 
     raise ImportError(
         "VCT: cannot import the native renderer module '%s' (Python %d.%d). Tried:\n  %s\n"
-        "Build it with 'cmake -S <repo> -B <repo>/build && cmake --build <repo>/build', "
+        "Build it for this Python with 'cmake -S <repo> -B <repo>/build "
+        "-DPython3_EXECUTABLE=<python%d.%d> && cmake --build <repo>/build', "
         "or set VCT_NATIVE_PATH to the directory holding it." % (
-            MODULE_NAME, sys.version_info[0], sys.version_info[1], "\n  ".join(tried)))
+            MODULE_NAME, sys.version_info[0], sys.version_info[1], "\n  ".join(tried),
+            sys.version_info[0], sys.version_info[1]))

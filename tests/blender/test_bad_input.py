@@ -106,6 +106,27 @@ def test_broken_native_module_is_reported_with_its_path(tmp_path):
 
 
 @requires_blender
+def test_native_module_for_another_python_names_the_mismatch(tmp_path):
+    scripts = tmp_path / "scripts"
+    addon = scripts / "addons" / "vct"
+    shutil.copytree(os.path.join(REPO, "addon"), addon,
+                    ignore=shutil.ignore_patterns("__pycache__", "native"))
+    (addon / "native").mkdir()
+    # A module of another CPython (3.13), as a Blender release on another Python would find.
+    (addon / "native" / "vct_native.cpython-313-x86_64-linux-gnu.so").write_bytes(b"\x7fELF")
+    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(tmp_path / "none"),
+           "TMPDIR": str(tmp_path)}
+    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "--python-expr",
+                       "import sys; print('VCT_PY %d.%d.%d' % sys.version_info[:3])",
+                       "-E", "VCT", "-o", str(tmp_path / "frame_####"), "-f", "1"],
+                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
+    run.assert_no_crash()
+    py = next(l.split()[1] for l in run.stdout.splitlines() if l.startswith("VCT_PY "))
+    assert "vct_native.cpython-313-x86_64-linux-gnu.so is built for Python 3.13" in run.output, run.output
+    assert "this Blender runs Python %s" % py in run.output, run.output
+
+
+@requires_blender
 @requires_native
 def test_unusable_egl_device_is_reported(tmp_path):
     run, path = render(tmp_path, make_scene(tmp_path, "nan_vertex"),
