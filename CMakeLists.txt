@@ -88,3 +88,12 @@ add_custom_target(addon_zip
           -DMODULE=$<TARGET_FILE:vct_native> -P ${CMAKE_SOURCE_DIR}/cmake/addon_zip.cmake
   DEPENDS vct_native
   COMMENT "Packing build/vct-addon.zip")
+
+# The Blender 4.2+ extension (Preferences -> Get Extensions -> Install from Disk, or
+# `blender --command extension install-file`): the add-on, extension/blender_manifest.toml and
+# vct_native as a wheel in wheels/.
+add_custom_target(extension_zip
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/cmake/extension_zip.py ${CMAKE_SOURCE_DIR}
+          $<TARGET_FILE:vct_native> ${CMAKE_BINARY_DIR}/vct-extension.zip
+  DEPENDS vct_native
+  COMMENT "Packing build/vct-extension.zip")

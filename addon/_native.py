@@ -3,7 +3,9 @@
 Search order (first hit wins):
   1. the directory (or the .so file) named by the environment variable ``VCT_NATIVE_PATH``;
   2. ``<add-on dir>/native/``   -- the layout of ``build/vct-addon.zip`` installs;
-  3. ``<repo>/build/python/``   -- a source checkout built with CMake.
+  3. ``<repo>/build/python/``   -- a source checkout built with CMake;
+  4. the installed wheel        -- the Blender 4.2+ extension (``build/vct-extension.zip``) ships
+     vct_native as a wheel, which Blender installs into the extensions' site-packages directory.
 
 The module is imported from an explicit file location, so a stray ``vct_native`` elsewhere on
 ``sys.path`` is never picked up by accident.
@@ -27,6 +29,9 @@ def search_dirs():
         dirs.append(("VCT_NATIVE_PATH", os.path.dirname(env) if os.path.isfile(env) else env))
     dirs.append(("add-on", os.path.join(_ADDON_DIR, "native")))
     dirs.append(("build", os.path.join(os.path.dirname(_ADDON_DIR), "build", "python")))
+    wheel = _installed_wheel_dir()
+    if wheel:
+        dirs.append(("extension wheel", wheel))
     unique, seen = [], set()
     for label, path in dirs:
         key = os.path.realpath(path)
@@ -34,6 +39,20 @@ def search_dirs():
             seen.add(key)
             unique.append((label, path))
     return unique
+
+
+def _installed_wheel_dir():
+    """Directory of a vct_native installed as a wheel (an extension's wheels/), or None: only an
+    extensions' site-packages counts, never any other vct_native on sys.path."""
+    try:
+        spec = importlib.util.find_spec(MODULE_NAME)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.origin:
+        return None
+    directory = os.path.dirname(spec.origin)
+    parts = os.path.normpath(directory).split(os.sep)
+    return directory if "extensions" in parts and "site-packages" in parts else None
 
 
 def _find_extension(directory):

@@ -28,10 +28,11 @@ echo "[vct setup] building native module"
 cmake -S "$ROOT" -B "$ROOT/build" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$ROOT/build" -j"$(nproc)"
 cmake --build "$ROOT/build" --target addon_zip >/dev/null
+cmake --build "$ROOT/build" --target extension_zip >/dev/null
 # Blender 4.5 LTS as the bpy wheel, in a venv outside the repository (scripts/setup-bpy.sh; the
 # native module above is cp311 and imports there too). VCT_SETUP_BPY="4.5.17 5.0.1" for more, or
 # VCT_SETUP_BPY= for none.
 SETUP_BPY="${VCT_SETUP_BPY-$("$ROOT/scripts/setup-bpy.sh" --list | cut -d' ' -f1)}"
 # shellcheck disable=SC2086
 [ -z "$SETUP_BPY" ] || "$ROOT/scripts/setup-bpy.sh" $SETUP_BPY
-echo "[vct setup] done: build/python/vct_native*.so, build/vct-addon.zip"
+echo "[vct setup] done: build/python/vct_native*.so, build/vct-addon.zip (3.4), build/vct-extension.zip (4.2+)"
