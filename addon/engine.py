@@ -12,6 +12,7 @@ import gpu
 import numpy as np
 
 from . import _native
+from . import compat
 from . import export
 from . import viewport
 
@@ -110,7 +111,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         result = self.begin_result(0, 0, width, height, layer=depsgraph.view_layer.name)
         try:
             # row 0 is the bottom in both; the pass wants one RGBA tuple per pixel.
-            result.layers[0].passes["Combined"].rect.foreach_set(image.reshape(-1, 4))
+            compat.set_pass_pixels(result.layers[0].passes["Combined"], image)
         finally:
             self.end_result(result)
         self.update_progress(1.0)
@@ -182,7 +183,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         batch = viewport.region_batch(region.width, region.height)
         gpu.state.blend_set('ALPHA_PREMULT')
         self.bind_display_space_shader(scene)
-        shader = gpu.shader.from_builtin('2D_IMAGE')
+        shader = gpu.shader.from_builtin(compat.image_shader_name())
         shader.uniform_sampler("image", texture)
         batch.draw(shader)
         self.unbind_display_space_shader()
