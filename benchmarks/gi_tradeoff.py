@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Speed vs accuracy of VCT's GI settings, measured against the Cycles full-GI references.
 
-    /usr/bin/python3 benchmarks/gi_tradeoff.py [--scenes cornell_spot,atrium] [--repeat 3]
-        [--work DIR] [--json OUT.json] [--update-doc]
+    /usr/bin/python3 benchmarks/gi_tradeoff.py [--scenes cornell_spot,cornell_area,atrium]
+        [--repeat 3] [--work DIR] [--json OUT.json] [--update-doc] [--plot docs/img]
 
 Plain Python (numpy, scikit-image, build/python/vct_native*.so); Blender is only run to build
 each scene and export its snapshot (tests/cycles/gi_vct.py).  For every configuration of
@@ -36,45 +36,42 @@ import gi_vct  # noqa: E402
 DOC = os.path.join(ROOT, 'docs', 'accuracy.md')
 BEGIN, END = '<!-- tradeoff:begin -->', '<!-- tradeoff:end -->'
 
-# (label, overrides).  Defaults: voxel_resolution 64, diffuse_cones 9, bounces 1, ldr,
-# step_scale 0.5, mip_bias 0.  One setting at a time first, then combinations.
+# (label, overrides).  Defaults (the add-on's): voxel_resolution 64, diffuse_cones 9, bounces 2,
+# chdr, step_scale 0.5, mip_bias 0.  One setting at a time first, then combinations, then the
+# presets of addon/preset_table.py.
 CONFIGS = [
     ('direct only (gi off)', {'gi': False}),
-    ('default (64, 9 cones, 1 bounce, ldr)', {}),
+    ('default (64, 9 cones, 2 bounces, chdr)', {}),
     ('res 16', {'voxel_resolution': 16}),
     ('res 32', {'voxel_resolution': 32}),
     ('res 128', {'voxel_resolution': 128}),
     ('cones 1', {'diffuse_cones': 1}),
     ('cones 5', {'diffuse_cones': 5}),
     ('cones 16', {'diffuse_cones': 16}),
-    ('chdr', {'emittance_mode': 'chdr'}),
+    ('ldr', {'emittance_mode': 'ldr'}),
     ('hdr', {'emittance_mode': 'hdr'}),
-    ('bounces 2', {'bounces': 2}),
+    ('bounces 1', {'bounces': 1}),
     ('bounces 3', {'bounces': 3}),
+    ('bounces 4', {'bounces': 4}),
     ('step 1.0', {'step_scale': 1.0}),
     ('step 0.25', {'step_scale': 0.25}),
+    ('mip bias -1', {'mip_bias': -1.0}),
     ('mip bias +1', {'mip_bias': 1.0}),
     ('gi subsample 2', {'gi_subsample': 2}),
     ('gi subsample 4', {'gi_subsample': 4}),
-    ('bounces 2, chdr', {'bounces': 2, 'emittance_mode': 'chdr'}),
-    ('bounces 3, chdr', {'bounces': 3, 'emittance_mode': 'chdr'}),
-    ('bounces 3, hdr', {'bounces': 3, 'emittance_mode': 'hdr'}),
-    ('res 32, cones 5', {'voxel_resolution': 32, 'diffuse_cones': 5}),
-    ('res 32, bounces 3, chdr', {'voxel_resolution': 32, 'bounces': 3, 'emittance_mode': 'chdr'}),
-    ('res 32, bounces 3, hdr', {'voxel_resolution': 32, 'bounces': 3, 'emittance_mode': 'hdr'}),
-    ('cones 5, chdr', {'diffuse_cones': 5, 'emittance_mode': 'chdr'}),
-    ('cones 5, bounces 3, chdr', {'diffuse_cones': 5, 'bounces': 3, 'emittance_mode': 'chdr'}),
-    ('cones 16, bounces 2, chdr', {'diffuse_cones': 16, 'bounces': 2, 'emittance_mode': 'chdr'}),
-    ('res 128, chdr', {'voxel_resolution': 128, 'emittance_mode': 'chdr'}),
-    ('res 128, bounces 2, chdr', {'voxel_resolution': 128, 'bounces': 2, 'emittance_mode': 'chdr'}),
-    ('res 128, cones 16, bounces 2, chdr', {'voxel_resolution': 128, 'diffuse_cones': 16,
-                                            'bounces': 2, 'emittance_mode': 'chdr'}),
+    ('raster off', {'raster_mode': 'off'}),
+    ('res 32, cones 5, bounces 1, subsample 2', {'voxel_resolution': 32, 'diffuse_cones': 5,
+                                                 'bounces': 1, 'gi_subsample': 2}),
+    ('res 32, cones 9', {'voxel_resolution': 32}),
+    ('cones 5, bounces 3, subsample 2', {'diffuse_cones': 5, 'bounces': 3, 'gi_subsample': 2}),
+    ('cones 16, bounces 2', {'diffuse_cones': 16}),
+    ('cones 9, bounces 3, hdr', {'bounces': 3, 'emittance_mode': 'hdr'}),
+    ('res 128, cones 9, bounces 3, hdr', {'voxel_resolution': 128, 'bounces': 3, 'emittance_mode': 'hdr'}),
     ('res 128, cones 16, bounces 3, hdr', {'voxel_resolution': 128, 'diffuse_cones': 16,
                                            'bounces': 3, 'emittance_mode': 'hdr'}),
-] + [('add-on %s' % k, v) for k, v in gi_vct.ADDON_PRESETS.items()] \
-  + [('preset %s' % k, v) for k, v in gi_vct.PRESETS.items() if k not in ('default', 'direct_only')]
+] + [('preset %s' % k, v) for k, v in gi_vct.PRESETS.items() if k not in ('default', 'direct_only')]
 
-SCENE_NAMES = ('cornell_spot', 'atrium')
+SCENE_NAMES = ('cornell_spot', 'cornell_area', 'atrium')
 
 
 def measure(snapshot, name, overrides, repeat):
@@ -184,6 +181,74 @@ def markdown(results):
         lines.append('| %d (the reference) | %.0f | (noise %.1e) | | 1 |' % (
             ref['samples'], 1000 * ref['render_s'], ref['noise_relmse']))
         lines.append('')
+    lines += ['What to pick for which budget (the most accurate setting measured within it):', '',
+              budget_table(results), '']
+    return '\n'.join(lines)
+
+
+def pareto(rows, time_key='wall_ms'):
+    """The rows no other row beats on both time and relMSE, fastest first."""
+    front = []
+    for r in sorted(rows, key=lambda r: (r[time_key], r['relmse'])):
+        if not front or r['relmse'] < front[-1]['relmse']:
+            front.append(r)
+    return front
+
+
+def plot(results, out_dir):
+    """docs/img/tradeoff_SCENE.png: relMSE against wall time, every VCT setting, the Pareto front,
+    Cycles by samples (same machine); returns the paths written."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    os.makedirs(out_dir, exist_ok=True)
+    paths = []
+    for name, s in results['scenes'].items():
+        rows = [r for r in s['configs'] if r['settings'].get('gi', True)]
+        front = pareto(rows)
+        fig, ax = plt.subplots(figsize=(7.5, 5.0))
+        ax.scatter([r['wall_ms'] for r in rows], [r['relmse'] for r in rows], s=14, color='0.55',
+                   label='VCT settings')
+        for r in rows:
+            if r['label'].startswith('preset') or r['label'].startswith('default'):
+                ax.annotate(r['label'].replace('preset ', '').split(' (')[0], (r['wall_ms'], r['relmse']),
+                            textcoords='offset points', xytext=(4, 3), fontsize=7)
+        ax.plot([r['wall_ms'] for r in front], [r['relmse'] for r in front], '-o', color='tab:blue',
+                ms=4, label='VCT Pareto front')
+        direct = [r for r in s['configs'] if not r['settings'].get('gi', True)]
+        if direct:
+            ax.axhline(direct[0]['relmse'], color='tab:red', ls=':', lw=1, label='VCT direct light only')
+        et = s['reference'].get('equal_time') or []
+        if et:
+            ax.plot([1000 * e['render_s'] for e in et], [e['relmse'] for e in et], '-s', color='tab:orange',
+                    ms=4, label='Cycles by samples (%s-%s spp)' % (et[0]['samples'], et[-1]['samples']))
+        ax.set_xscale('log')
+        ax.set_yscale('log')
+        ax.set_xlabel('time of one cold render, ms (llvmpipe / Cycles CPU, same machine)')
+        ax.set_ylabel('relMSE against Cycles %d spp' % s['reference']['samples'])
+        ax.set_title('%s, %d x %d, %s' % (name, s['width'], s['height'], results['date']))
+        ax.grid(True, which='both', lw=0.3)
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        path = os.path.join(out_dir, 'tradeoff_%s.png' % name)
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def budget_table(results, budgets_ms=(250, 1000, 4000, 16000)):
+    """Markdown: per time budget and scene, the most accurate VCT setting measured within it."""
+    lines = ['| budget (cold render, llvmpipe) | ' + ' | '.join(results['scenes']) + ' |',
+             '| --- |' + ' --- |' * len(results['scenes'])]
+    for b in budgets_ms:
+        cells = []
+        for s in results['scenes'].values():
+            ok = [r for r in s['configs'] if r['settings'].get('gi', True) and r['wall_ms'] <= b]
+            best = min(ok, key=lambda r: r['relmse']) if ok else None
+            cells.append('%s: relMSE %.3f, %.0f ms' % (best['label'], best['relmse'], best['wall_ms'])
+                         if best else '—')
+        lines.append('| ≤ %g s | %s |' % (b / 1000.0, ' | '.join(cells)))
     return '\n'.join(lines)
 
 
@@ -206,6 +271,7 @@ def main(argv=None):
     p.add_argument('--json', default=None)
     p.add_argument('--only', default=None, help='comma-separated config labels (substring match)')
     p.add_argument('--update-doc', action='store_true')
+    p.add_argument('--plot', default=None, help='folder for tradeoff_SCENE.png (docs/img)')
     p.add_argument('--from-json', default=None, help='no rendering: write the tables of a saved --json')
     a = p.parse_args(argv)
     if a.from_json:
@@ -214,6 +280,8 @@ def main(argv=None):
         print(markdown(res))
         if a.update_doc:
             update_doc(res)
+        if a.plot:
+            print('\n'.join(plot(res, a.plot)))
         return 0
     if not gi_vct.native_built():
         raise SystemExit('build/python/vct_native*.so missing: cmake --build build')
@@ -230,6 +298,8 @@ def main(argv=None):
     print(markdown(res))
     if a.update_doc:
         update_doc(res)
+    if a.plot:
+        print('\n'.join(plot(res, a.plot)))
     return 0
 
 

@@ -80,24 +80,38 @@ void atomic_add_fixed(uint word, float value) {
   if (hi != 0u) atomicAdd(hdr_sums[word + 1u], hi);
 }
 
-// Fraction of the pixel covered by the triangle (4 x 4 samples; a mesh's triangles share its
-// samples, so a watertight mesh covers each sample once), and the surface's area in voxel v as a
-// share of the voxel face, per axis: coverage along the dominant axis, scaled by |n_k| / |n_dom|
-// for the other axes (the patch's projected areas).
+// Fraction of the pixel covered by the triangle: the exact area of the triangle clipped to the
+// pixel square (Sutherland-Hodgman, four planes; at most 7 vertices). The surface's area in
+// voxel v, as a share of the voxel's face along the dominant axis; the other axes' faces get it
+// scaled by |n_k| / |n_dom| (the patch's projected areas), in write_side.
 float pixel_coverage() {
-  vec2 a = gs_tri[0], b = gs_tri[1], c = gs_tri[2];
-  float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
-  if (area == 0.0) return 0.0;
-  float sgn = area > 0.0 ? 1.0 : -1.0;
-  int inside = 0;
-  for (int i = 0; i < 16; ++i) {
-    vec2 q = floor(gl_FragCoord.xy) + (vec2(i & 3, i >> 2) + 0.5) * 0.25;
-    float e0 = sgn * ((b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x));
-    float e1 = sgn * ((c.x - b.x) * (q.y - b.y) - (c.y - b.y) * (q.x - b.x));
-    float e2 = sgn * ((a.x - c.x) * (q.y - c.y) - (a.y - c.y) * (q.x - c.x));
-    if (e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0) ++inside;
+  vec2 poly[8], next[8];
+  poly[0] = gs_tri[0];
+  poly[1] = gs_tri[1];
+  poly[2] = gs_tri[2];
+  int count = 3;
+  vec2 lo = floor(gl_FragCoord.xy), hi = lo + 1.0;
+  for (int plane = 0; plane < 4; ++plane) {
+    int axis = plane & 1;
+    float bound = plane < 2 ? lo[axis] : hi[axis];
+    float side = plane < 2 ? 1.0 : -1.0;  // inside: side * (p - bound) >= 0
+    int m = 0;
+    for (int i = 0; i < count; ++i) {
+      vec2 p0 = poly[i], p1 = poly[(i + 1) % count];
+      float d0 = side * (p0[axis] - bound), d1 = side * (p1[axis] - bound);
+      if (d0 >= 0.0) next[m++] = p0;
+      if ((d0 >= 0.0) != (d1 >= 0.0)) next[m++] = mix(p0, p1, d0 / (d0 - d1));
+    }
+    count = m;
+    for (int i = 0; i < count; ++i) poly[i] = next[i];
+    if (count < 3) return 0.0;
   }
-  return float(inside) / 16.0;
+  float area = 0.0;
+  for (int i = 0; i < count; ++i) {
+    vec2 p0 = poly[i], p1 = poly[(i + 1) % count];
+    area += p0.x * p1.y - p1.x * p0.y;
+  }
+  return clamp(0.5 * abs(area), 0.0, 1.0);
 }
 
 // Writes the surface (normal n) into voxel v: coverage (fixed point, summed), emittance, normal

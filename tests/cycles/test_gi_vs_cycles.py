@@ -10,16 +10,16 @@ Blender only builds and exports, vct_native renders), then rendered with:
   direct_only  gi = False
 
 Metrics: relMSE (eps 0.01) and SSIM of the compressed luminance (compare.py), mean luminance
-VCT / Cycles.  Thresholds: the targets of issue 7 (TARGETS); the atrium's are not met yet and
-are strict xfails.  Measured 2026-12-15 (2-core AMD EPYC, Mesa 22.3.6 llvmpipe; before -> after
+VCT / Cycles.  Thresholds: the targets of issue 7 (TARGETS); the atrium's Final is not met yet and
+is a strict xfail.  Measured 2026-12-15 (2-core AMD EPYC, Mesa 22.3.6 llvmpipe; before -> after
 the energy-consistent tracer, docs/accuracy.md):
                               relMSE          SSIM            mean VCT/Cycles
-  cornell_spot  default       0.185 -> 0.021  0.663 -> 0.951  0.556 -> 0.923
-                final         0.093 -> 0.013  0.852 -> 0.972  0.694 -> 1.017
-  cornell_area  default       0.140 -> 0.027  0.791 -> 0.947  0.602 -> 0.875
-                final         0.074 -> 0.015  0.904 -> 0.966  0.714 -> 0.959
-  atrium        default       0.102 -> 0.105  0.860 -> 0.858  0.793 -> 0.908
-                final         0.060 -> 0.119  0.911 -> 0.845  0.930 -> 0.904
+  cornell_spot  default       0.185 -> 0.031  0.663 -> 0.929  0.556 -> 0.893
+                final         0.093 -> 0.018  0.852 -> 0.956  0.694 -> 0.988
+  cornell_area  default       0.140 -> 0.035  0.791 -> 0.937  0.602 -> 0.862
+                final         0.074 -> 0.019  0.904 -> 0.957  0.714 -> 0.945
+  atrium        default       0.102 -> 0.052  0.860 -> 0.911  0.793 -> 0.944
+                final         0.060 -> 0.047  0.911 -> 0.918  0.930 -> 0.929
 ("default" changed too: 1 bounce LDR -> 2 bounces CHDR, the add-on's new defaults.)
 
 The whole module takes ~30 s on the 2-core CI machine (building + exporting the three scenes
@@ -50,12 +50,11 @@ TARGETS = {
     ('atrium', 'default'): (0.07, None, (0.85, 1.10)),
     ('atrium', 'final'): (0.04, 0.93, (0.92, 1.08)),
 }
-# Not met yet (measured 2026-12-15, llvmpipe): the atrium's thin geometry (columns, balustrade,
-# drapes at 0.57 m voxels) is fattened by conservative voxelization and now occludes as much as
-# it covers — the old tracer's under-counted opacity hid it (docs/accuracy.md). Strict: the test
-# turns red when the target is reached, so that the mark is removed.
-NOT_MET = {('atrium', 'default'): 'relMSE 0.105 (target 0.07)',
-           ('atrium', 'final'): 'relMSE 0.119, SSIM 0.845 (targets 0.04, 0.93)'}
+# Not met yet (measured 2026-12-15, llvmpipe). The atrium's Final sits at the floor of its
+# direct light (sun relMSE 0.034 against Cycles direct-only, docs/cycles-comparison.md: light
+# leaks along concave seams); 128 voxels reach 0.039 / SSIM 0.928. Strict: the test turns red
+# when the target is reached, so that the mark is removed.
+NOT_MET = {('atrium', 'final'): 'relMSE 0.047, SSIM 0.918 (targets 0.04, 0.93)'}
 
 
 def _target_cases():
@@ -67,6 +66,8 @@ def _target_cases():
                                            NOT_MET[(name, setting)]),)
             yield pytest.param(name, setting, marks=marks, id='%s-%s' % (name, setting))
 
+
+IMAGES = {}  # (scene, setting) -> the VCT render, float64 [H, W, 3], filled by `results`
 
 pytestmark = [
     pytest.mark.skipif(not gi_vct.native_built(),
@@ -89,6 +90,7 @@ def results(tmp_path_factory):
             m.update(gpu_ms=r.gpu_ms, wall_ms=r.wall_ms, voxel_bytes=r.voxel_bytes)
             out[(name, setting)] = m
             np.save(os.path.join(work, '%s_%s.npy' % (name, setting)), r.rgb.astype(np.float32))
+            IMAGES[(name, setting)] = r.rgb
     lines = ['%-13s %-12s relMSE %.4f  SSIM %.4f  mean %.3f  GPU %.0f ms  wall %.0f ms' % (
         n, s, m['relmse'], m['ssim'], m['mean_ratio'], m['gpu_ms'], m['wall_ms'])
         for (n, s), m in out.items()]
@@ -147,3 +149,31 @@ def test_final_preset_is_more_accurate_than_default(results, name):
     """The quality setting is worth its time: it is closer to Cycles than the default."""
     final, default = results[(name, 'final')], results[(name, 'default')]
     assert final['relmse'] < default['relmse'], (name, final['relmse'], default['relmse'])
+
+
+# Stripes and steps (issue 7, item 3): the Cornell boxes' back wall, above the blocks and below the
+# ceiling seam (rows from the bottom, columns, of the 128 x 128 image), is flat and evenly lit.
+BACK_WALL = (slice(78, 94), slice(36, 94))
+# High-frequency energy of the indirect light there, relative to its mean squared: the luminance
+# minus its Gaussian blur (sigma 1 px; a voxel is ~2 px here). Measured before the energy-
+# consistent tracer (ea34753, Final preset): 3.0e-4 (spot), 3.9e-4 (area): a stripe contrast of
+# 1.7-2 %, visible as a grid. Goal: at least 4x less, and below 1e-4 (1 % contrast, under the
+# 1-2 % Weber contrast at which banding on a smooth wall shows). Cycles' own, once its noise is
+# removed, is ~0 (what remains of it is within its noise estimate).
+STRIPES_BEFORE = {'cornell_spot': 3.0e-4, 'cornell_area': 3.9e-4}
+STRIPES_BOUND = 1e-4
+
+
+def stripe_energy(indirect):
+    from scipy.ndimage import gaussian_filter
+    y = indirect @ np.array([0.2126, 0.7152, 0.0722])
+    high = y - gaussian_filter(y, 1.0, mode='nearest')
+    return float((high[BACK_WALL] ** 2).mean() / y[BACK_WALL].mean() ** 2)
+
+
+@pytest.mark.parametrize('name', ['cornell_spot', 'cornell_area'])
+def test_indirect_light_on_a_flat_wall_has_no_stripes(results, name):
+    indirect = IMAGES[(name, 'final')] - IMAGES[(name, 'direct_only')]
+    energy = stripe_energy(indirect)
+    bound = min(STRIPES_BOUND, STRIPES_BEFORE[name] / 4.0)
+    assert energy <= bound, (name, energy, bound)

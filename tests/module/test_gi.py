@@ -151,18 +151,24 @@ def thin_strip_scene(width):
 
 
 def test_software_conservative_rasterization_closes_thin_walls(renderer):
-    voxel = 8.0 / 31  # half a voxel of margin on the longest axis
-    counts = {}
+    voxel = 8.0 / 32  # no margin on the longest axis
+    counts, coverage = {}, {}
     for mode in ("off", "software"):
         st = settings(voxel_resolution=32, raster_mode=mode, debug_view="ao", indirect_diffuse=False,
                       indirect_specular=False)
         renderer.render(thin_strip_scene(0.1 * voxel), st, 16, 16)
         grid = renderer.read_voxels("opacity", 0)
-        counts[mode] = int((grid[5, :, :, :, 3] > 0).sum())  # +z face: the strip's normal
+        face = grid[5, :, :, :, 3]  # +z face: the strip's normal
+        counts[mode] = int((face > 0).sum())
+        coverage[mode] = float(face.sum())
     # The diagonal crosses ~2 * 6 m / (voxel * sqrt 2) voxels; conservatively all of them.
     expected = 6.0 * math.sqrt(2) / voxel
     assert counts["software"] >= expected, counts
     assert counts["off"] < 0.5 * counts["software"], counts
+    # Each voxel holds the strip's exact area there (coverage is fractional, not 0/1): in all,
+    # the strip's 6 m x 0.1 voxels and the two 0.1 m frame squares, in voxel faces.
+    area = 6.0 * 0.1 / voxel + 2 * (0.1 / voxel) ** 2
+    assert abs(coverage["software"] / area - 1.0) < 0.05, (coverage, area)
 
 
 def test_hardware_conservative_falls_back_to_software_with_a_warning(renderer):

@@ -229,6 +229,6 @@ TEST(VoxelGrid, ScaleInvariant) {
   for (float k : {1e-3f, 1.0f, 1e4f}) {
     VoxelGridLayout g = fit_voxel_grid(glm::vec3(-k), glm::vec3(k, 3 * k, k), 64, 2048, &warn);
     EXPECT_EQ(g.dims, glm::ivec3(32, 64, 32)) << k;
-    EXPECT_NEAR(g.voxel_size / k, 4.0f / 63.0f, 1e-4f);  // half a voxel of margin
+    EXPECT_NEAR(g.voxel_size / k, 4.0f / 64.0f, 1e-4f);  // no margin on the longest axis
   }
 }
