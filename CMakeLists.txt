@@ -45,7 +45,10 @@ add_library(vct_core STATIC
   native/src/geometry_pass.cpp
   native/src/deferred_pass.cpp
   native/src/voxel_grid.cpp
-  native/src/voxel_pass.cpp
+  native/src/voxel_gi.cpp
+  native/src/voxel_grids.cpp
+  native/src/voxel_inspect.cpp
+  native/src/voxel_stages.cpp
   native/src/hud_pass.cpp
   ${VCT_EMBEDDED_SHADERS})
 target_include_directories(vct_core PUBLIC native/src shaders)

@@ -2,17 +2,18 @@
 (vct_native.Settings attribute names and values), read by the add-on (presets.py) and by the
 speed/accuracy sweep (tests/cycles/gi_vct.py, benchmarks/gi_tradeoff.py). Plain Python: no bpy.
 
-Chosen from the measured front of docs/accuracy.md ("Presets"): each is the most accurate
-setting measured at its cost. VIEWPORT entries only concern the interactive viewport.
+Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-15): at
+three budgets, the setting with the lowest relMSE against Cycles averaged over the three
+scenes. VIEWPORT entries only concern the interactive viewport.
 """
 
 PRESETS = {
-    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=2, emittance_mode='chdr',
                   gi_subsample=2),
-    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
-                    gi_subsample=2),
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=2, emittance_mode='chdr',
+                    step_scale=1.0, gi_subsample=2),
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=3, emittance_mode='hdr',
-                  gi_subsample=1),
+                  step_scale=0.5, gi_subsample=1),
 }
 
 VIEWPORT = {
@@ -22,8 +23,8 @@ VIEWPORT = {
 }
 
 DESCRIPTIONS = {
-    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces",
-    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces",
+    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 9 diffuse cones, 2 bounces",
+    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 9 diffuse cones, 2 bounces, long steps",
     'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 3 bounces, HDR emittance",
 }
 

@@ -430,7 +430,7 @@ PYBIND11_MODULE(vct_native, m) {
             glm::ivec3 d;
             {
               py::gil_scoped_release release;
-              d = r.thread->run([&] { return r.renderer->voxels().read_back(what, mip, data); });
+              d = r.thread->run([&] { return r.renderer->probes().read_back(r.renderer->voxels(), what, mip, data); });
             }
             // [6 faces][Z][Y][X][4] from the packed [Z][Y][6X][4] layout
             py::array_t<float> a({6, d.z, d.y, d.x, 4});
@@ -474,7 +474,7 @@ PYBIND11_MODULE(vct_native, m) {
             std::vector<glm::vec4> res;
             {
               py::gil_scoped_release release;
-              res = r.thread->run([&] { return r.renderer->voxels().trace_probes(ov, dv, 0.0f, true); });
+              res = r.thread->run([&] { return r.renderer->probes().trace(r.renderer->voxels(), ov, dv, 0.0f, true); });
             }
             py::array_t<float> a({static_cast<py::ssize_t>(res.size()), py::ssize_t(4)});
             std::memcpy(a.mutable_data(), res.data(), res.size() * sizeof(glm::vec4));
@@ -499,7 +499,7 @@ PYBIND11_MODULE(vct_native, m) {
             std::vector<glm::vec4> res;
             {
               py::gil_scoped_release release;
-              res = r.thread->run([&] { return r.renderer->voxels().trace_probes(ov, dv, max_dist); });
+              res = r.thread->run([&] { return r.renderer->probes().trace(r.renderer->voxels(), ov, dv, max_dist, false); });
             }
             py::array_t<float> a({static_cast<py::ssize_t>(res.size()), py::ssize_t(4)});
             std::memcpy(a.mutable_data(), res.data(), res.size() * sizeof(glm::vec4));

@@ -17,7 +17,13 @@ Renderer::Renderer()
     : shadow_pass_(shaders_),
       geometry_pass_(shaders_),
       deferred_pass_(shaders_),
-      voxel_pass_(shaders_),
+      compute_programs_(shaders_),
+      voxelize_pass_(shaders_),
+      fixup_pass_(compute_programs_),
+      mip_pass_(compute_programs_),
+      bounce_pass_(compute_programs_),
+      voxel_debug_pass_(shaders_),
+      probes_(compute_programs_),
       frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)),
       debug_fbo_(make_framebuffer()) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
@@ -53,10 +59,10 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
   result.triangles = gpu_scene_.triangles;
   result.lights = gpu_scene_.lights.size();
   result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
-  result.voxel_dims = voxel_pass_.layout().dims;
-  result.voxel_size = voxel_pass_.layout().voxel_size;
-  if (!voxel_pass_.warning().empty()) result.warnings.push_back(voxel_pass_.warning());
-  for (const auto& [name, bytes] : voxel_pass_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
+  result.voxel_dims = voxels_.layout().dims;
+  result.voxel_size = voxels_.layout().voxel_size;
+  if (!voxels_.warning().empty()) result.warnings.push_back(voxels_.warning());
+  for (const auto& [name, bytes] : voxels_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
   result.memory_bytes.insert({{"vertices", gpu_scene_.vertex_bytes},
                          {"indices", gpu_scene_.index_bytes},
                          {"textures", gpu_scene_.texture_bytes},
@@ -148,38 +154,63 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
 
   auto t1 = Clock::now();
   const uint64_t scene_key = (scene.id << 32) ^ scene.revision;  // geometry and materials
-  timers_.begin("shadow");
-  result.shadows_drawn = shadow_pass_.execute(gpu_scene_, settings, scene_key);
-  timers_.end("shadow");
-  result.voxelized = voxel_pass_.update(gpu_scene_, shadow_pass_, settings, scene_key,
-                                        glm::clamp(scene.world_color, 0.0f, 65504.0f), timers_);
-  result.converged = voxel_pass_.converged();
-  result.bounces_done = voxel_pass_.needs().radiance ? voxel_pass_.bounces_done() : 0;
-  voxel_pass_.bind_for_tracing();
-  timers_.begin("geometry");
-  geometry_pass_.execute(gpu_scene_, gbuffer_);
-  timers_.end("geometry");
-  timers_.begin("deferred");
-  deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
-                         voxel_pass_.needs().any ? settings.gi_subsample : 1);
-  timers_.end("deferred");
+  auto timed = [this](const char* pass, auto&& work) {
+    timers_.begin(pass);
+    work();
+    timers_.end(pass);
+  };
+  // The frame (spec Figure 5.2): shadow -> voxelize -> fix-up -> mips -> bounce -> geometry ->
+  // deferred -> debug views. Each step runs only when what it depends on changed.
+  timed("shadow", [&] { result.shadows_drawn = shadow_pass_.execute(gpu_scene_, settings, scene_key); });
+  VoxelWork voxel_work = voxels_.prepare(gpu_scene_, settings, scene_key,
+                                         glm::clamp(scene.world_color, 0.0f, 65504.0f),
+                                         voxelize_pass_.hardware_conservative());
+  VoxelGrids& grids = voxels_.grids();
+  if (voxel_work.voxelize) {
+    timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, settings); });
+    timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, settings); });
+    timed("voxel_mips", [&] {
+      if (grids.needs.radiance) mip_pass_.execute(grids.radiance[voxel_work.target].get(), false, grids.layout, voxels_.uniforms());
+      if (grids.needs.opacity) mip_pass_.execute(grids.opacity.get(), true, grids.layout, voxels_.uniforms());
+    });
+    voxels_.voxelized(voxel_work);
+  }
+  int bounce_passes = voxels_.bounce_passes_now(voxel_work);
+  if (bounce_passes > 0)
+    timed("voxel_bounce", [&] {
+      for (int i = 0; i < bounce_passes; ++i) {
+        auto [from, to] = voxels_.next_bounce();
+        bounce_pass_.execute(grids, from, to);
+        mip_pass_.execute(grids.radiance[to].get(), false, grids.layout, voxels_.uniforms());
+        voxels_.bounce_done(to);
+      }
+    });
+  voxels_.frame_done();
+  result.voxelized = voxel_work.voxelize || bounce_passes > 0;
+  result.converged = voxels_.converged();
+  result.bounces_done = voxels_.needs().radiance ? voxels_.bounces_done() : 0;
+  voxels_.bind_for_tracing();
+  timed("geometry", [&] { geometry_pass_.execute(gpu_scene_, gbuffer_); });
+  timed("deferred", [&] {
+    deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
+                           voxels_.needs().any ? settings.gi_subsample : 1);
+  });
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||
                           settings.debug_view == DebugView::VoxelNormal;
-  if (voxel_view && voxel_pass_.needs().any) {
-    timers_.begin("voxel_debug");
-    // Voxels drawn over the world colour with their own depth (the G-buffer's, cleared).
-    glBindFramebuffer(GL_FRAMEBUFFER, debug_fbo_.get());
-    glNamedFramebufferTexture(debug_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
-    glNamedFramebufferTexture(debug_fbo_.get(), GL_DEPTH_ATTACHMENT, gbuffer_.depth.get(), 0);
-    glViewport(0, 0, width, height);
-    const float far_depth = 0.0f;
-    glm::vec4 bg = fu.world_color;
-    glClearNamedFramebufferfv(debug_fbo_.get(), GL_COLOR, 0, &bg.x);
-    glClearNamedFramebufferfv(debug_fbo_.get(), GL_DEPTH, 0, &far_depth);
-    voxel_pass_.draw_debug(settings);
-    timers_.end("voxel_debug");
-  }
+  if (voxel_view && voxels_.needs().any)
+    timed("voxel_debug", [&] {
+      // Voxels drawn over the world colour with their own depth (the G-buffer's, cleared).
+      glBindFramebuffer(GL_FRAMEBUFFER, debug_fbo_.get());
+      glNamedFramebufferTexture(debug_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+      glNamedFramebufferTexture(debug_fbo_.get(), GL_DEPTH_ATTACHMENT, gbuffer_.depth.get(), 0);
+      glViewport(0, 0, width, height);
+      const float far_depth = 0.0f;
+      glm::vec4 bg = fu.world_color;
+      glClearNamedFramebufferfv(debug_fbo_.get(), GL_COLOR, 0, &bg.x);
+      glClearNamedFramebufferfv(debug_fbo_.get(), GL_DEPTH, 0, &far_depth);
+      voxel_debug_pass_.execute(voxels_, settings);
+    });
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);
   result.median_gpu_ms = timers_.median_ms();

@@ -9,7 +9,9 @@
 #include "gpu_timer.h"
 #include "hud_pass.h"
 #include "passes.h"
-#include "voxel_pass.h"
+#include "voxel_gi.h"
+#include "voxel_inspect.h"
+#include "voxel_stages.h"
 
 namespace vct {
 
@@ -36,7 +38,8 @@ class Renderer {
   Renderer();
   RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
   std::map<std::string, std::string> info() const;
-  VoxelPass& voxels() { return voxel_pass_; }
+  VoxelGi& voxels() { return voxels_; }
+  const VoxelProbes& probes() const { return probes_; }
   std::map<std::string, double> median_gpu_ms() const { return timers_.median_ms(); }
 
  private:
@@ -50,7 +53,15 @@ class Renderer {
   ShadowPass shadow_pass_;
   GeometryPass geometry_pass_;
   DeferredPass deferred_pass_;
-  VoxelPass voxel_pass_;
+  // Voxel cone tracing (spec 5.3.6): the grid's state, and the passes that build and read it.
+  ComputePrograms compute_programs_;
+  VoxelGi voxels_;
+  VoxelizePass voxelize_pass_;
+  VoxelFixupPass fixup_pass_;
+  VoxelMipPass mip_pass_;
+  VoxelBouncePass bounce_pass_;
+  VoxelDebugPass voxel_debug_pass_;
+  VoxelProbes probes_;
   std::unique_ptr<HudPass> hud_pass_;  // built on first use
   double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
   GBuffer gbuffer_;

@@ -1,0 +1,165 @@
+#include "voxel_gi.h"
+
+#include <algorithm>
+
+#include "passes.h"
+
+namespace vct {
+namespace {
+template <class T>
+void append(std::vector<uint8_t>& key, const T& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  key.insert(key.end(), p, p + sizeof(T));
+}
+}  // namespace
+
+// ---- BounceSchedule ----
+
+void BounceSchedule::reset() {
+  display_ = chain_ = -1;
+  chain_bounces_ = 0;
+  complete_ = false;
+}
+
+void BounceSchedule::configure(int grids, int target_bounces, bool progressive) {
+  grids_ = grids;
+  target_ = std::max(target_bounces, 1);
+  progressive_ = progressive;
+}
+
+int BounceSchedule::free_grid() const {
+  for (int i = 0; i < grids_; ++i)
+    if (i != display_ && i != chain_) return i;
+  // Two grids (final render): the one that is not the chain's head.
+  for (int i = 0; i < grids_; ++i)
+    if (i != chain_) return i;
+  return 0;
+}
+
+int BounceSchedule::voxelize_target() const {
+  // Progressive: into a grid that is not on display, so the last result stays visible.
+  return progressive_ && grids_ >= 3 && display_ >= 0 ? free_grid() : 0;
+}
+
+void BounceSchedule::voxelized(int target) {
+  chain_ = target;
+  chain_bounces_ = 1;
+  // Until a complete result exists, show the chain as it grows.
+  if (display_ < 0 || !complete_ || target_ == 1) {
+    display_ = chain_;
+    complete_ = target_ == 1;
+  }
+}
+
+int BounceSchedule::passes_now(bool voxelized_this_frame) const {
+  if (grids_ < 2 || chain_ < 0 || chain_bounces_ >= target_) return 0;
+  if (progressive_) return voxelized_this_frame ? 0 : 1;
+  return target_ - chain_bounces_;
+}
+
+std::pair<int, int> BounceSchedule::next_pass() const { return {chain_, free_grid()}; }
+
+void BounceSchedule::pass_done(int to) {
+  chain_ = to;
+  ++chain_bounces_;
+  if (!complete_) display_ = chain_;
+}
+
+void BounceSchedule::frame_done() {
+  if (chain_ >= 0 && chain_bounces_ >= target_) {
+    display_ = chain_;
+    complete_ = true;
+  }
+}
+
+// ---- VoxelGi ----
+
+VoxelGi::VoxelGi() : trace_sampler_(make_sampler()) {
+  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glSamplerParameteri(trace_sampler_.get(), w, GL_CLAMP_TO_EDGE);
+}
+
+VoxelWork VoxelGi::prepare(const GpuScene& scene, const Settings& s, uint64_t scene_key,
+                           const glm::vec3& world_color, bool hw_conservative) {
+  VoxelWork work;
+  VoxelNeeds n = VoxelNeeds::of(s);
+  needs_ = n;
+  warning_.clear();
+  if (!n.any || !scene.has_geometry) {
+    grids_.release();  // nothing the settings need stays allocated
+    schedule_.reset();
+    key_.clear();
+    traced_ = 0;
+    return work;
+  }
+  glm::vec3 lo = s.grid_override ? s.grid_min : scene.bounds_lo;
+  glm::vec3 hi = s.grid_override ? s.grid_max : scene.bounds_hi;
+  GLint max3d = 0;
+  glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
+  VoxelGridLayout g = fit_voxel_grid(lo, hi, s.voxel_resolution, max3d, &warning_);
+  if (s.raster_mode == RasterMode::Hardware && !hw_conservative) {
+    if (!warning_.empty()) warning_ += "; ";
+    warning_ += "hardware conservative rasterization is not available here: using software";
+  }
+  int generation = grids_.generation;
+  std::string oom = allocate_with_fallback(grids_, g, lo, hi, max3d, s, n);
+  if (!oom.empty()) warning_ += (warning_.empty() ? "" : "; ") + oom;
+  if (grids_.generation != generation) {  // new textures: their content is undefined
+    schedule_.reset();
+    key_.clear();
+  }
+  g = grids_.layout;
+  ubo_.set(s, grids_, hw_conservative);
+  schedule_.configure(grids_.grid_count, s.bounces, s.progressive);
+  world_color_ = world_color;
+
+  std::vector<uint8_t> key;
+  append(key, scene_key);
+  key.insert(key.end(), reinterpret_cast<const uint8_t*>(scene.lights.data()),
+             reinterpret_cast<const uint8_t*>(scene.lights.data() + scene.lights.size()));
+  append(key, g.dims);
+  append(key, g.origin);
+  append(key, g.voxel_size);
+  for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode), s.bounces,
+                 s.diffuse_cones, s.shadow_map_size, static_cast<int>(s.shadow_filter),
+                 static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce),
+                 static_cast<int>(n.normals)})
+    append(key, v);
+  for (auto v : {s.step_scale, s.opacity_threshold, s.mip_bias, s.max_distance, s.shadow_bias_constant,
+                 s.shadow_bias_normal})
+    append(key, v);
+  append(key, world_color);
+  if (key != key_) {
+    work.voxelize = true;
+    work.target = n.radiance ? schedule_.voxelize_target() : 0;
+    key_ = std::move(key);
+  }
+  return work;
+}
+
+void VoxelGi::voxelized(const VoxelWork& work) {
+  if (needs_.radiance) schedule_.voxelized(work.target);
+}
+
+int VoxelGi::bounce_passes_now(const VoxelWork& work) const {
+  return needs_.radiance && needs_.bounce ? schedule_.passes_now(work.voxelize) : 0;
+}
+
+void VoxelGi::frame_done() {
+  if (!needs_.any || !grids_) return;
+  if (needs_.radiance) schedule_.frame_done();
+  traced_ = needs_.radiance ? grids_.radiance[schedule_.display()].get() : grids_.opacity.get();
+  check_gl("voxel passes");
+}
+
+void VoxelGi::bind_for_tracing() const {
+  ubo_.bind();
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, needs_.radiance ? traced_ : 0);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_OPACITY, needs_.opacity ? traced_ : 0);
+  glBindSampler(VCT_TEX_VOXEL_OPACITY, trace_sampler_.get());
+}
+
+}  // namespace vct

@@ -1,0 +1,135 @@
+#include "voxel_stages.h"
+
+#include <algorithm>
+
+namespace vct {
+namespace {
+GLuint groups(int n, int size) { return static_cast<GLuint>((n + size - 1) / size); }
+
+void dispatch_faces(const VoxelGridLayout& g) {
+  glDispatchCompute(groups(6 * g.dims.x, 4), groups(g.dims.y, 4), groups(g.dims.z, 4));
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+}
+}  // namespace
+
+GLuint ComputePrograms::get(const std::string& file, const std::string& defines) {
+  std::string key = file + "|" + defines;
+  auto it = programs_.find(key);
+  if (it == programs_.end())
+    it = programs_.emplace(key, GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, file}}, defines))).first;
+  return it->second.get();
+}
+
+GlSampler make_voxel_trace_sampler() {
+  GlSampler s = make_sampler();
+  glSamplerParameteri(s.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  glSamplerParameteri(s.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glSamplerParameteri(s.get(), w, GL_CLAMP_TO_EDGE);
+  return s;
+}
+
+VoxelizePass::VoxelizePass(const ShaderLibrary& shaders)
+    : program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
+                                      {GL_GEOMETRY_SHADER, "voxelize.geom"},
+                                      {GL_FRAGMENT_SHADER, "voxelize.frag"}})),
+      empty_fbo_(make_framebuffer()) {
+  hw_conservative_ = epoxy_has_gl_extension("GL_NV_conservative_raster");
+}
+
+void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& g,
+                           const Settings& s) {
+  const GLuint zero = 0;
+  glClearTexImage(g.coverage.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (g.packed_emittance) glClearTexImage(g.packed_emittance.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (g.normal) glClearTexImage(g.normal.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (g.albedo) glClearTexImage(g.albedo.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (g.hdr_sums) glClearNamedBufferData(g.hdr_sums.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+
+  glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.packed_emittance)
+    glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.normal_view)
+    glBindImageTexture(VCT_IMG_NORMAL, g.normal_view.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.albedo_view)
+    glBindImageTexture(VCT_IMG_ALBEDO, g.albedo_view.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
+  shadows.bind_for_sampling();
+
+  const glm::ivec3 d = g.layout.dims;
+  int side = std::max(d.x, std::max(d.y, d.z));
+  glNamedFramebufferParameteri(empty_fbo_.get(), GL_FRAMEBUFFER_DEFAULT_WIDTH, side);
+  glNamedFramebufferParameteri(empty_fbo_.get(), GL_FRAMEBUFFER_DEFAULT_HEIGHT, side);
+  glBindFramebuffer(GL_FRAMEBUFFER, empty_fbo_.get());
+  // One viewport per dominant axis (spec 5.3.6.2): X -> (Y, Z), Y -> (Z, X), Z -> (X, Y).
+  glViewportIndexedf(0, 0, 0, static_cast<float>(d.y), static_cast<float>(d.z));
+  glViewportIndexedf(1, 0, 0, static_cast<float>(d.z), static_cast<float>(d.x));
+  glViewportIndexedf(2, 0, 0, static_cast<float>(d.x), static_cast<float>(d.y));
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  bool hw = s.raster_mode == RasterMode::Hardware && hw_conservative_;
+  if (hw) glEnable(GL_CONSERVATIVE_RASTERIZATION_NV);
+  glUseProgram(program_.get());
+  scene.draw_all(true, 0);  // one draw per material
+  if (hw) glDisable(GL_CONSERVATIVE_RASTERIZATION_NV);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
+                  GL_SHADER_STORAGE_BARRIER_BIT);
+  glBindSampler(VCT_TEX_SHADOW_COMPARE, 0);
+  glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
+}
+
+void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s) {
+  glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+  if (g.needs.opacity) {  // AO-only: coverage -> the opacity grid's mip 0
+    glUseProgram(programs_.get("voxel_fixup.comp", "#define VCT_FIXUP_OPACITY\n"));
+    glBindImageTexture(VCT_IMG_MIP_DST, g.opacity.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R16F);
+    dispatch_faces(g.layout);
+  }
+  if (!g.needs.radiance) return;
+  const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_FIXUP_LDR\n"
+                       : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
+                                                                 : "#define VCT_FIXUP_HDR\n";
+  glUseProgram(programs_.get("voxel_fixup.comp", define));
+  glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[target].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  if (g.packed_emittance)
+    glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
+  if (g.direct) glBindImageTexture(VCT_IMG_DIRECT, g.direct.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  dispatch_faces(g.layout);
+}
+
+void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLayout& layout,
+                           VoxelUniformBuffer& ubo) {
+  const char* define = opacity_only ? "#define VCT_MIP_OPACITY\n" : "";
+  GLenum fmt = opacity_only ? GL_R16F : GL_RGBA16F;
+  glUseProgram(programs_.get("voxel_mip.comp", define));
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, texture);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+  for (int level = 0; level + 1 < layout.levels; ++level) {
+    ubo.set_pass(level);
+    glBindImageTexture(VCT_IMG_MIP_DST, texture, level + 1, GL_TRUE, 0, GL_WRITE_ONLY, fmt);
+    glm::ivec3 d1 = glm::max(layout.dims >> (level + 1), glm::ivec3(1));
+    glDispatchCompute(groups(6 * d1.x, 4), groups(d1.y, 4), groups(d1.z, 4));
+    glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  }
+}
+
+VoxelBouncePass::VoxelBouncePass(ComputePrograms& programs)
+    : programs_(programs), trace_sampler_(make_voxel_trace_sampler()) {}
+
+void VoxelBouncePass::execute(const VoxelGrids& g, int from, int to) {
+  glUseProgram(programs_.get("voxel_bounce.comp", ""));
+  glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, g.radiance[from].get());
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, g.direct.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, g.normal.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, g.albedo.get());
+  glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  dispatch_faces(g.layout);
+  glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+}
+
+}  // namespace vct

@@ -1,0 +1,77 @@
+// The four GPU stages of the voxel pipeline (spec Figure 5.2): voxelize -> fix-up -> mips ->
+// bounce. Each is a small pass with declared inputs and outputs (textures of VoxelGrids) and one
+// execute(); the voxel UBO (VoxelUniformBuffer) is bound by the caller.
+#pragma once
+#include <map>
+#include <string>
+
+#include "passes.h"
+#include "voxel_grids.h"
+
+namespace vct {
+
+// Compute programs by file and defines, built on first use.
+class ComputePrograms {
+ public:
+  explicit ComputePrograms(const ShaderLibrary& shaders) : shaders_(shaders) {}
+  GLuint get(const std::string& file, const std::string& defines);
+
+ private:
+  const ShaderLibrary& shaders_;
+  std::map<std::string, GlProgram> programs_;
+};
+
+// Voxelization (spec 5.3.6.2-5.3.6.5). In: the scene's triangles, materials, lights and shadow
+// maps. Out (mip 0): coverage; emittance (LDR/CHDR packed, or HDR sums); normal and albedo when
+// bounces need them. Clears its outputs first.
+class VoxelizePass {
+ public:
+  explicit VoxelizePass(const ShaderLibrary& shaders);
+  void execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& grids,
+               const Settings& s);
+  bool hardware_conservative() const { return hw_conservative_; }
+
+ private:
+  GlProgram program_;
+  GlFramebuffer empty_fbo_;
+  bool hw_conservative_ = false;
+};
+
+// Fix-up (spec Figure 5.17). In: coverage and emittance. Out: mip 0 of the traced grid `target`
+// (extinction form) and the direct copy; or, for AO-only grids, mip 0 of the opacity grid.
+class VoxelFixupPass {
+ public:
+  explicit VoxelFixupPass(ComputePrograms& programs) : programs_(programs) {}
+  void execute(const VoxelGrids& grids, int target, const Settings& s);
+
+ private:
+  ComputePrograms& programs_;
+};
+
+// Directional mip pre-integration (spec 5.3.6.7). In: mip 0 of `texture`. Out: its other mips.
+class VoxelMipPass {
+ public:
+  explicit VoxelMipPass(ComputePrograms& programs) : programs_(programs) {}
+  void execute(GLuint texture, bool opacity_only, const VoxelGridLayout& layout, VoxelUniformBuffer& ubo);
+
+ private:
+  ComputePrograms& programs_;
+};
+
+// One bounce (spec 5.3.6.10-11). In: the traced grid `from` (all mips), the direct copy, normal
+// and albedo. Out: mip 0 of grid `to` = direct + albedo x diffuse gather.
+class VoxelBouncePass {
+ public:
+  explicit VoxelBouncePass(ComputePrograms& programs);
+  void execute(const VoxelGrids& grids, int from, int to);
+  GLuint trace_sampler() const { return trace_sampler_.get(); }
+
+ private:
+  ComputePrograms& programs_;
+  GlSampler trace_sampler_;
+};
+
+// The sampler cones read the grids with: trilinear within a mip, clamped to the grid's edge.
+GlSampler make_voxel_trace_sampler();
+
+}  // namespace vct
