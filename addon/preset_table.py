@@ -10,10 +10,14 @@ scenes. VIEWPORT entries only concern the interactive viewport.
 PRESETS = {
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=2, emittance_mode='chdr',
                   gi_subsample=2),
-    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=2, emittance_mode='chdr',
+    # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
+    # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9)
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
                     step_scale=1.0, gi_subsample=2),
+    # gather sub-sampled: at 1280 x 720 the full-rate 16-cone gather alone took 9.2 s of the
+    # 11.9 s still on llvmpipe (target 10 s); relMSE moved by -0.0004 / -0.0005 / +0.004
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=3, emittance_mode='hdr',
-                  step_scale=0.5, gi_subsample=1),
+                  step_scale=0.5, gi_subsample=2),
 }
 
 VIEWPORT = {
@@ -24,7 +28,7 @@ VIEWPORT = {
 
 DESCRIPTIONS = {
     'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 9 diffuse cones, 2 bounces",
-    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 9 diffuse cones, 2 bounces, long steps",
+    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces, long steps",
     'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 3 bounces, HDR emittance",
 }
 

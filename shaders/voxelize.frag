@@ -85,12 +85,27 @@ void atomic_add_fixed(uint word, float value) {
 // voxel v, as a share of the voxel's face along the dominant axis; the other axes' faces get it
 // scaled by |n_k| / |n_dom| (the patch's projected areas), in write_side.
 float pixel_coverage() {
-  vec2 poly[8], next[8];
-  poly[0] = gs_tri[0];
-  poly[1] = gs_tri[1];
-  poly[2] = gs_tri[2];
-  int count = 3;
   vec2 lo = floor(gl_FragCoord.xy), hi = lo + 1.0;
+  vec2 a = gs_tri[0], b = gs_tri[1], c = gs_tri[2];
+  // Fast paths: a triangle inside the pixel (most triangles of a dense mesh) covers its own area;
+  // a pixel inside the triangle (most pixels of a large one) is covered whole.
+  vec2 tmin = min(a, min(b, c)), tmax = max(a, max(b, c));
+  float twice_area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+  if (all(greaterThanEqual(tmin, lo)) && all(lessThanEqual(tmax, hi))) return min(0.5 * abs(twice_area), 1.0);
+  float sgn = twice_area >= 0.0 ? 1.0 : -1.0;
+  bool whole = true;
+  for (int k = 0; k < 4 && whole; ++k) {
+    vec2 q = vec2((k & 1) == 0 ? lo.x : hi.x, (k & 2) == 0 ? lo.y : hi.y);
+    whole = sgn * ((b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x)) >= 0.0 &&
+            sgn * ((c.x - b.x) * (q.y - b.y) - (c.y - b.y) * (q.x - b.x)) >= 0.0 &&
+            sgn * ((a.x - c.x) * (q.y - c.y) - (a.y - c.y) * (q.x - c.x)) >= 0.0;
+  }
+  if (whole) return 1.0;
+  vec2 poly[8], next[8];
+  poly[0] = a;
+  poly[1] = b;
+  poly[2] = c;
+  int count = 3;
   for (int plane = 0; plane < 4; ++plane) {
     int axis = plane & 1;
     float bound = plane < 2 ? lo[axis] : hi[axis];

@@ -37,14 +37,17 @@ std::map<std::string, std::string> Renderer::info() const {
     return std::string(s ? reinterpret_cast<const char*>(s) : "");
   };
   GLint max3d = 0, max2d = 0;
+  GLint64 max_ssbo = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max2d);
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_ssbo);
   return {{"vendor", str(GL_VENDOR)},
           {"renderer", str(GL_RENDERER)},
           {"version", str(GL_VERSION)},
           {"glsl", str(GL_SHADING_LANGUAGE_VERSION)},
           {"max_3d_texture_size", std::to_string(max3d)},
           {"max_texture_size", std::to_string(max2d)},
+          {"max_storage_block_size", std::to_string(max_ssbo)},
           {"conservative_raster",
            (epoxy_has_gl_extension("GL_NV_conservative_raster") ||
             epoxy_has_gl_extension("GL_INTEL_conservative_rasterization"))
@@ -162,13 +165,14 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   // The frame (spec Figure 5.2): shadow -> voxelize -> fix-up -> mips -> bounce -> geometry ->
   // deferred -> debug views. Each step runs only when what it depends on changed.
   timed("shadow", [&] { result.shadows_drawn = shadow_pass_.execute(gpu_scene_, settings, scene_key); });
-  VoxelWork voxel_work = voxels_.prepare(gpu_scene_, settings, scene_key,
+  Settings voxel_settings = settings;  // what the GPU can do of it (VoxelGi::prepare)
+  VoxelWork voxel_work = voxels_.prepare(gpu_scene_, voxel_settings, scene_key,
                                          glm::clamp(scene.world_color, 0.0f, 65504.0f),
                                          voxelize_pass_.hardware_conservative());
   VoxelGrids& grids = voxels_.grids();
   if (voxel_work.voxelize) {
-    timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, settings); });
-    timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, settings); });
+    timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
+    timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, voxel_settings); });
     timed("voxel_mips", [&] {
       if (grids.needs.radiance) mip_pass_.execute(grids.radiance[voxel_work.target].get(), false, grids.layout, voxels_.uniforms());
       if (grids.needs.opacity) mip_pass_.execute(grids.opacity.get(), true, grids.layout, voxels_.uniforms());

@@ -81,7 +81,7 @@ VoxelGi::VoxelGi() : trace_sampler_(make_sampler()) {
     glSamplerParameteri(trace_sampler_.get(), w, GL_CLAMP_TO_EDGE);
 }
 
-VoxelWork VoxelGi::prepare(const GpuScene& scene, const Settings& s, uint64_t scene_key,
+VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
                            const glm::vec3& world_color, bool hw_conservative) {
   VoxelWork work;
   VoxelNeeds n = VoxelNeeds::of(s);
@@ -102,6 +102,20 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, const Settings& s, uint64_t sc
   if (s.raster_mode == RasterMode::Hardware && !hw_conservative) {
     if (!warning_.empty()) warning_ += "; ";
     warning_ += "hardware conservative rasterization is not available here: using software";
+  }
+  if (s.emittance_mode == EmittanceMode::Hdr && n.radiance) {
+    // HDR's fixed-point sums are one storage buffer, 28 B per voxel face; past the GPU's limit
+    // (128 MiB on llvmpipe: a 128^3 grid) shaders cannot address it (llvmpipe crashed at 256^3).
+    GLint64 max_block = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
+    double bytes = 6.0 * g.dims.x * g.dims.y * g.dims.z * VCT_HDR_WORDS * 4.0;
+    if (max_block > 0 && bytes > static_cast<double>(max_block)) {
+      s.emittance_mode = EmittanceMode::Chdr;
+      if (!warning_.empty()) warning_ += "; ";
+      warning_ += "HDR emittance needs " + std::to_string(static_cast<long long>(bytes / 1048576.0)) +
+                  " MiB in one storage buffer at this voxel resolution, more than this GPU allows (" +
+                  std::to_string(static_cast<long long>(max_block / 1048576)) + " MiB): using CHDR";
+    }
   }
   int generation = grids_.generation;
   std::string oom = allocate_with_fallback(grids_, g, lo, hi, max3d, s, n);

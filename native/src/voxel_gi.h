@@ -54,7 +54,9 @@ class VoxelGi {
   // the grid when GPU memory runs out), uploads the voxel UBO and says whether the voxel data
   // must be rebuilt: it depends on the geometry and materials (scene_key), every light, the grid,
   // the world colour (sky light in bounces) and the voxel settings.
-  VoxelWork prepare(const GpuScene& scene, const Settings& s, uint64_t scene_key,
+  // `s` may be changed where the GPU cannot do what it asks (HDR sums larger than one storage
+  // buffer may be: CHDR instead); the voxel stages run with it, and warning() says so.
+  VoxelWork prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
                     const glm::vec3& world_color, bool hw_conservative);
   void voxelized(const VoxelWork& work);
   int bounce_passes_now(const VoxelWork& work) const;

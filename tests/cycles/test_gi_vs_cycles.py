@@ -15,11 +15,11 @@ is a strict xfail.  Measured 2026-12-15 (2-core AMD EPYC, Mesa 22.3.6 llvmpipe; 
 the energy-consistent tracer, docs/accuracy.md):
                               relMSE          SSIM            mean VCT/Cycles
   cornell_spot  default       0.185 -> 0.031  0.663 -> 0.929  0.556 -> 0.893
-                final         0.093 -> 0.018  0.852 -> 0.956  0.694 -> 0.988
+                final         0.093 -> 0.018  0.852 -> 0.958  0.694 -> 0.989
   cornell_area  default       0.140 -> 0.035  0.791 -> 0.937  0.602 -> 0.862
-                final         0.074 -> 0.019  0.904 -> 0.957  0.714 -> 0.945
+                final         0.074 -> 0.019  0.904 -> 0.959  0.714 -> 0.946
   atrium        default       0.102 -> 0.052  0.860 -> 0.911  0.793 -> 0.944
-                final         0.060 -> 0.047  0.911 -> 0.918  0.930 -> 0.929
+                final         0.060 -> 0.051  0.911 -> 0.914  0.930 -> 0.931
 ("default" changed too: 1 bounce LDR -> 2 bounces CHDR, the add-on's new defaults.)
 
 The whole module takes ~30 s on the 2-core CI machine (building + exporting the three scenes
@@ -52,9 +52,10 @@ TARGETS = {
 }
 # Not met yet (measured 2026-12-15, llvmpipe). The atrium's Final sits at the floor of its
 # direct light (sun relMSE 0.034 against Cycles direct-only, docs/cycles-comparison.md: light
-# leaks along concave seams); 128 voxels reach 0.039 / SSIM 0.928. Strict: the test turns red
+# leaks along concave seams); 128 voxels reach 0.039 / SSIM 0.928, but not within the 10 s
+# still at 1280 x 720. Strict: the test turns red
 # when the target is reached, so that the mark is removed.
-NOT_MET = {('atrium', 'final'): 'relMSE 0.047, SSIM 0.918 (targets 0.04, 0.93)'}
+NOT_MET = {('atrium', 'final'): 'relMSE 0.051, SSIM 0.914 (targets 0.04, 0.93)'}
 
 
 def _target_cases():

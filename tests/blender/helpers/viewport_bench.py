@@ -3,8 +3,8 @@
     xvfb-run -s "-screen 0 1280x720x24" vct-blender --factory-startup ATRIUM.blend \
         --python viewport_bench.py
 
-Preview preset, 64-voxel longest axis, resolution scale chosen so that the image is 640 pixels
-wide. Prints 'VCT_BENCH {json}': orbit frame times (view_draw through wm.redraw_timer, which
+Preview preset (VCT_BENCH_PRESET=DRAFT|PREVIEW|FINAL for another), resolution scale chosen so
+that the image is 640 pixels wide. Prints 'VCT_BENCH {json}': orbit frame times (view_draw through wm.redraw_timer, which
 draws synchronously), latency from a light colour change to the updated frame (through the event
 loop: view_update + voxelization + render), and EEVEE's viewport frame time on the same view.
 """
@@ -38,8 +38,7 @@ def draw_times(window, area, region, rv3d, frames, rotate=True):
 def bench():
     scene = bpy.context.scene
     scene.render.engine = 'VCT'
-    bpy.ops.vct.apply_preset(preset='PREVIEW')
-    scene.vct.voxel_resolution = 64
+    bpy.ops.vct.apply_preset(preset=__import__('os').environ.get('VCT_BENCH_PRESET', 'PREVIEW'))
     window, area, region = view3d()
     space = area.spaces.active
     space.overlay.show_overlays = False
