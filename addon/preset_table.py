@@ -8,8 +8,12 @@ scenes. VIEWPORT entries only concern the interactive viewport.
 """
 
 PRESETS = {
-    'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=2, emittance_mode='chdr',
-                  gi_subsample=2),
+    # The interactive one: in the viewport every orbit frame is the gather (atrium, 640 x 360,
+    # llvmpipe: 9 cones 470 ms a frame, 5 cones 423 ms, 5 cones without the specular cone less
+    # again); 5 cones, no specular cone and hardware PCF shadows (not PCSS's 32 taps per light
+    # and pixel) make it the fastest, at a cost in accuracy
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+                  indirect_specular=False, gi_subsample=2, shadow_filter='pcf', shadow_map_size=512),
     # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
     # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9)
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
@@ -27,7 +31,7 @@ VIEWPORT = {
 }
 
 DESCRIPTIONS = {
-    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 9 diffuse cones, 2 bounces",
+    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces, no specular cones",
     'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces, long steps",
     'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 3 bounces, HDR emittance",
 }
