@@ -13,16 +13,22 @@ PRESETS = {
     # again); 5 cones, no specular cone and hardware PCF shadows (not PCSS's 32 taps per light
     # and pixel) make it the fastest, at a cost in accuracy
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
-                  indirect_specular=False, gi_subsample=2, shadow_filter='pcf', shadow_map_size=512),
+                  indirect_specular=False, step_scale=0.5, gi_subsample=2, shadow_filter='pcf',
+                  shadow_map_size=512),
     # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
     # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9)
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
-                    step_scale=1.0, gi_subsample=2),
+                    indirect_specular=True, step_scale=1.0, gi_subsample=2, shadow_filter='pcss',
+                    shadow_map_size=1024),
     # gather sub-sampled: at 1280 x 720 the full-rate 16-cone gather alone took 9.2 s of the
     # 11.9 s still on llvmpipe (target 10 s); relMSE moved by -0.0004 / -0.0005 / +0.004
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=3, emittance_mode='hdr',
-                  step_scale=0.5, gi_subsample=2),
+                  indirect_specular=True, step_scale=0.5, gi_subsample=2, shadow_filter='pcss',
+                  shadow_map_size=1024),
 }
+# Every preset sets the same settings, so that switching presets leaves nothing of the last one
+# (tests/module/test_preset_table.py); shadow_filter / shadow_map_size / indirect_specular /
+# step_scale of Preview and Final are the renderer's defaults, as measured.
 
 VIEWPORT = {
     'DRAFT': dict(resolution_scale=0.25, progressive=True),

@@ -148,6 +148,14 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     dist += seg;
   }
   r.escaped = dist >= exit_dist && exit_dist <= max_dist;
+  if (dist < end && r.opacity > 0.0) {
+    // Out of steps (512) with the grid and the distance not yet crossed: as at the threshold,
+    // the unseen rest is assumed to look like what was seen.
+    float rest = 1.0 - r.opacity;
+    r.radiance *= 1.0 / r.opacity;
+    r.occlusion += rest / (1.0 + dist / ao_range);
+    r.opacity = 1.0;
+  }
   return r;
 }
 

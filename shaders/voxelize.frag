@@ -16,6 +16,8 @@ flat in vec4 gs_aabb;
 flat in int gs_axis;
 flat in vec2 gs_depth_range;
 flat in vec2 gs_tri[3];
+flat in vec3 gs_face_normal;
+flat in float gs_depth_slope;
 
 layout(binding = VCT_TEX_BASE_COLOR) uniform sampler2D base_color_tex;
 layout(location = 0) uniform uint material_index;
@@ -134,7 +136,8 @@ float pixel_coverage() {
 // along the dominant axis that this fragment's patch covers.
 void write_side(ivec3 v, vec3 n, float coverage, vec3 radiance, vec3 albedo, int flags) {
   ivec3 faces = voxel_faces_of_normal(n);
-  vec3 a = abs(n);
+  // projected areas from the triangle's own plane (the shading normal may lean elsewhere)
+  vec3 a = abs(gs_face_normal);
   float dominant = max(a[gs_axis], 1e-6);
   for (int k = 0; k < 3; ++k) {
     if (faces[k] < 0) continue;
@@ -185,7 +188,7 @@ void main() {
   // three at 45 degrees), not only the one at the pixel centre's depth: one voxel per fragment
   // leaves diagonal staircases that cones slip through.
   vec3 view_pos = gs_axis == 0 ? gs_grid.yzx : (gs_axis == 1 ? gs_grid.zxy : gs_grid.xyz);
-  float half_range = 0.5 * (abs(dFdx(view_pos.z)) + abs(dFdy(view_pos.z)));
+  float half_range = gs_depth_slope;
   float z_lo = clamp(view_pos.z - half_range, gs_depth_range.x, gs_depth_range.y);
   float z_hi = clamp(view_pos.z + half_range, gs_depth_range.x, gs_depth_range.y);
   int k_lo = int(floor(min(z_lo, view_pos.z))), k_hi = int(floor(max(z_hi, view_pos.z)));
@@ -214,10 +217,10 @@ void main() {
   for (int k = k_lo; k <= k_hi; ++k) {
     vec3 cell = vec3(floor(view_pos.xy), float(k));
     ivec3 v = ivec3(gs_axis == 0 ? cell.zxy : (gs_axis == 1 ? cell.yzx : cell.xyz));
-    // geometry on the grid's upper border (it has no margin) belongs to the border voxels
-    ivec3 border = ivec3(greaterThanEqual(v, voxel.dims.xyz)) & ivec3(lessThanEqual(gs_grid, vec3(voxel.dims.xyz) + 1e-3));
-    v -= border;
-    if (any(lessThan(v, ivec3(0))) || any(greaterThanEqual(v, voxel.dims.xyz))) continue;
+    // geometry on the grid's border (the longest axis has no margin) belongs to the border
+    // voxels, on either side; what lies farther out (conservative expansion) is dropped
+    if (any(lessThan(gs_grid, vec3(-1e-3))) || any(greaterThan(gs_grid, vec3(voxel.dims.xyz) + 1e-3))) continue;
+    v = clamp(v, ivec3(0), voxel.dims.xyz - 1);
     float share = z1 - z0 > 1e-4 ? (min(z1, float(k + 1)) - max(z0, float(k))) / (z1 - z0) : 1.0;
     if (share <= 0.0) continue;
     write_side(v, n, coverage * share, radiance, albedo, flags);

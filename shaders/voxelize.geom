@@ -19,6 +19,8 @@ flat out vec4 gs_aabb;   // NDC bounding box (xy min, zw max) for conservative c
 flat out int gs_axis;
 flat out vec2 gs_depth_range;  // the triangle's extent along the dominant axis (voxels)
 flat out vec2 gs_tri[3];       // the (unexpanded) triangle in viewport pixels, for its coverage
+flat out vec3 gs_face_normal;  // the triangle's geometric normal (unit), for its projected areas
+flat out float gs_depth_slope; // half the depth (voxels) the triangle spans across one pixel
 
 // Swizzles grid coordinates so that the dominant axis becomes depth.
 vec3 to_view(vec3 g, int axis) {
@@ -44,6 +46,13 @@ void main() {
   vec2 half_pixel = 1.0 / vdims.xy;  // NDC spans 2 across the viewport
   vec3 zs = vec3(p[0].z, p[1].z, p[2].z) * vdims.z;
   vec2 depth_range = vec2(min(zs.x, min(zs.y, zs.z)), max(zs.x, max(zs.y, zs.z)));
+  // Depth plane in voxel units per pixel, from the triangle itself (not dFdx after a discard).
+  vec3 pv[3];
+  for (int i = 0; i < 3; ++i) pv[i] = vec3((p[i].xy + 1.0) * 0.5 * vdims.xy, zs[i]);
+  vec3 pn = cross(pv[1] - pv[0], pv[2] - pv[0]);
+  vec2 slope = abs(pn.z) > 1e-20 ? abs(pn.xy / pn.z) : vec2(1.0);
+  float depth_slope = 0.5 * min(slope.x + slope.y, 2.0);
+  vec3 face_unit = face_n / length(face_n);
   vec4 aabb = vec4(min(p[0].xy, min(p[1].xy, p[2].xy)) - half_pixel,
                    max(p[0].xy, max(p[1].xy, p[2].xy)) + half_pixel);
   vec3 q[3] = p;
@@ -78,6 +87,8 @@ void main() {
     gs_aabb = aabb;
     gs_axis = axis;
     gs_depth_range = depth_range;
+    gs_face_normal = face_unit;
+    gs_depth_slope = depth_slope;
     for (int j = 0; j < 3; ++j) gs_tri[j] = (p[j].xy + 1.0) * 0.5 * vdims.xy;
     gl_ViewportIndex = axis;
     gl_Position = vec4(q[i].xy, q[i].z, 1.0);

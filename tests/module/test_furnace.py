@@ -69,6 +69,19 @@ def test_closed_furnace_gathers_the_walls_radiance(renderer, res, cones, bias, s
     assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
 
 
+@pytest.mark.parametrize("cones,bias,step", [(1, 0.0, 0.5), (5, 0.0, 1.0), (9, -1.0, 0.5), (9, 1.0, 0.25),
+                                             (16, 0.0, 0.5)])
+def test_closed_furnace_without_the_threshold_fill(renderer, cones, bias, step):
+    """Opacity threshold 1: no trace stops early and is filled with what it saw, so only the
+    accumulated absorption (segments, mips, extinction) brings the gather to L."""
+    st = settings(voxel_resolution=64, diffuse_cones=cones, mip_bias=bias, step_scale=step,
+                  opacity_threshold=1.0, emittance_mode="hdr", bounces=1, indirect_specular=False)
+    renderer.render(closed_box(), st, 8, 8)
+    points, normals = interior_probes(renderer.voxel_grid()["voxel_size"])
+    ratio = renderer.gather_diffuse(points, normals)[:, :3] / L
+    assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
+
+
 @pytest.mark.parametrize("mode", ["ldr", "chdr", "hdr"])
 def test_closed_furnace_in_every_emittance_mode(renderer, mode):
     st = settings(voxel_resolution=32, diffuse_cones=9, emittance_mode=mode, bounces=1,
