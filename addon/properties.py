@@ -107,7 +107,8 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
     )
     voxel_resolution: IntProperty(
         name="Voxel Resolution",
-        description="Voxels along the grid's longest axis",
+        description="Voxels along the grid's longest axis (a power of two: other values are rounded "
+                    "down, with a warning)",
         default=64, min=16, max=512, soft_max=256,
     )
     grid_override: BoolProperty(

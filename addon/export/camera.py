@@ -28,34 +28,56 @@ def resolution(render):
     return max(1, render.resolution_x * pct // 100), max(1, render.resolution_y * pct // 100)
 
 
-def view_matrix(matrix_world):
+class BadCamera(ValueError):
+    """The scene camera cannot be rendered from (the message says why, for the user)."""
+
+
+# Blender's camera parameters for an object that is not a camera (BKE_camera_params_init):
+# calc_matrix_camera gives a 50 mm lens on a 36 mm sensor; the clip range is 0.1-100 m.
+DEFAULT_CLIP = (0.1, 100.0)
+
+
+def view_matrix(matrix_world, name="camera"):
     """World -> camera matrix. Blender renders through the camera's matrix with its scale
-    removed (each axis normalised), so a scaled camera object does not distort the view."""
+    removed (each axis normalised), so a scaled camera object does not distort the view. A
+    camera scaled to zero (or with a non-finite transform) has no view: BadCamera."""
     m = np.array(matrix_world, dtype=np.float64).reshape(4, 4)
     lengths = np.linalg.norm(m[:3, :3], axis=0)
-    m[:3, :3] /= np.where(lengths > 0.0, lengths, 1.0)
-    return np.linalg.inv(m)
+    if not np.isfinite(m).all() or not (lengths > 1e-12).all():
+        raise BadCamera("the scene camera '%s' is scaled to zero (or its transform is not finite): "
+                        "it has no view to render" % name)
+    m[:3, :3] /= lengths
+    inv = np.linalg.inv(m)
+    if not np.isfinite(inv).all():
+        raise BadCamera("the scene camera '%s' has a degenerate transform: it has no view to render" % name)
+    return inv
 
 
 def export_camera(camera_object, depsgraph, render):
     """(CameraDesc, problems) of an evaluated camera object for the render settings ``render``."""
     problems = []
-    cam = camera_object.data
+    # Blender lets any object be the scene camera; like Cycles, render through its transform
+    # with the default lens, and say so.
+    cam = camera_object.data if camera_object.type == 'CAMERA' else None
+    if cam is None:
+        problems.append("the scene camera is a %s object, not a camera: rendered through its transform "
+                        "with Blender's default lens (50 mm, clip 0.1-100 m)" % camera_object.type)
     width, height = resolution(render)
     # calc_matrix_camera applies sensor fit, shift, pixel aspect and the orthographic scale.
     projection = camera_object.calc_matrix_camera(
         depsgraph, x=width, y=height,
         scale_x=render.pixel_aspect_x, scale_y=render.pixel_aspect_y)
-    ortho = cam.type == 'ORTHO'
-    if cam.type == 'PANO':
+    ortho = cam is not None and cam.type == 'ORTHO'
+    if cam is not None and cam.type == 'PANO':
         problems.append("panoramic cameras are not supported: rendered as perspective")
-    if cam.dof.use_dof:
+    if cam is not None and cam.dof.use_dof:
         problems.append("depth of field is not supported")
+    near, far = (float(cam.clip_start), float(cam.clip_end)) if cam is not None else DEFAULT_CLIP
     desc = CameraDesc(
-        view=view_matrix(camera_object.matrix_world),
+        view=view_matrix(camera_object.matrix_world, camera_object.name),
         projection=np.array(projection, dtype=np.float64),
-        near=float(cam.clip_start),
-        far=float(cam.clip_end),
+        near=near,
+        far=far,
         ortho=ortho,
     )
     return desc, problems

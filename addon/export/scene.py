@@ -75,7 +75,10 @@ def export_scene(depsgraph, check_break=None):
     if camera_object is None:
         raise NoCamera("the scene has no camera")
     camera_object = camera_object.evaluated_get(depsgraph)
-    cam, problems = camera_export.export_camera(camera_object, depsgraph, scene.render)
+    try:
+        cam, problems = camera_export.export_camera(camera_object, depsgraph, scene.render)
+    except camera_export.BadCamera as ex:
+        raise NoCamera(str(ex)) from None
     for p in problems:
         issues.add("camera", camera_object.name, p)
     width, height = camera_export.resolution(scene.render)

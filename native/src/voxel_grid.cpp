@@ -46,9 +46,18 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
     }
     res /= 2;
   }
-  if (res != floor_pow2(std::clamp(resolution, 1, 1 << 14)) && warning)
-    *warning = "voxel grid of " + std::to_string(resolution) + " does not fit this GPU (3D textures up to " +
-               std::to_string(max_texture_size) + "); using " + std::to_string(res);
+  const int wanted = floor_pow2(std::clamp(resolution, 1, 1 << 14));
+  if (warning) {
+    std::string w;
+    if (wanted != resolution)  // the grid's axes are powers of two (its mips halve them)
+      w = "voxel resolution " + std::to_string(resolution) + " is rounded down to " +
+          std::to_string(wanted) + " (voxel grids are powers of two)";
+    if (res != wanted)
+      w += std::string(w.empty() ? "" : "; ") + "a voxel grid of " + std::to_string(wanted) +
+           " needs a 3D texture " + std::to_string(6 * wanted) + " texels wide (six faces side by side), " +
+           "this GPU allows " + std::to_string(max_texture_size) + ": using " + std::to_string(res);
+    *warning = w;
+  }
   glm::vec3 centre = 0.5f * (lo + hi);
   g.origin = centre - 0.5f * glm::vec3(g.dims) * g.voxel_size;
   int shortest = std::min(g.dims.x, std::min(g.dims.y, g.dims.z));

@@ -134,3 +134,26 @@ def test_unusable_egl_device_is_reported(tmp_path):
     run.assert_no_crash()
     errors = report_lines(run, "Error")
     assert errors and "OpenGL context" in errors[0], run.output
+
+
+@requires_blender
+@requires_native
+@pytest.mark.parametrize("kind,what", [("mesh_camera", "MESH"), ("empty_camera", "EMPTY")])
+def test_an_object_that_is_not_a_camera_renders_with_the_default_lens(tmp_path, kind, what):
+    """Blender lets any object be the scene camera; Cycles renders through its transform."""
+    run, path = render(tmp_path, make_scene(tmp_path, kind))
+    run.assert_clean()
+    warnings = report_lines(run, "Warning")
+    assert any(("is a %s object, not a camera" % what) in w for w in warnings), run.output
+    info, = image_info([path])
+    assert info["nan"] == 0 and info["inf"] == 0 and info["max_rgb"] > 0.05, info
+
+
+@requires_blender
+@requires_native
+def test_camera_scaled_to_zero_is_reported_not_a_traceback(tmp_path):
+    run, _path = render(tmp_path, make_scene(tmp_path, "zero_scale_camera"))
+    run.assert_no_crash()
+    assert "Traceback" not in run.output, run.output
+    errors = report_lines(run, "Error")
+    assert any("scaled to zero" in e for e in errors), run.output

@@ -222,6 +222,19 @@ TEST(VoxelGrid, TooLargeForTheGpuIsReducedWithAWarning) {
   EXPECT_LE(6 * g.dims.x, 2048);
   EXPECT_EQ(g.dims.x, 256);
   EXPECT_NE(warn.find("using 256"), std::string::npos) << warn;
+  // names the limit that was hit: six faces of 512 side by side, not the grid's own size
+  EXPECT_NE(warn.find("3072 texels wide"), std::string::npos) << warn;
+  EXPECT_NE(warn.find("allows 2048"), std::string::npos) << warn;
+}
+
+TEST(VoxelGrid, ResolutionThatIsNotAPowerOfTwoIsRoundedWithAWarning) {
+  std::string warn;
+  VoxelGridLayout g = fit_voxel_grid(glm::vec3(0), glm::vec3(1), 200, 16384, &warn);
+  EXPECT_EQ(g.dims.x, 128);
+  EXPECT_NE(warn.find("200 is rounded down to 128"), std::string::npos) << warn;
+  warn.clear();
+  fit_voxel_grid(glm::vec3(0), glm::vec3(1), 128, 16384, &warn);
+  EXPECT_TRUE(warn.empty()) << warn;
 }
 
 TEST(VoxelGrid, ScaleInvariant) {

@@ -92,8 +92,32 @@ def no_camera(scene):
     bpy.data.objects.remove(bpy.data.objects["Camera"])
 
 
+def mesh_camera(scene):
+    """The cube itself is the scene camera (Blender allows any object)."""
+    small(scene)
+    cube = bpy.data.objects["Cube"]
+    cube.location = (0.0, -6.0, 1.0)
+    cube.rotation_euler = (1.4, 0.0, 0.0)
+    bpy.ops.mesh.primitive_plane_add(size=4.0, location=(0.0, 0.0, 0.0))
+    scene.camera = cube
+
+
+def empty_camera(scene):
+    small(scene)
+    empty = bpy.data.objects.new("Viewpoint", None)
+    scene.collection.objects.link(empty)
+    empty.matrix_world = bpy.data.objects["Camera"].matrix_world.copy()
+    scene.camera = empty
+
+
+def zero_scale_camera(scene):
+    small(scene)
+    bpy.data.objects["Camera"].scale = (0.0, 0.0, 0.0)
+
+
 KINDS = {"showcase": showcase, "nan_vertex": nan_vertex, "unsupported": unsupported,
-         "no_camera": no_camera}
+         "no_camera": no_camera, "mesh_camera": mesh_camera, "empty_camera": empty_camera,
+         "zero_scale_camera": zero_scale_camera}
 
 kind, out = sys.argv[sys.argv.index("--") + 1:][:2]
 bpy.ops.wm.read_homefile(use_factory_startup=True)
