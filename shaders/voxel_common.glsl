@@ -111,15 +111,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float exit_dist = voxel_grid_exit(origin, dir);
   float end = min(exit_dist, max_dist);
   float dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
-  for (int i = 0; i < 512 && dist < end; ++i) {
-    if (r.opacity >= voxel.trace.y) {
-      // Stopped early: the unseen rest is assumed to look like what was seen.
-      float rest = 1.0 - r.opacity;
-      r.radiance *= 1.0 / r.opacity;
-      r.occlusion += rest / (1.0 + dist / ao_range);
-      r.opacity = 1.0;
-      return r;
-    }
+  for (int i = 0; i < 512 && dist < end && r.opacity < voxel.trace.y; ++i) {
     float seg = min(max(dist * cone_ratio, v) * voxel.trace.x, end - dist);
     float mid = dist + 0.5 * seg;
     float diameter = max(mid * cone_ratio, v);
@@ -149,8 +141,8 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   }
   r.escaped = dist >= exit_dist && exit_dist <= max_dist;
   if (dist < end && r.opacity > 0.0) {
-    // Out of steps (512) with the grid and the distance not yet crossed: as at the threshold,
-    // the unseen rest is assumed to look like what was seen.
+    // Stopped before the grid's border and max_dist (opacity threshold, or out of steps): the
+    // unseen rest is assumed to look like what was seen.
     float rest = 1.0 - r.opacity;
     r.radiance *= 1.0 / r.opacity;
     r.occlusion += rest / (1.0 + dist / ao_range);

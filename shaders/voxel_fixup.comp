@@ -29,13 +29,10 @@ void main() {
   if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
   // Opacity from the summed coverage of the surfaces in the face, in extinction form.
   float coverage = min(float(imageLoad(coverage_img, tc).r) / VCT_COVERAGE_ONE, 1.0);
-#ifdef VCT_FIXUP_OPACITY
+  vec4 value;  // (radiance, 1) where a surface was voxelized, else 0
+#if defined(VCT_FIXUP_OPACITY)
   imageStore(opacity_img, tc, vec4(voxel_to_extinction(vec4(0.0, 0.0, 0.0, coverage)).a));
   return;
-#else
-  vec4 value;
-#endif
-#if defined(VCT_FIXUP_OPACITY)
 #elif defined(VCT_FIXUP_LDR)
   uint p = imageLoad(packed_img, tc).r;
   value = (p >> 24u) > 0u ? vec4(vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0, 1.0) : vec4(0.0);

@@ -188,11 +188,11 @@ void main() {
   // three at 45 degrees), not only the one at the pixel centre's depth: one voxel per fragment
   // leaves diagonal staircases that cones slip through.
   vec3 view_pos = gs_axis == 0 ? gs_grid.yzx : (gs_axis == 1 ? gs_grid.zxy : gs_grid.xyz);
-  float half_range = gs_depth_slope;
-  float z_lo = clamp(view_pos.z - half_range, gs_depth_range.x, gs_depth_range.y);
-  float z_hi = clamp(view_pos.z + half_range, gs_depth_range.x, gs_depth_range.y);
-  int k_lo = int(floor(min(z_lo, view_pos.z))), k_hi = int(floor(max(z_hi, view_pos.z)));
-  k_hi = min(k_hi, k_lo + 2);
+  // (the pixel centre's own depth always counts: conservative expansion may put it outside
+  // the triangle's depth range)
+  float z0 = min(clamp(view_pos.z - gs_depth_slope, gs_depth_range.x, gs_depth_range.y), view_pos.z);
+  float z1 = max(clamp(view_pos.z + gs_depth_slope, gs_depth_range.x, gs_depth_range.y), view_pos.z);
+  int k_lo = int(floor(z0)), k_hi = min(int(floor(z1)), k_lo + 2);
   float coverage = pixel_coverage();
   if (coverage <= 0.0) return;
 
@@ -213,7 +213,6 @@ void main() {
   // are two-sided) puts a face looking back at every surface's own cones into the coarse voxels
   // that hold the surface: AO next to a floor fell from 1.0 to 0.08 (docs/gi.md).
   // The pixel's patch is shared among the voxels of its depth range, by the depth each holds.
-  float z0 = min(z_lo, view_pos.z), z1 = max(z_hi, view_pos.z);
   for (int k = k_lo; k <= k_hi; ++k) {
     vec3 cell = vec3(floor(view_pos.xy), float(k));
     ivec3 v = ivec3(gs_axis == 0 ? cell.zxy : (gs_axis == 1 ? cell.yzx : cell.xyz));

@@ -74,12 +74,7 @@ void BounceSchedule::frame_done() {
 
 // ---- VoxelGi ----
 
-VoxelGi::VoxelGi() : trace_sampler_(make_sampler()) {
-  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-  glSamplerParameteri(trace_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-    glSamplerParameteri(trace_sampler_.get(), w, GL_CLAMP_TO_EDGE);
-}
+VoxelGi::VoxelGi() : trace_sampler_(make_voxel_trace_sampler()) {}
 
 VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
                            const glm::vec3& world_color, bool hw_conservative) {

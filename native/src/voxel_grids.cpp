@@ -140,6 +140,15 @@ std::string allocate_with_fallback(VoxelGrids& grids, VoxelGridLayout g, const g
   }
 }
 
+GlSampler make_voxel_trace_sampler() {
+  GlSampler s = make_sampler();
+  glSamplerParameteri(s.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  glSamplerParameteri(s.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+    glSamplerParameteri(s.get(), w, GL_CLAMP_TO_EDGE);
+  return s;
+}
+
 VoxelUniformBuffer::VoxelUniformBuffer() : ubo_(make_buffer(sizeof(interop::VoxelUniforms), nullptr)) {}
 
 void VoxelUniformBuffer::set(const Settings& s, const VoxelGrids& grids, bool hw_conservative) {

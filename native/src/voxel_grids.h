@@ -68,6 +68,9 @@ class VoxelUniformBuffer {
   interop::VoxelUniforms u_{};
 };
 
+// The sampler cones read the grids with: trilinear within a mip, clamped to the grid's edge.
+GlSampler make_voxel_trace_sampler();
+
 // Halves the grid until it fits in GPU memory; returns the warning (empty when it fit at once).
 std::string allocate_with_fallback(VoxelGrids& grids, VoxelGridLayout layout, const glm::vec3& lo,
                                    const glm::vec3& hi, int max_texture_size, const Settings& s,

@@ -20,15 +20,6 @@ GLuint ComputePrograms::get(const std::string& file, const std::string& defines)
   return it->second.get();
 }
 
-GlSampler make_voxel_trace_sampler() {
-  GlSampler s = make_sampler();
-  glSamplerParameteri(s.get(), GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
-  glSamplerParameteri(s.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
-  for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-    glSamplerParameteri(s.get(), w, GL_CLAMP_TO_EDGE);
-  return s;
-}
-
 VoxelizePass::VoxelizePass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
                                       {GL_GEOMETRY_SHADER, "voxelize.geom"},

@@ -64,14 +64,10 @@ class VoxelBouncePass {
  public:
   explicit VoxelBouncePass(ComputePrograms& programs);
   void execute(const VoxelGrids& grids, int from, int to);
-  GLuint trace_sampler() const { return trace_sampler_.get(); }
 
  private:
   ComputePrograms& programs_;
   GlSampler trace_sampler_;
 };
-
-// The sampler cones read the grids with: trilinear within a mip, clamped to the grid's edge.
-GlSampler make_voxel_trace_sampler();
 
 }  // namespace vct

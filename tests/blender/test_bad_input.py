@@ -62,42 +62,46 @@ def test_scene_without_camera_does_not_crash(tmp_path):
     assert not os.path.exists(path)
 
 
-@requires_blender
-def test_missing_native_module_is_reported_with_the_paths_tried(tmp_path):
-    # An add-on copy away from the checkout, so that <repo>/build/python is not found either.
-    scripts = tmp_path / "scripts"
-    shutil.copytree(os.path.join(REPO, "addon"), scripts / "addons" / "vct",
-                    ignore=shutil.ignore_patterns("__pycache__", "native"))
-    missing = tmp_path / "no_native_here"
-    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(missing),
-           "TMPDIR": str(tmp_path)}
-    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "-E", "VCT",
-                       "-o", str(tmp_path / "frame_####"), "-f", "1"],
-                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
-    run.assert_no_crash()  # an engine error makes `blender -b -f` exit with 1
-    errors = report_lines(run, "Error")
-    assert errors and "cannot import the native renderer module" in errors[0], run.output
-    assert str(missing) in run.output
-    assert str(scripts / "addons" / "vct" / "native") in run.output
-
-
-@requires_blender
-def test_broken_native_module_is_reported_with_its_path(tmp_path):
+def render_with_copied_addon(tmp_path, native_files=None, python_expr=None):
+    """Renders with a copy of the add-on away from the checkout (so that <repo>/build/python is
+    not found) whose native/ folder holds `native_files` ({name: bytes}; None: no folder), and
+    VCT_NATIVE_PATH pointing nowhere. Returns (run, addon folder, the VCT_NATIVE_PATH)."""
     scripts = tmp_path / "scripts"
     addon = scripts / "addons" / "vct"
     shutil.copytree(os.path.join(REPO, "addon"), addon,
                     ignore=shutil.ignore_patterns("__pycache__", "native"))
-    (addon / "native").mkdir()
-    suffix = ".cpython-%d%d-x86_64-linux-gnu.so" % (3, 11)
-    broken = addon / "native" / ("vct_native" + suffix)
-    broken.write_bytes(b"\x7fELF truncated")
-    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(tmp_path / "none"),
+    if native_files is not None:
+        (addon / "native").mkdir()
+        for name, data in native_files.items():
+            (addon / "native" / name).write_bytes(data)
+    nowhere = tmp_path / "no_native_here"
+    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(nowhere),
            "TMPDIR": str(tmp_path)}
-    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "--python-expr",
-                       "import importlib.machinery as m; print('VCT_SUFFIX', m.EXTENSION_SUFFIXES[0])",
-                       "-E", "VCT", "-o", str(tmp_path / "frame_####"), "-f", "1"],
-                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
-    run.assert_no_crash()
+    args = ["--addons", "vct", "-b", "--factory-startup"]
+    if python_expr:
+        args += ["--python-expr", python_expr]
+    args += ["-E", "VCT", "-o", str(tmp_path / "frame_####"), "-f", "1"]
+    run = run_blender(args, env=env, wrapper=os.environ.get("BLENDER", "blender"))
+    run.assert_no_crash()  # an engine error makes `blender -b -f` exit with 1
+    return run, addon, nowhere
+
+
+@requires_blender
+def test_missing_native_module_is_reported_with_the_paths_tried(tmp_path):
+    run, addon, missing = render_with_copied_addon(tmp_path)
+    errors = report_lines(run, "Error")
+    assert errors and "cannot import the native renderer module" in errors[0], run.output
+    assert str(missing) in run.output
+    assert str(addon / "native") in run.output
+
+
+@requires_blender
+def test_broken_native_module_is_reported_with_its_path(tmp_path):
+    suffix = ".cpython-%d%d-x86_64-linux-gnu.so" % (3, 11)
+    run, addon, _ = render_with_copied_addon(
+        tmp_path, {"vct_native" + suffix: b"\x7fELF truncated"},
+        "import importlib.machinery as m; print('VCT_SUFFIX', m.EXTENSION_SUFFIXES[0])")
+    broken = addon / "native" / ("vct_native" + suffix)
     if "VCT_SUFFIX " + suffix not in run.output:
         pytest.skip("this Blender's Python is not CPython 3.11 on x86_64")
     errors = report_lines(run, "Error")
@@ -107,20 +111,10 @@ def test_broken_native_module_is_reported_with_its_path(tmp_path):
 
 @requires_blender
 def test_native_module_for_another_python_names_the_mismatch(tmp_path):
-    scripts = tmp_path / "scripts"
-    addon = scripts / "addons" / "vct"
-    shutil.copytree(os.path.join(REPO, "addon"), addon,
-                    ignore=shutil.ignore_patterns("__pycache__", "native"))
-    (addon / "native").mkdir()
     # A module of another CPython (3.13), as a Blender release on another Python would find.
-    (addon / "native" / "vct_native.cpython-313-x86_64-linux-gnu.so").write_bytes(b"\x7fELF")
-    env = {"BLENDER_USER_SCRIPTS": str(scripts), "VCT_NATIVE_PATH": str(tmp_path / "none"),
-           "TMPDIR": str(tmp_path)}
-    run = run_blender(["--addons", "vct", "-b", "--factory-startup", "--python-expr",
-                       "import sys; print('VCT_PY %d.%d.%d' % sys.version_info[:3])",
-                       "-E", "VCT", "-o", str(tmp_path / "frame_####"), "-f", "1"],
-                      env=env, wrapper=os.environ.get("BLENDER", "blender"))
-    run.assert_no_crash()
+    run, _, _ = render_with_copied_addon(
+        tmp_path, {"vct_native.cpython-313-x86_64-linux-gnu.so": b"\x7fELF"},
+        "import sys; print('VCT_PY %d.%d.%d' % sys.version_info[:3])")
     py = next(l.split()[1] for l in run.stdout.splitlines() if l.startswith("VCT_PY "))
     assert "vct_native.cpython-313-x86_64-linux-gnu.so is built for Python 3.13" in run.output, run.output
     assert "this Blender runs Python %s" % py in run.output, run.output

@@ -13,16 +13,23 @@ if str(BUILD_PYTHON) not in sys.path:
 import vct_native as vn  # noqa: E402  (the test command builds the module first)
 
 
-def ortho_top_camera(half_size, height=10.0, center=(0.0, 0.0)):
-    """Orthographic camera at `height` looking down -Z, covering [-half, half]^2 around center."""
+def ortho_camera(view, half_size, near, far):
+    """Orthographic camera with world -> camera matrix `view`, covering [-half, half]^2 across
+    the view, clipping at near / far (OpenGL projection, as Blender gives it)."""
+    proj = np.diag([1.0 / half_size, 1.0 / half_size, -2.0 / (far - near), 1.0])
+    proj[2, 3] = -(far + near) / (far - near)
+    return vn.Camera(np.asarray(view, float), proj, near, far, True)
+
+
+def ortho_top_camera(half_size, height=10.0, center=(0.0, 0.0), near=None, far=None):
+    """Orthographic camera at `height` looking down -Z, covering [-half, half]^2 around center;
+    near / far default to 0.01 and 2 times the height."""
     view = np.eye(4)
     view[0, 3] = -center[0]
     view[1, 3] = -center[1]
     view[2, 3] = -height
-    near, far = 0.01 * height, 2.0 * height
-    proj = np.diag([1.0 / half_size, 1.0 / half_size, -2.0 / (far - near), 1.0])
-    proj[2, 3] = -(far + near) / (far - near)
-    return vn.Camera(view, proj, near, far, True)
+    return ortho_camera(view, half_size, 0.01 * height if near is None else near,
+                        2.0 * height if far is None else far)
 
 
 def quad(scene, corners, normal, material):

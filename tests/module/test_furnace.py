@@ -26,13 +26,7 @@ def closed_box(emission=L, kd=0.0):
     m = s.add_material(vn.Material(kd=(kd,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
     box(s, (-1, -1, -1), (1, 1, 1), m, inward=True)
     s.world_color = (0.0, 0.0, 0.0)
-    # inside, at z = 0.5, looking down at the floor 1.5 m away
-    view = np.eye(4)
-    view[2, 3] = -0.5
-    near, far = 0.01, 3.0
-    proj = np.diag([1 / 0.9, 1 / 0.9, -2.0 / (far - near), 1.0])
-    proj[2, 3] = -(far + near) / (far - near)
-    s.camera = vn.Camera(view, proj, near, far, True)
+    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)  # inside, over the floor 1.5 m below
     return s
 
 

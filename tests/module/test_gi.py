@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import box, ortho_top_camera, pixel_of, plane_scene, quad, settings, vn
+from native_scene import box, ortho_camera, ortho_top_camera, pixel_of, plane_scene, quad, settings, vn
 
 SIZE = 64
 
@@ -24,10 +24,7 @@ def cornell(red=(0.8, 0.05, 0.05), white=0.75, light_intensity=30.0):
                          fov=math.radians(150), cone_cos=math.cos(math.radians(70)), radius=0.05))
     s.world_color = (0.0, 0.0, 0.0)
     view = np.array([[1, 0, 0, 0], [0, 0, 1, -1], [0, -1, 0, -5], [0, 0, 0, 1]], float)  # eye (0,-5,1) looking +y
-    near, far = 0.1, 10.0
-    proj = np.diag([1 / 1.05, 1 / 1.05, -2 / (far - near), 1.0])
-    proj[2, 3] = -(far + near) / (far - near)
-    s.camera = vn.Camera(view, proj, near, far, True)
+    s.camera = ortho_camera(view, 1.05, 0.1, 10.0)
     return s
 
 
