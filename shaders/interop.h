@@ -48,15 +48,15 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_INDIRECT_LO 14       // sub-sampled gather: rgb diffuse, a AO
 #define VCT_TEX_INDIRECT_LO_SPEC 15  // sub-sampled gather: rgb specular
 
-#define VCT_IMG_OPACITY 0
+// (image units 0-7: GL guarantees 8, and NVIDIA exposes 8)
+#define VCT_IMG_COVERAGE 0           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1
 #define VCT_IMG_EMITTANCE 1          // r32ui: LDR moving average (RGBA8 + count) / CHDR max, mip 0
 #define VCT_IMG_NORMAL 2
 #define VCT_IMG_ALBEDO 3
-#define VCT_IMG_MIP_SRC 4
+#define VCT_IMG_SURFACE 4            // r32ui view of RGBA8: mean surface point in the voxel (re-injection)
 #define VCT_IMG_MIP_DST 5
-#define VCT_IMG_OPACITY_DST 6
+#define VCT_IMG_MATERIAL 6           // r32ui: 1 + the material index (re-injection)
 #define VCT_IMG_DIRECT 7
-#define VCT_IMG_COVERAGE 8           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1
 
 // ---- enumerations ----
 #define VCT_SHADOW_NONE 0
@@ -90,6 +90,7 @@ using uvec4 = glm::uvec4;
 #define VCT_GI_RADIANCE 8            // a radiance grid exists (else only opacity)
 #define VCT_GI_NORMALS 16            // voxelization writes normals and albedo (bounces)
 #define VCT_GI_ON 32
+#define VCT_GI_RELIGHT 64            // voxelization keeps what light re-injection needs (surface, material)
 
 // Traced grids store extinction, not coverage (docs/gi.md): alpha = optical depth across one voxel
 // of that level / VCT_SIGMA_MAX, rgb = radiance * alpha. A full voxel (coverage 1) has optical

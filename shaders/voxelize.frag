@@ -8,6 +8,7 @@
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"
+#include "voxel_light.glsl"
 
 in vec3 gs_grid;
 in vec3 gs_normal;
@@ -26,24 +27,20 @@ layout(binding = VCT_IMG_COVERAGE, r32ui) uniform coherent uimage3D coverage_img
 layout(binding = VCT_IMG_EMITTANCE, r32ui) uniform coherent uimage3D emittance_img;
 layout(binding = VCT_IMG_NORMAL, r32ui) uniform coherent uimage3D normal_img;
 layout(binding = VCT_IMG_ALBEDO, r32ui) uniform coherent uimage3D albedo_img;
+layout(binding = VCT_IMG_SURFACE, r32ui) uniform coherent uimage3D surface_img;
+layout(binding = VCT_IMG_MATERIAL, r32ui) uniform coherent uimage3D material_img;
 layout(std430, binding = VCT_SSBO_HDR_SUMS) coherent buffer HdrSums { uint hdr_sums[]; };
-
-uint pack_unorm4x8u(vec4 v) {
-  uvec4 b = uvec4(v);
-  return (b.w << 24u) | (b.z << 16u) | (b.y << 8u) | b.x;
-}
-vec4 unpack_unorm4x8u(uint v) {
-  return vec4(uvec4(v, v >> 8u, v >> 16u, v >> 24u) & 0xFFu);
-}
 
 // Listing 7: moving average (eq. 5.4) of an RGBA8 value through compare-and-swap; alpha counts.
 // (GLSL cannot pass format-qualified images to functions: `target` selects the image.)
 #define VCT_AVG_EMITTANCE 0
 #define VCT_AVG_NORMAL 1
 #define VCT_AVG_ALBEDO 2
+#define VCT_AVG_SURFACE 3
 uint comp_swap(int target, ivec3 tc, uint expected, uint value) {
   if (target == VCT_AVG_EMITTANCE) return imageAtomicCompSwap(emittance_img, tc, expected, value);
   if (target == VCT_AVG_NORMAL) return imageAtomicCompSwap(normal_img, tc, expected, value);
+  if (target == VCT_AVG_SURFACE) return imageAtomicCompSwap(surface_img, tc, expected, value);
   return imageAtomicCompSwap(albedo_img, tc, expected, value);
 }
 
@@ -63,20 +60,11 @@ void atomic_average(int target, ivec3 tc, vec3 value) {
   }
 }
 
-// Listing 9: CHDR, 8-bit colour with a 7-bit integer scale in the high bits (kept by atomic max).
-uint pack_chdr(vec3 c) {
-  float s = clamp(ceil(max(c.r, max(c.g, c.b))), 1.0, 127.0);
-  uvec3 cu = uvec3(clamp(c / s * 255.0 + 0.5, 0.0, 255.0));
-  return cu.r | (cu.g << 8u) | (cu.b << 16u) | (uint(s) << 24u) | (1u << 31u);
-}
-
 // HDR: 64-bit fixed-point sums from two 32-bit atomic adds with carry. Integer addition is
 // order-independent, so the result is the same every run, whatever the fragment order.
 void atomic_add_fixed(uint word, float value) {
-  float x = max(value, 0.0) * voxel.trace2.z;
-  float hi_f = floor(x / 4294967296.0);
-  uint lo = uint(clamp(x - hi_f * 4294967296.0, 0.0, 4294967295.0));
-  uint hi = uint(hi_f);
+  uvec2 f = hdr_fixed(value);
+  uint lo = f.x, hi = f.y;
   uint old = atomicAdd(hdr_sums[word], lo);
   if (old + lo < old) hi += 1u;  // carry out of the low word
   if (hi != 0u) atomicAdd(hdr_sums[word + 1u], hi);
@@ -161,20 +149,13 @@ void write_side(ivec3 v, vec3 n, float coverage, vec3 radiance, vec3 albedo, int
       atomic_average(VCT_AVG_NORMAL, tc, n * 0.5 + 0.5);
       atomic_average(VCT_AVG_ALBEDO, tc, albedo);
     }
+    if ((flags & VCT_GI_RELIGHT) != 0) {
+      // what light re-injection needs besides normal and albedo: where the surface lies in the
+      // voxel (the point its light was computed at) and whose emission it carries
+      atomic_average(VCT_AVG_SURFACE, tc, encode_surface_point(gs_grid - vec3(v)));
+      imageAtomicMax(material_img, tc, material_index + 1u);
+    }
   }
-}
-
-// Diffuse emittance of one side of the surface at p (spec 5.3.6.4): direct light with PCF
-// visibility, plus emission (spec 8.1.4).
-vec3 side_radiance(vec3 p, vec3 n, vec3 albedo, GpuMaterial m) {
-  vec3 e = vec3(0.0);
-  for (int i = 0; i < frame.counts.x; ++i) {
-    vec3 l;
-    e += incident_light(lights.items[i], p, n, min(frame.counts.y, VCT_SHADOW_PCF), 1.0, l);
-  }
-  vec3 radiance = albedo / VCT_PI * e + m.emission_f0.rgb;
-  if (any(isnan(radiance))) radiance = vec3(0.0);
-  return clamp(radiance, vec3(0.0), vec3(65504.0));
 }
 
 void main() {

@@ -366,6 +366,7 @@ PYBIND11_MODULE(vct_native, m) {
           [](PyScene& s, const Camera& c) { s.scene->camera = c; })
       .def_property_readonly("triangle_count", [](const PyScene& s) { return s.scene->triangle_count(); })
       .def_property_readonly("light_count", [](const PyScene& s) { return s.scene->lights.size(); })
+      .def_property_readonly("lights", [](const PyScene& s) { return s.scene->lights; })  // copies
       .def_property_readonly("material_count", [](const PyScene& s) { return s.scene->materials.size(); })
       .def_property_readonly("mesh_count", [](const PyScene& s) { return s.scene->meshes.size(); })
       .def("save", [](const PyScene& s, const std::string& path, const Settings& settings) {
@@ -415,6 +416,10 @@ PYBIND11_MODULE(vct_native, m) {
             stats["uploaded"] = res.uploaded;
             stats["voxelized"] = res.voxelized;
             stats["shadows_drawn"] = res.shadows_drawn;
+            stats["rasterized"] = res.rasterized;
+            stats["gbuffer_drawn"] = res.gbuffer_drawn;
+            stats["gathered"] = res.gathered;
+            stats["relit"] = res.relit;
             stats["converged"] = res.converged;
             stats["bounces_done"] = res.bounces_done;
             stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);

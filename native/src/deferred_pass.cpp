@@ -22,9 +22,11 @@ void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const Sh
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
 }
 
-void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
-                           GLuint target, int width, int height, int gi_subsample) {
+bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
+                           GLuint target, int width, int height, int gi_subsample,
+                           const std::vector<uint8_t>& gather_key) {
   bind_inputs(scene, g, shadows);
+  bool gathered = false;
   if (gi_subsample > 1) {
     int lw = (width + gi_subsample - 1) / gi_subsample, lh = (height + gi_subsample - 1) / gi_subsample;
     if (lw != lo_w_ || lh != lo_h_ || !lo_diffuse_) {
@@ -35,12 +37,17 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
       lo_w_ = lw;
       lo_h_ = lh;
       lo_bytes_ = static_cast<size_t>(lw) * lh * 16;
+      lo_key_.clear();
     }
-    glUseProgram(indirect_program_.get());
-    glBindImageTexture(1, lo_diffuse_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-    glBindImageTexture(2, lo_specular_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-    glDispatchCompute(static_cast<GLuint>((lw + 7) / 8), static_cast<GLuint>((lh + 7) / 8), 1);
-    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    if (gather_key.empty() || gather_key != lo_key_) {
+      glUseProgram(indirect_program_.get());
+      glBindImageTexture(1, lo_diffuse_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+      glBindImageTexture(2, lo_specular_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+      glDispatchCompute(static_cast<GLuint>((lw + 7) / 8), static_cast<GLuint>((lh + 7) / 8), 1);
+      glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+      lo_key_ = gather_key;
+      gathered = true;
+    }
     glBindTextureUnit(VCT_TEX_INDIRECT_LO, lo_diffuse_.get());
     glBindTextureUnit(VCT_TEX_INDIRECT_LO_SPEC, lo_specular_.get());
     glBindSampler(VCT_TEX_INDIRECT_LO, point_sampler_.get());
@@ -50,6 +57,7 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     lo_specular_.reset();
     lo_w_ = lo_h_ = 0;
     lo_bytes_ = 0;
+    lo_key_.clear();
   }
   glUseProgram(program_.get());
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
@@ -57,6 +65,7 @@ void DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
   glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   for (GLuint unit = 0; unit <= VCT_TEX_INDIRECT_LO_SPEC; ++unit) glBindSampler(unit, 0);
   check_gl("deferred pass");
+  return gathered || gi_subsample <= 1;
 }
 
 }  // namespace vct

@@ -1,3 +1,5 @@
+#include <cstring>
+
 #include "passes.h"
 
 namespace vct {
@@ -28,6 +30,7 @@ void GBuffer::resize(int w, int h) {
   if (glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("G-buffer framebuffer incomplete");
   bytes = static_cast<size_t>(w) * h * (4 + 4 + 2 + 4);
+  ++generation;
   check_gl("G-buffer allocation");
 }
 
@@ -35,7 +38,15 @@ GeometryPass::GeometryPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "gbuffer.vert"},
                                       {GL_FRAGMENT_SHADER, "gbuffer.frag"}})) {}
 
-void GeometryPass::execute(const GpuScene& scene, GBuffer& g) {
+bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key, const glm::mat4& view_proj,
+                           bool normal_mapping) {
+  std::vector<uint8_t> key(sizeof(scene_key) + sizeof(view_proj) + 2 * sizeof(int));
+  const int state[2] = {g.generation, normal_mapping ? 1 : 0};
+  std::memcpy(key.data(), &scene_key, sizeof(scene_key));
+  std::memcpy(key.data() + sizeof(scene_key), &view_proj, sizeof(view_proj));
+  std::memcpy(key.data() + sizeof(scene_key) + sizeof(view_proj), state, sizeof(state));
+  if (key == key_) return false;
+  key_ = std::move(key);
   glBindFramebuffer(GL_FRAMEBUFFER, g.fbo.get());
   glViewport(0, 0, g.width, g.height);
   glEnable(GL_FRAMEBUFFER_SRGB);  // albedo is stored sRGB-encoded for precision in the darks
@@ -54,6 +65,7 @@ void GeometryPass::execute(const GpuScene& scene, GBuffer& g) {
   scene.draw_all(true, 0);
   glDisable(GL_FRAMEBUFFER_SRGB);
   check_gl("geometry pass");
+  return true;
 }
 
 }  // namespace vct

@@ -48,8 +48,9 @@ class ShadowPass {
  public:
   explicit ShadowPass(const ShaderLibrary& shaders);
   // Output: one depth layer per light that casts a shadow (a 2D array; nothing when no light does).
-  // The maps are redrawn only when the geometry (scene_key), a light or a shadow setting changed:
-  // orbiting the viewport reuses them. Returns whether it drew.
+  // A map is redrawn only when the geometry (scene_key) or that light's frustum or bias changed:
+  // orbiting the viewport reuses them all, moving one light redraws one map, and a change of a
+  // light's colour or power none. Returns whether it drew.
   bool execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key);
   GLuint depth_array() const { return depth_.get(); }
   // Binds the maps to VCT_TEX_SHADOW_COMPARE (hardware PCF sampler) and VCT_TEX_SHADOW_DEPTH.
@@ -61,11 +62,11 @@ class ShadowPass {
   GlProgram program_;
   GlTexture depth_;
   GlFramebuffer fbo_;
-  GlSampler compare_sampler_, depth_sampler_;
   GlBuffer ubo_;
+  GlSampler compare_sampler_, depth_sampler_;
   int size_ = 0, layers_ = 0;
   size_t bytes_ = 0;
-  std::vector<uint8_t> key_;  // what the current maps were drawn from
+  std::vector<std::vector<uint8_t>> keys_;  // per layer: what its map was drawn from
 };
 
 struct GBuffer {
@@ -73,16 +74,24 @@ struct GBuffer {
   GlFramebuffer fbo;
   int width = 0, height = 0;
   size_t bytes = 0;
+  int generation = 0;  // counts re-allocations: what was drawn into the old textures is gone
   void resize(int w, int h);
 };
 
 class GeometryPass {
  public:
   explicit GeometryPass(const ShaderLibrary& shaders);
-  void execute(const GpuScene& scene, GBuffer& gbuffer);
+  // Output: the G-buffer. Redrawn only when what it is drawn from changed — the geometry and
+  // materials (scene_key), the camera (view_proj), the G-buffer itself, normal mapping — so a
+  // light edit reuses it. Returns whether it drew.
+  bool execute(const GpuScene& scene, GBuffer& gbuffer, uint64_t scene_key, const glm::mat4& view_proj,
+               bool normal_mapping);
+  // Something else wrote into the G-buffer (the voxel views clear its depth): draw it next time.
+  void invalidate() { key_.clear(); }
 
  private:
   GlProgram program_;
+  std::vector<uint8_t> key_;
 };
 
 class DeferredPass {
@@ -90,9 +99,13 @@ class DeferredPass {
   explicit DeferredPass(const ShaderLibrary& shaders);
   // Output: the lit image in `target`, an RGBA32F texture of width x height. With a sub-sampling
   // factor > 1 the cone-traced gather first runs for one pixel in factor^2 (spec 8.1.8) into
-  // half-float textures allocated only then, and the shading pass upsamples it.
-  void execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
-               GLuint target, int width, int height, int gi_subsample);
+  // half-float textures allocated only then, and the shading pass upsamples it. That gather is
+  // reused while `gather_key` (what it reads: G-buffer, camera, traced grid, tracing settings,
+  // world) stays the same — a light edit in the viewport re-shades the direct light only.
+  // Returns whether the gather ran.
+  bool execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
+               GLuint target, int width, int height, int gi_subsample,
+               const std::vector<uint8_t>& gather_key);
   size_t memory_bytes() const { return lo_bytes_; }
 
  private:
@@ -102,6 +115,7 @@ class DeferredPass {
   GlTexture lo_diffuse_, lo_specular_;
   int lo_w_ = 0, lo_h_ = 0;
   size_t lo_bytes_ = 0;
+  std::vector<uint8_t> lo_key_;  // what the sub-sampled gather was computed from
 };
 
 }  // namespace vct

@@ -19,6 +19,7 @@ Renderer::Renderer()
       deferred_pass_(shaders_),
       compute_programs_(shaders_),
       voxelize_pass_(shaders_),
+      inject_pass_(compute_programs_),
       fixup_pass_(compute_programs_),
       mip_pass_(compute_programs_),
       bounce_pass_(compute_programs_),
@@ -170,8 +171,11 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
                                          glm::clamp(scene.world_color, 0.0f, 65504.0f),
                                          voxelize_pass_.hardware_conservative());
   VoxelGrids& grids = voxels_.grids();
-  if (voxel_work.voxelize) {
-    timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
+  if (voxel_work.voxelize || voxel_work.relight) {
+    if (voxel_work.voxelize)
+      timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
+    else
+      timed("voxel_inject", [&] { inject_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
     timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, voxel_settings); });
     timed("voxel_mips", [&] {
       if (grids.needs.radiance) mip_pass_.execute(grids.radiance[voxel_work.target].get(), false, grids.layout, voxels_.uniforms());
@@ -190,14 +194,36 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
       }
     });
   voxels_.frame_done();
-  result.voxelized = voxel_work.voxelize || bounce_passes > 0;
+  result.voxelized = voxel_work.voxelize || voxel_work.relight || bounce_passes > 0;
+  result.rasterized = voxel_work.voxelize;
+  result.relit = voxel_work.relight;
   result.converged = voxels_.converged();
   result.bounces_done = voxels_.needs().radiance ? voxels_.bounces_done() : 0;
   voxels_.bind_for_tracing();
-  timed("geometry", [&] { geometry_pass_.execute(gpu_scene_, gbuffer_); });
+  timed("geometry", [&] {
+    result.gbuffer_drawn = geometry_pass_.execute(gpu_scene_, gbuffer_, scene_key, fu.view_proj,
+                                                  settings.normal_mapping);
+  });
+  // What the sub-sampled gather reads: the G-buffer (geometry, camera), the traced grid's
+  // content, the voxel UBO (tracing settings) and the frame constants but the lights'.
+  std::vector<uint8_t> gather_key;
+  if (voxels_.needs().any) {
+    interop::FrameUniforms masked = fu;
+    masked.counts.x = masked.counts.y = 0;
+    masked.shadow_params.x = 0.0f;
+    const uint64_t ids[3] = {scene_key, static_cast<uint64_t>(gbuffer_.generation), voxels_.traced_revision()};
+    const auto* a = reinterpret_cast<const uint8_t*>(ids);
+    const auto* b = reinterpret_cast<const uint8_t*>(&masked);
+    interop::VoxelUniforms vu = voxels_.uniforms().values();
+    vu.pass = glm::ivec4(0);  // (which mip or bounce a voxel stage last wrote)
+    const auto* c = reinterpret_cast<const uint8_t*>(&vu);
+    gather_key.insert(gather_key.end(), a, a + sizeof(ids));
+    gather_key.insert(gather_key.end(), b, b + sizeof(masked));
+    gather_key.insert(gather_key.end(), c, c + sizeof(interop::VoxelUniforms));
+  }
   timed("deferred", [&] {
-    deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
-                           voxels_.needs().any ? settings.gi_subsample : 1);
+    result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
+                                             voxels_.needs().any ? settings.gi_subsample : 1, gather_key);
   });
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||
@@ -214,6 +240,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
       glClearNamedFramebufferfv(debug_fbo_.get(), GL_COLOR, 0, &bg.x);
       glClearNamedFramebufferfv(debug_fbo_.get(), GL_DEPTH, 0, &far_depth);
       voxel_debug_pass_.execute(voxels_, settings);
+      geometry_pass_.invalidate();  // its depth is the G-buffer's
     });
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);

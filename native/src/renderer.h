@@ -26,6 +26,10 @@ struct RenderResult {
   bool uploaded = false;  // whether this frame re-uploaded the scene
   bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
+  bool gbuffer_drawn = false;
+  bool gathered = false;       // whether the cone-traced gather ran (else the sub-sampled one was reused)  // whether the G-buffer was redrawn (else reused: same camera and geometry)
+  bool rasterized = false;  // whether it rasterized the scene into the voxels (else re-injected or reused)
+  bool relit = false;       // whether it re-injected the direct light into the kept voxels
   bool converged = true;   // multi-bounce light has reached the requested bounces
   int bounces_done = 0;
   glm::ivec3 voxel_dims{0};
@@ -57,6 +61,7 @@ class Renderer {
   ComputePrograms compute_programs_;
   VoxelGi voxels_;
   VoxelizePass voxelize_pass_;
+  VoxelInjectPass inject_pass_;
   VoxelFixupPass fixup_pass_;
   VoxelMipPass mip_pass_;
   VoxelBouncePass bounce_pass_;

@@ -34,11 +34,6 @@ void ShadowPass::bind_for_sampling() const {
 }
 
 bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key) {
-  std::vector<uint8_t> key(sizeof(scene_key) + scene.lights.size() * sizeof(interop::GpuLight));
-  std::memcpy(key.data(), &scene_key, sizeof(scene_key));
-  if (!scene.lights.empty())
-    std::memcpy(key.data() + sizeof(scene_key), scene.lights.data(), scene.lights.size() * sizeof(interop::GpuLight));
-  key.push_back(static_cast<uint8_t>(settings.shadow_filter));
   int needed = 0;
   for (const auto& l : scene.lights)
     if (l.shadow.x >= 0.0f) ++needed;
@@ -48,7 +43,7 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
     bytes_ = 0;
     layers_ = needed;
     size_ = settings.shadow_map_size;
-    key_.clear();
+    keys_.assign(static_cast<size_t>(needed), {});  // new maps are always drawn
     if (needed > 0) {
       depth_ = make_texture(GL_TEXTURE_2D_ARRAY);
       glTextureStorage3D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, size_, size_, needed);
@@ -57,8 +52,19 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
     }
   }
   if (needed == 0) return false;
-  // (a re-allocation above cleared key_, so new maps are always drawn)
-  if (key == key_) return false;
+  // What each layer's map depends on: the geometry and its light without the light's colour and
+  // power (intensity.w, whether it casts a shadow, stays).
+  std::vector<std::vector<uint8_t>> keys(static_cast<size_t>(needed));
+  for (const auto& l : scene.lights) {
+    if (l.shadow.x < 0.0f) continue;
+    interop::GpuLight frustum = l;
+    frustum.intensity = glm::vec4(0.0f, 0.0f, 0.0f, l.intensity.w);
+    auto& key = keys[static_cast<size_t>(l.shadow.x)];
+    key.resize(sizeof(scene_key) + sizeof(frustum));
+    std::memcpy(key.data(), &scene_key, sizeof(scene_key));
+    std::memcpy(key.data() + sizeof(scene_key), &frustum, sizeof(frustum));
+  }
+  if (keys == keys_) return false;
   glUseProgram(program_.get());
   glBindFramebuffer(GL_FRAMEBUFFER, fbo_.get());
   glViewport(0, 0, size_, size_);
@@ -72,6 +78,7 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
   for (size_t i = 0; i < scene.lights.size(); ++i) {
     const interop::GpuLight& l = scene.lights[i];
     if (l.shadow.x < 0.0f) continue;
+    if (keys[static_cast<size_t>(l.shadow.x)] == keys_[static_cast<size_t>(l.shadow.x)]) continue;
     glNamedFramebufferTextureLayer(fbo_.get(), GL_DEPTH_ATTACHMENT, depth_.get(), 0,
                                    static_cast<GLint>(l.shadow.x));
     glClear(GL_DEPTH_BUFFER_BIT);
@@ -95,7 +102,7 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
   }
   glDisable(GL_CLIP_DISTANCE0);
   check_gl("shadow pass");
-  key_ = std::move(key);
+  keys_ = std::move(keys);
   return true;
 }
 

@@ -85,8 +85,9 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   if (!n.any || !scene.has_geometry) {
     grids_.release();  // nothing the settings need stays allocated
     schedule_.reset();
-    key_.clear();
+    invalidate();
     traced_ = 0;
+    ++traced_revision_;
     return work;
   }
   glm::vec3 lo = s.grid_override ? s.grid_min : scene.bounds_lo;
@@ -117,49 +118,62 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   if (!oom.empty()) warning_ += (warning_.empty() ? "" : "; ") + oom;
   if (grids_.generation != generation) {  // new textures: their content is undefined
     schedule_.reset();
-    key_.clear();
+    invalidate();
   }
   g = grids_.layout;
   ubo_.set(s, grids_, hw_conservative);
   schedule_.configure(grids_.grid_count, s.bounces, s.progressive);
   world_color_ = world_color;
 
-  std::vector<uint8_t> key;
-  append(key, scene_key);
-  key.insert(key.end(), reinterpret_cast<const uint8_t*>(scene.lights.data()),
-             reinterpret_cast<const uint8_t*>(scene.lights.data() + scene.lights.size()));
-  append(key, g.dims);
-  append(key, g.origin);
-  append(key, g.voxel_size);
-  for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode), s.bounces,
-                 s.diffuse_cones, s.shadow_map_size, static_cast<int>(s.shadow_filter),
+  std::vector<uint8_t> geometry, light;
+  append(geometry, scene_key);
+  append(geometry, g.dims);
+  append(geometry, g.origin);
+  append(geometry, g.voxel_size);
+  for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode),
                  static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce),
-                 static_cast<int>(n.normals)})
-    append(key, v);
+                 static_cast<int>(n.normals), static_cast<int>(n.relight)})
+    append(geometry, v);
+  light.insert(light.end(), reinterpret_cast<const uint8_t*>(scene.lights.data()),
+               reinterpret_cast<const uint8_t*>(scene.lights.data() + scene.lights.size()));
+  for (auto v : {s.bounces, s.diffuse_cones, s.shadow_map_size, static_cast<int>(s.shadow_filter)})
+    append(light, v);
   for (auto v : {s.step_scale, s.opacity_threshold, s.mip_bias, s.max_distance, s.shadow_bias_constant,
                  s.shadow_bias_normal})
-    append(key, v);
-  append(key, world_color);
-  if (key != key_) {
+    append(light, v);
+  append(light, world_color);
+  if (geometry != geometry_key_) {
     work.voxelize = true;
-    work.target = n.radiance ? schedule_.voxelize_target() : 0;
-    key_ = std::move(key);
+  } else if (light != light_key_) {
+    // Only what the light side feeds changed: re-inject into the kept voxels where they are
+    // kept, else voxelize again. (AO-only grids hold no light: nothing to redo.)
+    work.relight = n.radiance && grids_.needs.relight;
+    work.voxelize = n.radiance && !grids_.needs.relight;
   }
+  if (work.voxelize || work.relight) work.target = n.radiance ? schedule_.voxelize_target() : 0;
+  geometry_key_ = std::move(geometry);
+  light_key_ = std::move(light);
   return work;
 }
 
 void VoxelGi::voxelized(const VoxelWork& work) {
+  written_ |= needs_.radiance ? 1u << work.target : ~0u;
   if (needs_.radiance) schedule_.voxelized(work.target);
 }
 
 int VoxelGi::bounce_passes_now(const VoxelWork& work) const {
-  return needs_.radiance && needs_.bounce ? schedule_.passes_now(work.voxelize) : 0;
+  // (a re-injection counts as a voxelization: the frame that shows the edit first stays short)
+  return needs_.radiance && needs_.bounce ? schedule_.passes_now(work.voxelize || work.relight) : 0;
 }
 
 void VoxelGi::frame_done() {
   if (!needs_.any || !grids_) return;
   if (needs_.radiance) schedule_.frame_done();
-  traced_ = needs_.radiance ? grids_.radiance[schedule_.display()].get() : grids_.opacity.get();
+  GLuint traced = needs_.radiance ? grids_.radiance[schedule_.display()].get() : grids_.opacity.get();
+  bool display_written = needs_.radiance ? (written_ >> schedule_.display()) & 1u : written_ != 0;
+  if (traced != traced_ || display_written) ++traced_revision_;
+  traced_ = traced;
+  written_ = 0;
   check_gl("voxel passes");
 }
 

@@ -44,6 +44,7 @@ class BounceSchedule {
 // What this frame's voxel stages must do.
 struct VoxelWork {
   bool voxelize = false;  // voxelize -> fix-up -> mips into grid `target`
+  bool relight = false;   // re-inject the direct light (no rasterization) -> fix-up -> mips
   int target = 0;
 };
 
@@ -61,11 +62,17 @@ class VoxelGi {
   void voxelized(const VoxelWork& work);
   int bounce_passes_now(const VoxelWork& work) const;
   std::pair<int, int> next_bounce() const { return schedule_.next_pass(); }
-  void bounce_done(int to) { schedule_.pass_done(to); }
+  void bounce_done(int to) {
+    schedule_.pass_done(to);
+    written_ |= 1u << to;
+  }
   void frame_done();
 
   // Forgets what the voxel data was made from: the next frame re-voxelizes (benchmarks).
-  void invalidate() { key_.clear(); }
+  void invalidate() {
+    geometry_key_.clear();
+    light_key_.clear();
+  }
   // Binds the traced grid and the voxel UBO for the deferred pass.
   void bind_for_tracing() const;
 
@@ -79,6 +86,9 @@ class VoxelGi {
   int bounces_done() const { return schedule_.bounces_done(); }
   bool converged() const { return !needs_.radiance || schedule_.converged(); }
   GLuint traced() const { return traced_; }  // the grid the deferred pass reads (0: none)
+  // Changes whenever what the deferred pass traces changed (another grid on display, or new
+  // content in the one on display): a gather of an unchanged grid can be reused.
+  uint64_t traced_revision() const { return traced_revision_; }
   const glm::vec3& world_color() const { return world_color_; }
 
  private:
@@ -88,9 +98,14 @@ class VoxelGi {
   BounceSchedule schedule_;
   VoxelNeeds needs_;
   std::string warning_;
-  std::vector<uint8_t> key_;  // what the current voxel data was made from
+  // What the current voxel data was made from: the geometry side (triangles, materials, grid,
+  // storage formats) needs a new voxelization; the light side (lights, world, shadow and
+  // tracing settings) only a re-injection where the grids keep what it needs (needs.relight).
+  std::vector<uint8_t> geometry_key_, light_key_;
   glm::vec3 world_color_{0.0f};
   GLuint traced_ = 0;
+  uint64_t traced_revision_ = 0;
+  unsigned written_ = 0;  // grids written this frame (bit per radiance grid; all: a voxelization)
 };
 
 }  // namespace vct

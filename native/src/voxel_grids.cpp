@@ -45,7 +45,10 @@ VoxelNeeds VoxelNeeds::of(const Settings& s) {
                s.debug_view == DebugView::VoxelEmittance || s.debug_view == DebugView::VoxelNormal;
   n.opacity = !n.radiance && (s.ambient_occlusion || s.debug_view == DebugView::AmbientOcclusion || voxel_view);
   n.bounce = n.radiance && s.bounces >= 2;
-  n.normals = n.bounce || s.debug_view == DebugView::VoxelNormal;
+  // Light edits in the viewport re-inject the direct light into the voxels of the last
+  // voxelization (VoxelInjectPass) instead of voxelizing again; stills voxelize once.
+  n.relight = n.radiance && s.progressive;
+  n.normals = n.bounce || n.relight || s.debug_view == DebugView::VoxelNormal;
   n.any = n.radiance || n.opacity;
   return n;
 }
@@ -82,6 +85,13 @@ bool VoxelGrids::allocate(const VoxelGridLayout& g, const Settings& s, const Vox
       albedo_view = make_view(albedo, GL_R32UI);
       memory["albedo"] = bytes_3d(packed, 1, 4);
     }
+    if (n.relight) {
+      surface = make_3d(GL_RGBA8, packed, 1);
+      surface_view = make_view(surface, GL_R32UI);
+      memory["surface"] = bytes_3d(packed, 1, 4);
+      material = make_3d(GL_R32UI, packed, 1);
+      memory["material"] = bytes_3d(packed, 1, 4);
+    }
   }
   if (n.any) {
     coverage = make_3d(GL_R32UI, packed, 1);
@@ -113,6 +123,9 @@ void VoxelGrids::release() {
   normal_view.reset();
   albedo.reset();
   albedo_view.reset();
+  surface.reset();
+  surface_view.reset();
+  material.reset();
   memory.clear();
   needs = VoxelNeeds{};
   grid_count = 0;
@@ -165,6 +178,7 @@ void VoxelUniformBuffer::set(const Settings& s, const VoxelGrids& grids, bool hw
   if (s.ambient_occlusion) flags |= VCT_GI_AO;
   if (grids.needs.radiance) flags |= VCT_GI_RADIANCE;
   if (grids.needs.normals) flags |= VCT_GI_NORMALS;
+  if (grids.needs.relight) flags |= VCT_GI_RELIGHT;
   RasterMode raster = s.raster_mode;
   if (raster == RasterMode::Hardware && !hw_conservative) raster = RasterMode::Software;
   u.modes = glm::ivec4(static_cast<int>(s.emittance_mode), static_cast<int>(raster), flags, s.diffuse_cones);

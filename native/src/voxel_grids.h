@@ -20,10 +20,11 @@ struct VoxelNeeds {
   bool opacity = false;    // opacity-only grid (AO without emittance)
   bool bounce = false;     // bounce passes (second grid)
   bool normals = false;    // averaged normals, albedo and a direct copy (bounces, normal view)
+  bool relight = false;    // progressive renders: keep what light re-injection needs
   static VoxelNeeds of(const Settings& s);
   bool operator==(const VoxelNeeds& o) const {
     return any == o.any && radiance == o.radiance && opacity == o.opacity && bounce == o.bounce &&
-           normals == o.normals;
+           normals == o.normals && relight == o.relight;
   }
 };
 
@@ -38,6 +39,8 @@ struct VoxelGrids {
   GlTexture opacity;           // R16F, full mips: AO-only grid (extinction)
   GlTexture direct;            // RGBA16F mip 0: the injected light (bounce input)
   GlTexture normal, normal_view, albedo, albedo_view;  // RGBA8 mip 0 (+ R32UI views for atomics)
+  GlTexture surface, surface_view;  // RGBA8 mip 0: mean surface point per face (re-injection)
+  GlTexture material;               // R32UI mip 0: 1 + material index per face (re-injection)
   VoxelGridLayout layout;
   VoxelNeeds needs;
   EmittanceMode emittance = EmittanceMode::Chdr;

@@ -35,6 +35,8 @@ void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, con
   if (g.packed_emittance) glClearTexImage(g.packed_emittance.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (g.normal) glClearTexImage(g.normal.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
   if (g.albedo) glClearTexImage(g.albedo.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (g.surface) glClearTexImage(g.surface.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
+  if (g.material) glClearTexImage(g.material.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
   if (g.hdr_sums) glClearNamedBufferData(g.hdr_sums.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 
   glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
@@ -44,6 +46,9 @@ void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, con
     glBindImageTexture(VCT_IMG_NORMAL, g.normal_view.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.albedo_view)
     glBindImageTexture(VCT_IMG_ALBEDO, g.albedo_view.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.surface_view)
+    glBindImageTexture(VCT_IMG_SURFACE, g.surface_view.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
+  if (g.material) glBindImageTexture(VCT_IMG_MATERIAL, g.material.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
   shadows.bind_for_sampling();
@@ -68,6 +73,28 @@ void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, con
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
                   GL_SHADER_STORAGE_BARRIER_BIT);
+  glBindSampler(VCT_TEX_SHADOW_COMPARE, 0);
+  glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
+}
+
+void VoxelInjectPass::execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& g,
+                              const Settings& s) {
+  const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_INJECT_LDR\n"
+                       : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_INJECT_CHDR\n"
+                                                                 : "#define VCT_INJECT_HDR\n";
+  glUseProgram(programs_.get("voxel_inject.comp", define));
+  glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+  glBindImageTexture(VCT_IMG_MATERIAL, g.material.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+  glBindImageTexture(VCT_IMG_SURFACE, g.surface_view.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
+  glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, g.normal.get());
+  glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, g.albedo.get());
+  if (g.packed_emittance)
+    glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32UI);
+  if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
+  shadows.bind_for_sampling();
+  dispatch_faces(g.layout);
+  glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT);
   glBindSampler(VCT_TEX_SHADOW_COMPARE, 0);
   glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
 }

@@ -37,6 +37,19 @@ class VoxelizePass {
   bool hw_conservative_ = false;
 };
 
+// Light re-injection (issue 9). In: coverage, normal, albedo, surface point and material of the
+// last voxelization, the lights and shadow maps. Out: what the voxelization's emittance atomics
+// would leave for those faces (LDR/CHDR packed, or HDR sums), for the fix-up to read.
+class VoxelInjectPass {
+ public:
+  explicit VoxelInjectPass(ComputePrograms& programs) : programs_(programs) {}
+  void execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& grids,
+               const Settings& s);
+
+ private:
+  ComputePrograms& programs_;
+};
+
 // Fix-up (spec Figure 5.17). In: coverage and emittance. Out: mip 0 of the traced grid `target`
 // (extinction form) and the direct copy; or, for AO-only grids, mip 0 of the opacity grid.
 class VoxelFixupPass {
