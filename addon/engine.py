@@ -171,12 +171,16 @@ class VCTRenderEngine(bpy.types.RenderEngine):
                 (width, height), format='RGBA16F',
                 data=gpu.types.Buffer('FLOAT', width * height * 4, image.ravel()))
             frame_ms = 1000.0 * (time.perf_counter() - t0)
-            # Not converged: a bounce pass remains, draw again (spec Figure 5.24).
-            self._vct_last = (key if stats["converged"] else None, texture)
+            # Not converged: a bounce pass remains, draw again (spec Figure 5.24). A frame that
+            # neither voxelized nor ran a bounce pass made no progress, and the next one would
+            # not either: a scene without geometry has nothing to voxelize, yet the renderer
+            # reports it unconverged. Redrawing it would re-render every frame while idle.
+            settled = stats["converged"] or not stats["voxelized"]
+            self._vct_last = (key if settled else None, texture)
             self.update_stats("", viewport.stats_line(stats, frame_ms, sync))
             viewport.LAST_STATS.clear()
-            viewport.LAST_STATS.update(stats, frame_ms=frame_ms)
-            if not stats["converged"]:
+            viewport.LAST_STATS.update(stats, frame_ms=frame_ms, settled=settled)
+            if not settled:
                 self.tag_redraw()
         texture = self._vct_last[1]
 

@@ -93,3 +93,15 @@ def test_editing_session_memory_is_flat(session):
         EDITS - 20, growth, s["rss_start_mib"], s["rss_end_mib"], s["seconds"]))
     assert growth < 40.0, s
     assert s["counters"]["renders"] >= EDITS
+
+
+def test_viewport_without_meshes_settles():
+    """No mesh: nothing to voxelize, so the first frame is final; an idle viewport must not
+    re-render (it did every frame, at 100 % CPU)."""
+    run = run_blender(["--factory-startup", "--python", os.path.join(HELPERS, "viewport_idle.py")],
+                      timeout=120, prefix=["xvfb-run", "-a", "-s", "-screen 0 1280x720x24"])
+    run.assert_clean()
+    s, = run.json_lines("VCT_VIEWPORT_IDLE")
+    assert s["before"]["renders"] >= 1, s   # it did draw
+    assert s["after"]["renders"] == s["before"]["renders"], s
+    assert s["after"]["draws"] - s["before"]["draws"] <= 2, s
