@@ -35,11 +35,14 @@ _PRINCIPLED_3 = {'specular': 'Specular', 'emission': 'Emission', 'ior': 'IOR',
 _PRINCIPLED_4 = {'specular': 'Specular IOR Level', 'emission': 'Emission Color', 'ior': 'IOR',
                  'specular_tint': 'Specular Tint'}
 
-# Layers VCT does not render: (socket whose non-zero value turns the layer on, label), per version.
-_UNSUPPORTED_3 = (('Clearcoat', 'Clearcoat'), ('Sheen', 'Sheen'),
-                  ('Transmission', 'Transmission'), ('Subsurface', 'Subsurface'))
-_UNSUPPORTED_4 = (('Coat Weight', 'Coat'), ('Sheen Weight', 'Sheen'),
-                  ('Transmission Weight', 'Transmission'), ('Subsurface Weight', 'Subsurface'))
+# Layers VCT does not render: (socket whose non-zero value turns the layer on, label, what the
+# user gets instead), per version.
+_UNSUPPORTED_3 = (('Clearcoat', 'Clearcoat', 'ignored'), ('Sheen', 'Sheen', 'ignored'),
+                  ('Transmission', 'Transmission', 'renders opaque'),
+                  ('Subsurface', 'Subsurface', 'ignored'))
+_UNSUPPORTED_4 = (('Coat Weight', 'Coat', 'ignored'), ('Sheen Weight', 'Sheen', 'ignored'),
+                  ('Transmission Weight', 'Transmission', 'renders opaque'),
+                  ('Subsurface Weight', 'Subsurface', 'ignored'))
 
 
 def principled_v2(version=None):
@@ -54,7 +57,8 @@ def principled_socket(concept, version=None):
 
 
 def principled_unsupported_layers(version=None):
-    """((socket name, label), ...) of the layers VCT reports as unsupported when non-zero."""
+    """((socket name, label, consequence), ...) of the layers VCT reports as unsupported when
+    non-zero (or linked)."""
     return _UNSUPPORTED_4 if principled_v2(version) else _UNSUPPORTED_3
 
 

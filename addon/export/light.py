@@ -175,8 +175,11 @@ def export_light(light, matrix, scene_bounds=None, name=""):
     return [d for d in descs if max(d.intensity) > 0.0 and all(map(math.isfinite, d.intensity))]
 
 
-def export_lights(depsgraph, scene_bounds, check_break=None):
-    """``LightDesc`` list of every visible light instance in ``depsgraph``."""
+def export_lights(depsgraph, scene_bounds, check_break=None, issues=None):
+    """``LightDesc`` list of every visible light instance in ``depsgraph``.
+
+    A light of negative power (Cycles subtracts its light) is dropped: the renderer adds light
+    only. With ``issues`` it is reported."""
     descs = []
     for inst in depsgraph.object_instances:
         obj = inst.object
@@ -184,6 +187,12 @@ def export_lights(depsgraph, scene_bounds, check_break=None):
             continue
         if check_break is not None:
             check_break()
+        if obj.data.energy < 0.0:
+            if issues is not None:
+                unit = "W/m^2" if obj.data.type == 'SUN' else "W"
+                issues.add("light", obj.name, "negative power %g %s: VCT cannot subtract light"
+                           % (obj.data.energy, unit))
+            continue
         descs.extend(export_light(obj.data, np.array(inst.matrix_world, dtype=np.float64),
                                   scene_bounds, obj.name))
     return descs

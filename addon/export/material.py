@@ -246,10 +246,13 @@ def principled(node, inputs):
         tint, _, _ = inputs.color(node.inputs[sock('specular_tint')])
     else:
         ior, tint = 1.5, (1.0, 1.0, 1.0)
-    for socket_name, label in compat.principled_unsupported_layers():
+    for socket_name, label, consequence in compat.principled_unsupported_layers():
         socket = node.inputs.get(socket_name)
         if socket is not None and (socket.is_linked or float(socket.default_value) != 0.0):
-            inputs.problems.append("%s not supported: ignored" % label)
+            inputs.problems.append("%s not supported: %s" % (label, consequence))
+    alpha = node.inputs.get('Alpha')   # same name in 3.x and 4.x
+    if alpha is not None and (alpha.is_linked or float(alpha.default_value) < 1.0):
+        inputs.problems.append("Alpha not supported: renders opaque")
 
     metallic = min(max(metallic, 0.0), 1.0)
     specular = max(specular, 0.0)
@@ -324,8 +327,14 @@ def export_material(material, textures=None):
     if out is None:
         return BLACK_MATERIAL, problems
     node, _ = _linked_from(out.inputs['Surface'])
+    volume, _ = _linked_from(out.inputs['Volume'])
     if node is None:
+        if volume is not None:
+            problems.append("'%s' volume shader not supported: renders as an opaque black "
+                            "surface" % volume.bl_label)
         return BLACK_MATERIAL, problems
+    if volume is not None:
+        problems.append("'%s' volume shader not supported: ignored" % volume.bl_label)
     shader = SHADERS.get(node.type)
     if shader is None:
         problems.append("'%s' shader not supported: default grey" % node.bl_label)

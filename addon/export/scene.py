@@ -3,6 +3,7 @@
 from dataclasses import dataclass, field
 
 from . import camera as camera_export
+from . import features
 from . import light as light_export
 from . import material as material_export
 from . import mesh as mesh_export
@@ -18,6 +19,8 @@ class Issues:
         "nonfinite": "Triangles with non-finite vertices skipped",
         "camera": "Camera",
         "world": "World",
+        "light": "Lights ignored",
+        "feature": "Not supported, rendered without",
     }
 
     def __init__(self):
@@ -86,7 +89,8 @@ def export_scene(depsgraph, check_break=None):
     materials = material_export.MaterialTable(issues)
     meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
     bounds = mesh_export.bounds(meshes)
-    lights = light_export.export_lights(depsgraph, bounds, check_break)
+    lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
+    features.check_scene(depsgraph, issues)
 
     world_color, problems = world_export.export_world(scene.world)
     for p in problems:

@@ -76,6 +76,14 @@ std::unique_ptr<EglContext> EglContext::create() {
   std::ostringstream tried;
   const char* selector = std::getenv("VCT_EGL_DEVICE");
   std::string sel = selector ? selector : "";
+  // A device index is digits only: atoi would read "abc" as 0 and "-1" as "every device", and
+  // silently render on a device the user did not ask for.
+  if (!sel.empty() && sel != "surfaceless" &&
+      (sel.size() > 6 || sel.find_first_not_of("0123456789") != std::string::npos)) {
+    throw ContextError("VCT_EGL_DEVICE='" + sel +
+                       "' is not valid: use an EGL device index (0, 1, ...) or 'surfaceless', "
+                       "or unset it to try every device");
+  }
   const char* client_exts = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
   if (!client_exts) {
     throw ContextError(

@@ -122,12 +122,32 @@ def test_native_module_for_another_python_names_the_mismatch(tmp_path):
 
 @requires_blender
 @requires_native
-def test_unusable_egl_device_is_reported(tmp_path):
+@pytest.mark.parametrize("device,says", [("999", "VCT_EGL_DEVICE=999: only"),
+                                         ("abc", "VCT_EGL_DEVICE='abc' is not valid"),
+                                         ("-1", "VCT_EGL_DEVICE='-1' is not valid")])
+def test_unusable_egl_device_is_reported(tmp_path, device, says):
     run, path = render(tmp_path, make_scene(tmp_path, "nan_vertex"),
-                       env={"VCT_EGL_DEVICE": "999"})
+                       env={"VCT_EGL_DEVICE": device})
     run.assert_no_crash()
     errors = report_lines(run, "Error")
     assert errors and "OpenGL context" in errors[0], run.output
+    assert says in run.output, run.output   # the report's later lines name what was tried
+    assert not os.path.exists(path)
+
+
+@requires_blender
+@requires_native
+def test_features_vct_cannot_honour_are_named_in_one_warning(tmp_path):
+    run, path = render(tmp_path, make_scene(tmp_path, "unsupported_features"))
+    run.assert_clean()
+    warnings = report_lines(run, "Warning")
+    features = [w for w in warnings if "Not supported" in w]
+    assert len(features) == 1, run.output
+    assert "Motion blur" in features[0] and "Holdout (object 'Cube'" in features[0], features
+    lights = [w for w in warnings if "Lights ignored" in w]
+    assert len(lights) == 1 and "Darkness (negative power -50 W" in lights[0], run.output
+    info, = image_info([path])
+    assert info["nan"] == 0
 
 
 @requires_blender

@@ -147,6 +147,23 @@ def test_a_context_that_cannot_be_made_gives_one_clear_error():
     assert "VCT_EGL_DEVICE=99" in r.stdout and "Tried" in r.stdout
 
 
+@pytest.mark.parametrize("value", ["abc", "-1", "1x", " 0"])
+def test_a_malformed_egl_device_is_refused_with_a_clear_message(value):
+    """atoi read 'abc' as device 0 and '-1' as 'every device': a typo rendered on some GPU."""
+    r = run_python("""
+        import vct_native as vn
+        try:
+            vn.Renderer()
+            print("RENDERER-MADE")
+        except vn.ContextError as e:
+            print("CONTEXT-ERROR", e)
+    """, VCT_EGL_DEVICE=value)
+    assert r.returncode == 0, r.stderr
+    assert "RENDERER-MADE" not in r.stdout, r.stdout
+    assert "CONTEXT-ERROR VCT_EGL_DEVICE='%s' is not valid" % value in r.stdout, r.stdout
+    assert "surfaceless" in r.stdout
+
+
 def test_surfaceless_platform_works_when_forced():
     r = run_python("""
         import vct_native as vn

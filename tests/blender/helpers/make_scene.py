@@ -115,7 +115,15 @@ def zero_scale_camera(scene):
     bpy.data.objects["Camera"].scale = (0.0, 0.0, 0.0)
 
 
-KINDS = {"showcase": showcase, "nan_vertex": nan_vertex, "unsupported": unsupported,
+def unsupported_features(scene):
+    """Motion blur, a holdout object and a light of negative power."""
+    small(scene, 10)
+    scene.render.use_motion_blur = True
+    bpy.data.objects["Cube"].is_holdout = True
+    light(scene, 'POINT', "Darkness", -50.0, (2, 2, 2))
+
+
+KINDS = {"showcase": showcase, "unsupported_features": unsupported_features, "nan_vertex": nan_vertex, "unsupported": unsupported,
          "no_camera": no_camera, "mesh_camera": mesh_camera, "empty_camera": empty_camera,
          "zero_scale_camera": zero_scale_camera}
 

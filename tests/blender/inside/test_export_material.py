@@ -269,3 +269,41 @@ def test_use_nodes_off_still_renders_the_node_tree_on_5_0(empty_scene):
     mat.use_nodes = False
     mat.diffuse_color = (0.9, 0.9, 0.9, 1.0)
     assert export_material(mat)[0].kd == pytest.approx((0.1, 0.2, 0.3))
+
+
+def test_transmission_and_alpha_are_reported_as_rendering_opaque(empty_scene):
+    transmission = "Transmission Weight" if V2 else "Transmission"
+    mat, _ = principled_material(**{transmission: 1.0, "Alpha": 0.3})
+    _desc, problems = export_material(mat)
+    assert "Transmission not supported: renders opaque" in problems, problems
+    assert "Alpha not supported: renders opaque" in problems, problems
+    mat, node = principled_material()
+    image_node(mat, image("mask", 2, 2, (1, 1, 1, 1)), node.inputs["Alpha"])
+    assert any(p.startswith("Alpha not supported") for p in export_material(mat)[1])
+
+
+def test_opaque_principled_reports_nothing(empty_scene):
+    mat, _ = principled_material()
+    assert export_material(mat)[1] == []
+
+
+def test_volume_only_material_is_reported_as_opaque_black(empty_scene):
+    mat, _ = shader_material("Fog", "ShaderNodeVolumePrincipled")
+    tree = mat.node_tree
+    node = next(n for n in tree.nodes if n.type == 'PRINCIPLED_VOLUME')
+    out = tree.nodes["Material Output"]
+    tree.links.remove(out.inputs["Surface"].links[0])
+    tree.links.new(node.outputs[0], out.inputs["Volume"])
+    desc, problems = export_material(mat)
+    assert desc.kd == (0.0, 0.0, 0.0)
+    assert len(problems) == 1 and "volume shader not supported" in problems[0], problems
+    assert "opaque black" in problems[0]
+
+
+def test_volume_beside_a_surface_is_reported_as_ignored(empty_scene):
+    mat, node = principled_material()
+    tree = mat.node_tree
+    vol = tree.nodes.new("ShaderNodeVolumeAbsorption")
+    tree.links.new(vol.outputs[0], tree.nodes["Material Output"].inputs["Volume"])
+    desc, problems = export_material(mat)
+    assert problems == ["'Volume Absorption' volume shader not supported: ignored"], problems

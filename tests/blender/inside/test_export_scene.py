@@ -162,3 +162,76 @@ def test_native_scene_is_built(default_scene, vn):
     assert scene.light_count == 7
     assert scene.world_color == pytest.approx(exp.world_color)
     assert settings.shadow_filter == "pcss"
+
+
+# --- features VCT cannot honour: named in the once-per-render warning (docs/mapping.md) ----------
+
+def feature_lines(scene):
+    exported = export_scene(depsgraph())
+    return [line for line in exported.issues.messages() if line.startswith("Not supported")]
+
+
+def test_default_scene_reports_no_unsupported_feature(default_scene):
+    assert feature_lines(default_scene) == []
+
+
+def test_motion_blur_is_reported(default_scene):
+    default_scene.render.use_motion_blur = True
+    lines = feature_lines(default_scene)
+    assert len(lines) == 1 and "Motion blur" in lines[0], lines
+
+
+def test_holdout_and_indirect_only_collections_are_reported(default_scene):
+    for name in ("Masked", "Bounce"):
+        coll = bpy.data.collections.new(name)
+        default_scene.collection.children.link(coll)
+        bpy.ops.mesh.primitive_cube_add(location=(3, 0, 0))
+        obj = bpy.context.active_object
+        for c in obj.users_collection:
+            c.objects.unlink(obj)
+        coll.objects.link(obj)
+    layer = bpy.context.view_layer.layer_collection
+    layer.children["Masked"].holdout = True
+    layer.children["Bounce"].indirect_only = True
+    line, = feature_lines(default_scene)
+    assert "Holdout (collection 'Masked'" in line, line
+    assert "Indirect Only (collection 'Bounce'" in line, line
+
+
+def test_empty_holdout_collection_is_not_reported(default_scene):
+    coll = bpy.data.collections.new("Nothing")
+    default_scene.collection.children.link(coll)
+    bpy.context.view_layer.layer_collection.children["Nothing"].holdout = True
+    assert feature_lines(default_scene) == []
+
+
+def test_holdout_object_is_reported(default_scene):
+    bpy.data.objects["Cube"].is_holdout = True
+    line, = feature_lines(default_scene)
+    assert "Holdout (object 'Cube'" in line, line
+
+
+def test_hair_particles_are_reported(default_scene):
+    cube = bpy.data.objects["Cube"]
+    bpy.context.view_layer.objects.active = cube
+    bpy.ops.object.particle_system_add()
+    cube.particle_systems[0].settings.type = 'HAIR'
+    line, = feature_lines(default_scene)
+    assert "Hair particles" in line and "'Cube'" in line, line
+
+
+def test_emitter_particles_are_not_reported_as_hair(default_scene):
+    cube = bpy.data.objects["Cube"]
+    bpy.context.view_layer.objects.active = cube
+    bpy.ops.object.particle_system_add()
+    assert cube.particle_systems[0].settings.type == 'EMITTER'
+    assert feature_lines(default_scene) == []
+
+
+def test_negative_light_power_is_reported_and_the_light_dropped(default_scene):
+    light = bpy.data.objects["Light"]
+    light.data.energy = -100.0
+    exported = export_scene(depsgraph())
+    assert exported.lights == []
+    lines = [l for l in exported.issues.messages() if l.startswith("Lights ignored")]
+    assert len(lines) == 1 and "Light (negative power -100 W" in lines[0], exported.issues.messages()
