@@ -3,6 +3,7 @@
 from dataclasses import dataclass, field
 
 from . import camera as camera_export
+from . import emittance
 from . import features
 from . import light as light_export
 from . import material as material_export
@@ -21,6 +22,7 @@ class Issues:
         "world": "World",
         "light": "Lights ignored",
         "feature": "Not supported, rendered without",
+        "emittance": "Emittance LDR clips radiance above 1",
     }
 
     def __init__(self):
@@ -96,10 +98,17 @@ def export_scene(depsgraph, check_break=None):
     for p in problems:
         issues.add("world", scene.world.name, p)
 
+    settings = settings_export.export_settings(scene)
+    clipping = emittance.ldr_clipping(settings, materials.descs, materials.names, lights, bounds)
+    if clipping:
+        radiance, what = clipping
+        issues.add("emittance", "strongest %s at %.3g" % (what, radiance),
+                   "indirect light up to %.3g times too dark; use Compressed HDR or HDR"
+                   % radiance)
+
     return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
                        materials=materials.descs, lights=lights, world_color=world_color,
-                       settings=settings_export.export_settings(scene), bounds=bounds,
-                       issues=issues)
+                       settings=settings, bounds=bounds, issues=issues)
 
 
 def to_native(vn, export, check_break=None):

@@ -235,3 +235,59 @@ def test_negative_light_power_is_reported_and_the_light_dropped(default_scene):
     assert exported.lights == []
     lines = [l for l in exported.issues.messages() if l.startswith("Lights ignored")]
     assert len(lines) == 1 and "Light (negative power -100 W" in lines[0], exported.issues.messages()
+
+
+# --- LDR emittance clips radiance above 1 (docs/mapping.md, "LDR emittance") -------------------
+
+def emittance_lines(scene, mode='LDR'):
+    scene.vct.emittance_mode = mode
+    exported = export_scene(depsgraph())
+    return [l for l in exported.issues.messages() if l.startswith("Emittance LDR")]
+
+
+def emissive_sphere(scene, strength):
+    from conftest import principled_material
+    mat, _ = principled_material("Lamp", Emission=(1.0, 1.0, 1.0, 1.0),
+                                 **{"Emission Strength": strength})
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(0, 0, 2))
+    bpy.context.active_object.data.materials.append(mat)
+
+
+def test_strong_emitter_in_ldr_is_warned_with_its_name(default_scene):
+    bpy.data.objects.remove(bpy.data.objects["Light"])
+    emissive_sphere(default_scene, 50.0)
+    line, = emittance_lines(default_scene)
+    assert "emitter 'Lamp' at 50" in line and "50 times too dark" in line, line
+    assert "Compressed HDR or HDR" in line
+    assert emittance_lines(default_scene, 'CHDR') == []
+    assert emittance_lines(default_scene, 'HDR') == []
+
+
+def test_emitter_within_ldr_is_not_warned(default_scene):
+    emissive_sphere(default_scene, 0.9)
+    assert emittance_lines(default_scene) == []
+
+
+def test_default_scene_fits_ldr(default_scene):
+    # 1000 W point light 7.3 m from the cube: E = 79.6 / 7.3^2 = 1.5 W/m^2, 0.8 / pi * E = 0.38
+    assert emittance_lines(default_scene) == []
+
+
+def test_bright_sun_in_ldr_is_warned(default_scene):
+    add_light(default_scene, 'SUN', name="Noon", energy=5.0)  # 0.8 / pi * 5 = 1.27
+    line, = emittance_lines(default_scene)
+    assert "light 'Noon' at 1.27" in line, line
+
+
+def test_close_point_light_in_ldr_is_warned(default_scene):
+    # 1000 W at 1 m from a 2 m cube's centre: d is at least a quarter of the diagonal (0.87 m),
+    # radius 0.1 m: E = 79.6 / (1 + 0.1^2) = 78.8, 0.8 / pi * 78.8 = 20.1
+    bpy.data.objects["Light"].location = (0.0, 0.0, 1.0)
+    line, = emittance_lines(default_scene)
+    assert "light 'Light' at 20.1" in line, line
+
+
+def test_ldr_warning_only_when_radiance_is_voxelized(default_scene):
+    emissive_sphere(default_scene, 50.0)
+    default_scene.vct.gi = False
+    assert emittance_lines(default_scene) == []
