@@ -82,6 +82,13 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         description="Offset of shadow lookups along the surface normal, in shadow-map texels",
         default=1.0, min=0.0, soft_max=10.0,
     )
+    max_texture_size: IntProperty(
+        name="Max Texture Size",
+        description="Image textures larger than this on a side are downscaled (box filter) "
+                    "before upload, with a warning naming them: a 16k texture alone takes "
+                    "1 GiB of GPU memory",
+        default=4096, min=16, max=16384, soft_min=256,
+    )
     normal_mapping: BoolProperty(
         name="Normal Mapping",
         description="Use the materials' normal maps",

@@ -139,6 +139,7 @@ class VCT_RENDER_PT_debug(VCTButtonsPanel, Panel):
         vct = context.scene.vct
         col = layout.column()
         col.prop(vct, "normal_mapping")
+        col.prop(vct, "max_texture_size")
         col.prop(vct, "debug_view")
         sub = col.column()
         sub.active = vct.debug_view.startswith('VOXEL_')

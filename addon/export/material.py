@@ -91,52 +91,188 @@ def srgb_to_linear(c):
 _LINEAR_SPACES = compat.linear_colorspaces()
 
 
-def image_pixels(image, keep_srgb=False):
-    """(float32 [H, W, 4] RGBA of ``image``, row 0 = bottom, srgb) or (None, False) if it has no
-    pixels. ``srgb`` tells whether the values are still sRGB-encoded.
+DEFAULT_MAX_TEXTURE_SIZE = 4096   # scene.vct.max_texture_size's default
 
-    Blender keeps byte images undecoded: sRGB ones are decoded here, unless ``keep_srgb`` (the
-    renderer then stores them in an sRGB texture format, which the GPU decodes). Float images are
-    linear already. Values are clamped to the float16 range.
-    """
-    width, height = image.size
-    if width == 0 or height == 0:
-        return None, False
-    channels = image.channels
-    buf = np.empty(width * height * channels, dtype=np.float32)
-    image.pixels.foreach_get(buf)
-    buf = buf.reshape(height, width, channels)
-    if channels >= 4:
-        rgba = np.ascontiguousarray(buf[:, :, :4])
+# sRGB byte -> linear float, and the byte whose decoded value is nearest to a linear one.
+_SRGB_LUT = srgb_to_linear(np.arange(256, dtype=np.float32) / 255.0)
+_SRGB_MIDPOINTS = 0.5 * (_SRGB_LUT[1:] + _SRGB_LUT[:-1])
+
+
+def downscale_factor(width, height, max_size):
+    """Integer box-filter factor k that brings the image within ``max_size`` (1: as it is)."""
+    if not max_size or max(width, height) <= max_size:
+        return 1
+    return -(-max(width, height) // int(max_size))   # ceil
+
+
+def _reduce_rows(block, k, srgb):
+    """[n * k, W, C] rows -> [n, W // k, C]: the mean of each k x k block (of the decoded values
+    of sRGB bytes, encoded again: averaging encoded values darkens)."""
+    rows, width, channels = block.shape
+    n, w = rows // k, width // k
+    block = block[:n * k, :w * k]
+    if block.dtype != np.uint8:
+        return block.reshape(n, k, w, k, channels).mean(axis=(1, 3), dtype=np.float32)
+    if srgb:
+        vals = np.empty(block.shape, dtype=np.float32)
+        vals[..., :3] = _SRGB_LUT[block[..., :3]]
+        vals[..., 3:] = block[..., 3:]
     else:
-        rgba = np.ones((height, width, 4), dtype=np.float32)
-        if channels == 3:
-            rgba[:, :, :3] = buf
-        elif channels == 2:
-            rgba[:, :, :3] = buf[:, :, :1]
-            rgba[:, :, 3] = buf[:, :, 1]
-        else:
-            rgba[:, :, :3] = buf[:, :, :1]
-    srgb = not image.is_float and image.colorspace_settings.name not in _LINEAR_SPACES
+        vals = block.astype(np.float32)
+    mean = vals.reshape(n, k, w, k, channels).mean(axis=(1, 3))
+    out = np.empty((n, w, channels), dtype=np.uint8)
+    if srgb:
+        out[..., :3] = np.searchsorted(_SRGB_MIDPOINTS, mean[..., :3])
+    else:
+        out[..., :3] = np.clip(mean[..., :3] + 0.5, 0, 255)
+    out[..., 3:] = np.clip(mean[..., 3:] + 0.5, 0, 255)
+    return out
+
+
+def _to_bytes(floats):
+    """float 0..1 rows -> uint8 rows (rounded)."""
+    out = np.empty(floats.shape, dtype=np.uint8)
+    np.clip(floats * 255.0 + 0.5, 0.0, 255.0, out=out, casting='unsafe')
+    return out
+
+
+def _rgba(block):
+    """[rows, W, C] with C in 1..4 -> [rows, W, 4] (grey + alpha for C = 2; opaque if no alpha)."""
+    channels = block.shape[2]
+    if channels == 4:
+        return block
+    one = 255 if block.dtype == np.uint8 else 1.0
+    out = np.full(block.shape[:2] + (4,), one, dtype=block.dtype)
+    out[..., :3] = block[..., :3] if channels >= 3 else block[..., :1]
+    if channels == 2:
+        out[..., 3] = block[..., 1]
+    return out
+
+
+def _assemble(strips, width, height, k, srgb, dtype):
+    """The image from ``strips`` (an iterator of [rows, W, C] blocks, bottom row first, each a
+    multiple of k rows but the last), box-filtered by k: [height // k, width // k, 4]."""
+    out_h, out_w = max(height // k, 1), max(width // k, 1)
+    out = np.empty((out_h, out_w, 4), dtype=dtype)
+    y = 0
+    for strip in strips:
+        strip = _rgba(strip)
+        if k == 1:
+            out[y:y + strip.shape[0]] = strip
+            y += strip.shape[0]
+            continue
+        reduced = _reduce_rows(strip, k, srgb)[:out_h - y]
+        out[y:y + reduced.shape[0]] = reduced
+        y += reduced.shape[0]
+    return out[:y] if y < out_h else out
+
+
+def _file_strips(image):
+    """(width, height, channels, strip iterator) reading an unedited 8-bit image file row band
+    by row band with OpenImageIO, or None where that cannot stand in for Blender's own pixels
+    (packed, generated, edited, float or missing files, no OpenImageIO)."""
+    if image.source != 'FILE' or image.packed_file is not None or image.is_dirty:
+        return None
+    try:
+        import OpenImageIO as oiio
+        import bpy
+    except ImportError:
+        return None
+    path = bpy.path.abspath(image.filepath, library=image.library)
+    config = oiio.ImageSpec()
+    config.attribute("oiio:UnassociatedAlpha", 1)   # Blender keeps byte images straight
+    inp = oiio.ImageInput.open(path, config)
+    if inp is None:
+        return None
+    spec = inp.spec()
+    if spec.format != oiio.UINT8 or not 1 <= spec.nchannels <= 4 or spec.depth > 1:
+        inp.close()
+        return None
+    width, height, channels = spec.width, spec.height, spec.nchannels
+
+    def strips(band=256):
+        try:
+            # File rows run top down; Blender's (and the renderer's) row 0 is the bottom.
+            for bottom in range(height, 0, -band):
+                top = max(bottom - band, 0)
+                rows = inp.read_scanlines(0, 0, spec.y + top, spec.y + bottom, 0, 0, channels,
+                                          oiio.UINT8)
+                if rows is None:
+                    raise RuntimeError(inp.geterror())
+                yield np.asarray(rows).reshape(bottom - top, width, channels)[::-1]
+        finally:
+            inp.close()
+    return width, height, channels, strips
+
+
+def image_pixels(image, keep_srgb=False, max_size=None):
+    """(pixels [H, W, 4], row 0 = bottom, srgb, original (w, h) if downscaled else None), or
+    (None, False, None) if the image has no pixels.
+
+    8-bit images give uint8 pixels, float images float32; ``srgb`` tells whether the values are
+    still sRGB-encoded. sRGB byte images stay encoded when ``keep_srgb`` (the renderer stores
+    them in an sRGB texture format, which the GPU decodes), else they are decoded to linear
+    float32. Larger than ``max_size`` on a side, the image is box-filtered down by an integer
+    factor. Unedited 8-bit files are read from disk in row bands (never the whole image as
+    floats); other images through ``Image.pixels``, the only pixel API of Blender 3.4 to 4.5,
+    which is float: the byte copy is made band by band from it and the floats freed.
+    """
+    srgb_space = image.colorspace_settings.name not in _LINEAR_SPACES
+    source = _file_strips(image)
+    if source is not None:
+        width, height, _channels, strips = source
+        is_bytes = True
+    else:
+        width, height = image.size
+        if width == 0 or height == 0:
+            return None, False, None
+        channels = image.channels
+        is_bytes = not image.is_float
+        buf = np.empty(width * height * channels, dtype=np.float32)
+        image.pixels.foreach_get(buf)
+        buf = buf.reshape(height, width, channels)
+
+        def float_strips(band=256):
+            for y in range(0, height, band):
+                rows = buf[y:y + band]
+                if is_bytes:
+                    yield _to_bytes(rows)
+                else:
+                    rows = np.nan_to_num(rows, nan=0.0, posinf=HALF_MAX, neginf=-HALF_MAX)
+                    yield np.clip(rows, -HALF_MAX, HALF_MAX)
+    k = min(downscale_factor(width, height, max_size), width, height)
+    srgb = is_bytes and srgb_space
+    band = 256 - 256 % k if k <= 256 else k
+    if source is not None:
+        strip_iter = strips(band)
+    else:
+        strip_iter = float_strips(band)
+    rgba = _assemble(strip_iter, width, height, k, srgb, np.uint8 if is_bytes else np.float32)
+    if source is None:
+        del buf
     if srgb and not keep_srgb:
-        rgba[:, :, :3] = srgb_to_linear(rgba[:, :, :3])
+        rgba = np.concatenate([_SRGB_LUT[rgba[..., :3]], rgba[..., 3:] / np.float32(255.0)],
+                              axis=2).astype(np.float32)
         srgb = False
-    np.nan_to_num(rgba, copy=False, nan=0.0, posinf=HALF_MAX, neginf=-HALF_MAX)
-    np.clip(rgba, -HALF_MAX, HALF_MAX, out=rgba)
-    return rgba, srgb
+    return np.ascontiguousarray(rgba), srgb, ((width, height) if k > 1 else None)
 
 
 class TextureCache:
-    """Pixels of each image, read once per render."""
+    """Pixels of each image, read once per render; downscaled images are recorded."""
 
-    def __init__(self):
+    def __init__(self, max_size=DEFAULT_MAX_TEXTURE_SIZE):
+        self.max_size = max_size
+        self.downscaled = {}   # image name -> ((w, h) before, (w, h) after)
         self._pixels = {}
 
     def pixels(self, image, keep_srgb=False):
-        """``image_pixels(image, keep_srgb)``, cached."""
+        """(pixels, srgb) of ``image_pixels(image, keep_srgb, max_size)``, cached."""
         key = (image.name_full, image.colorspace_settings.name, keep_srgb)
         if key not in self._pixels:
-            self._pixels[key] = image_pixels(image, keep_srgb)
+            px, srgb, before = image_pixels(image, keep_srgb, self.max_size)
+            if before is not None:
+                self.downscaled[image.name] = (before, (px.shape[1], px.shape[0]))
+            self._pixels[key] = (px, srgb)
         return self._pixels[key]
 
 
@@ -345,12 +481,12 @@ def export_material(material, textures=None):
 class MaterialTable:
     """Scene materials in native order; each Blender material exported once per render."""
 
-    def __init__(self, issues):
+    def __init__(self, issues, max_texture_size=DEFAULT_MAX_TEXTURE_SIZE):
         self.descs = [DEFAULT_MATERIAL]   # index 0: faces without a material
         self.names = ["(default)"]
         self._index = {}
         self._issues = issues
-        self._textures = TextureCache()
+        self._textures = TextureCache(max_texture_size)
 
     DEFAULT_INDEX = 0
 
@@ -362,6 +498,8 @@ class MaterialTable:
             desc, problems = export_material(material, self._textures)
             for p in problems:
                 self._issues.add("material", material.name, p)
+            for name, (before, after) in self._textures.downscaled.items():
+                self._issues.add("texture", name, "%d x %d -> %d x %d" % (before + after))
             self._index[key] = len(self.descs)
             self.descs.append(desc)
             self.names.append(material.name)

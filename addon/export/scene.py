@@ -23,6 +23,7 @@ class Issues:
         "light": "Lights ignored",
         "feature": "Not supported, rendered without",
         "emittance": "Emittance LDR clips radiance above 1",
+        "texture": "Textures downscaled to Max Texture Size",
     }
 
     def __init__(self):
@@ -88,7 +89,7 @@ def export_scene(depsgraph, check_break=None):
         issues.add("camera", camera_object.name, p)
     width, height = camera_export.resolution(scene.render)
 
-    materials = material_export.MaterialTable(issues)
+    materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
     meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
     bounds = mesh_export.bounds(meshes)
     lights = light_export.export_lights(depsgraph, bounds, check_break, issues)

@@ -14,13 +14,18 @@ struct Vertex {
   float uv[2];
 };
 
-// Uploads a texture with a full mip chain; sRGB-encoded sources go to an sRGB format so that the
-// sampler decodes them, linear ones to RGBA16F (clamped to its range).
+// Uploads a texture with a full mip chain (glGenerateTextureMipmap); 8-bit sources as RGBA8, or
+// sRGB8_A8 when sRGB-encoded so that the sampler decodes them; float ones to RGBA16F (clamped to
+// its range).
 GlTexture upload_texture(const Texture& t, size_t* bytes) {
   GlTexture tex = make_texture(GL_TEXTURE_2D);
   int levels = 1 + static_cast<int>(std::floor(std::log2(std::max(t.width, t.height))));
   size_t texels = static_cast<size_t>(t.width) * t.height;
-  if (t.srgb) {
+  if (t.is_bytes()) {  // 8-bit images go up as they are: no conversion, no copy
+    glTextureStorage2D(tex.get(), levels, t.srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, t.width, t.height);
+    glTextureSubImage2D(tex.get(), 0, 0, 0, t.width, t.height, GL_RGBA, GL_UNSIGNED_BYTE, t.bytes.data());
+    *bytes += texels * 4 * 4 / 3;
+  } else if (t.srgb) {
     std::vector<uint8_t> px(texels * 4);
     for (size_t i = 0; i < px.size(); ++i) {
       float v = t.rgba[i];

@@ -8,11 +8,15 @@
 
 namespace vct {
 
+// One of `bytes` (8-bit images: uploaded as they are, RGBA8 or sRGB8_A8) or `rgba` (float
+// images: RGBA16F) holds the texels, RGBA, row 0 = bottom.
 struct Texture {
   int width = 0, height = 0;
-  std::vector<float> rgba;  // linear (or sRGB-encoded when srgb), row 0 = bottom
+  std::vector<float> rgba;     // linear (or sRGB-encoded when srgb)
+  std::vector<uint8_t> bytes;  // 0..255, sRGB-encoded when srgb
   bool srgb = false;
   bool empty() const { return width == 0 || height == 0; }
+  bool is_bytes() const { return !bytes.empty(); }
 };
 
 struct Material {

@@ -7,7 +7,9 @@
 
 namespace vct {
 namespace {
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
+// 03: textures hold bytes or floats (a format byte before the texels); 02 (floats only) still reads.
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
+constexpr char kMagic02[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
 // Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
 constexpr uint32_t kLayout = sizeof(Settings) | (sizeof(Camera) << 12) | (sizeof(Light) << 22);
 
@@ -27,7 +29,11 @@ struct Writer {
     pod(t.width);
     pod(t.height);
     pod<uint8_t>(t.srgb);
-    vec(t.rgba);
+    pod<uint8_t>(t.is_bytes());
+    if (t.is_bytes())
+      vec(t.bytes);
+    else
+      vec(t.rgba);
   }
 };
 
@@ -49,12 +55,18 @@ struct Reader {
     in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     if (!in) throw std::runtime_error(path + ": truncated scene file");
   }
+  int version = 3;
   void texture(Texture& t) {
     t.width = pod<int>();
     t.height = pod<int>();
     t.srgb = pod<uint8_t>() != 0;
-    vec(t.rgba);
-    if (t.rgba.size() != static_cast<size_t>(t.width) * t.height * 4)
+    const bool is_bytes = version >= 3 && pod<uint8_t>() != 0;
+    if (is_bytes)
+      vec(t.bytes);
+    else
+      vec(t.rgba);
+    size_t n = is_bytes ? t.bytes.size() : t.rgba.size();
+    if (n != static_cast<size_t>(t.width) * t.height * 4 || (is_bytes && n == 0 && !t.empty()))
       throw std::runtime_error(path + ": texture size mismatch");
   }
 };
@@ -97,7 +109,9 @@ void load_scene(const std::string& path, Scene& s, Settings& st) {
   if (!r.in) throw std::runtime_error("cannot open " + path);
   char magic[8];
   r.in.read(magic, sizeof(magic));
-  if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
+  if (r.in && std::memcmp(magic, kMagic02, sizeof(magic)) == 0)
+    r.version = 2;
+  else if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
   if (r.pod<uint32_t>() != kLayout)
     throw std::runtime_error(path + ": written by another build of VCT (struct layouts differ); export it again");

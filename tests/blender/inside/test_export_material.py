@@ -67,9 +67,10 @@ def test_base_colour_texture_of_a_byte_image_stays_srgb_for_the_gpu(empty_scene)
     desc, problems = export_material(mat)
     assert problems == []
     tex = desc.base_color_texture
-    assert tex.shape == (2, 4, 4) and tex.dtype == np.float32 and tex.flags.c_contiguous
+    # 8-bit images stay bytes, sRGB-encoded, all the way to the GPU
+    assert tex.shape == (2, 4, 4) and tex.dtype == np.uint8 and tex.flags.c_contiguous
     assert desc.base_color_srgb
-    assert tex[0, 0] == pytest.approx((0.5, 0.25, 1.0, 1.0), abs=1 / 255)
+    assert tex[0, 0] == pytest.approx((0.5 * 255, 0.25 * 255, 255, 255), abs=1)
     assert desc.kd == pytest.approx((0.5, 0.5, 0.5))  # (1 - metallic) times the texture
 
 
@@ -84,8 +85,8 @@ def test_float_image_is_linear_and_clamped(empty_scene):
 
 def test_srgb_byte_image_is_decoded_where_the_gpu_does_not(empty_scene):
     img = image("srgb", 2, 2, (0.5, 0.5, 0.5, 1.0))
-    px, srgb = material_export.image_pixels(img)
-    assert not srgb
+    px, srgb, downscaled = material_export.image_pixels(img)
+    assert not srgb and downscaled is None and px.dtype == np.float32
     assert px[0, 0, 0] == pytest.approx(0.2140, abs=2e-3)  # sRGB 0.5 -> linear 0.214
 
 
@@ -100,7 +101,7 @@ def test_normal_map_node_gives_normal_texture_and_strength(empty_scene):
     desc, problems = export_material(mat)
     assert problems == []
     assert desc.normal_strength == pytest.approx(0.7)
-    assert desc.normal_texture[0, 0] == pytest.approx((0.5, 0.5, 1.0, 1.0), abs=1 / 255)
+    assert desc.normal_texture[0, 0] == pytest.approx((127.5, 127.5, 255, 255), abs=1)
 
 
 def test_specular_texture(empty_scene):
@@ -307,3 +308,129 @@ def test_volume_beside_a_surface_is_reported_as_ignored(empty_scene):
     tree.links.new(vol.outputs[0], tree.nodes["Material Output"].inputs["Volume"])
     desc, problems = export_material(mat)
     assert problems == ["'Volume Absorption' volume shader not supported: ignored"], problems
+
+
+# --- large textures: bytes end to end, Max Texture Size (docs/mapping.md, "Textures") -----------
+
+def srgb_encode(linear):
+    """The sRGB transfer function (IEC 61966-2-1), written out here, not the exporter's."""
+    linear = np.asarray(linear, dtype=np.float64)
+    return np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * linear ** (1 / 2.4) - 0.055)
+
+
+def checker_image(name, width, height, colorspace=None):
+    """Alternating black and white pixels, opaque."""
+    img = bpy.data.images.new(name, width, height, alpha=True)
+    if colorspace:
+        img.colorspace_settings.name = colorspace
+    px = np.zeros((height, width, 4), dtype=np.float32)
+    px[..., 3] = 1.0
+    px[(np.add.outer(np.arange(height), np.arange(width)) % 2) == 0, :3] = 1.0
+    img.pixels.foreach_set(px.ravel())
+    return img
+
+
+def test_texture_larger_than_max_size_is_downscaled_in_linear_light(empty_scene):
+    img = checker_image("Big Checker", 64, 32)
+    px, srgb, before = material_export.image_pixels(img, keep_srgb=True, max_size=16)
+    assert before == (64, 32) and px.shape == (8, 16, 4) and px.dtype == np.uint8 and srgb
+    # half black, half white averages to linear 0.5, which sRGB encodes as 0.7354 (byte 188)
+    assert np.abs(px[..., :3].astype(int) - round(255 * float(srgb_encode(0.5)))).max() <= 1
+    assert (px[..., 3] == 255).all()
+
+
+def test_non_colour_texture_is_averaged_as_it_is(empty_scene):
+    img = checker_image("Data", 32, 32, colorspace="Non-Color")
+    px, srgb, before = material_export.image_pixels(img, max_size=8)
+    assert not srgb and before == (32, 32) and px.shape == (8, 8, 4)
+    assert np.abs(px[..., :3].astype(int) - 128).max() <= 1   # (0 + 255) / 2
+
+
+def test_texture_within_max_size_is_kept(empty_scene):
+    img = checker_image("Small", 16, 8)
+    px, _srgb, before = material_export.image_pixels(img, keep_srgb=True, max_size=16)
+    assert before is None and px.shape == (8, 16, 4)
+    assert px[0, 0, 0] == 255 and px[0, 1, 0] == 0   # row 0 = bottom, as Blender's pixels
+
+
+def test_downscaled_texture_is_reported_once_naming_the_image(empty_scene):
+    from vct.export.scene import Issues
+    issues = Issues()
+    table = material_export.MaterialTable(issues, max_texture_size=16)
+    for name in ("A", "B"):
+        mat, node = principled_material(name)
+        image_node(mat, checker_image("Huge.png", 64, 64) if name == "A" else
+                   bpy.data.images["Huge.png"], node.inputs["Base Color"])
+        table.index(mat)
+    lines = [l for l in issues.messages() if l.startswith("Textures downscaled")]
+    assert lines == ["Textures downscaled to Max Texture Size: Huge.png (64 x 64 -> 16 x 16)"], \
+        issues.messages()
+    assert table.descs[1].base_color_texture.shape == (16, 16, 4)
+
+
+def saved_png(tmp_path, img):
+    path = str(tmp_path / (img.name + ".png"))
+    img.filepath_raw = path
+    img.file_format = 'PNG'
+    img.save()
+    loaded = bpy.data.images.load(path)
+    loaded.colorspace_settings.name = img.colorspace_settings.name
+    return loaded
+
+
+def test_file_read_in_bands_equals_blenders_own_pixels(empty_scene, tmp_path, monkeypatch):
+    """Unedited 8-bit files are read from disk (OpenImageIO) without Blender's float pixels;
+    that must give exactly what Image.pixels gives."""
+    pytest.importorskip("OpenImageIO")
+    src = bpy.data.images.new("Gradient", 37, 300, alpha=True)
+    px = np.random.default_rng(1).random((300, 37, 4), dtype=np.float32)
+    px[..., 3] = np.round(px[..., 3])   # straight alpha 0 or 1: no premultiplication doubts
+    src.pixels.foreach_set(px.ravel())
+    img = saved_png(tmp_path, src)
+    assert material_export._file_strips(img) is not None   # the file path is taken
+    for keep_srgb, max_size in ((True, None), (True, 100), (False, None)):
+        from_file = material_export.image_pixels(img, keep_srgb, max_size)
+        with monkeypatch.context() as m:
+            m.setattr(material_export, "_file_strips", lambda image: None)
+            from_blender = material_export.image_pixels(img, keep_srgb, max_size)
+        assert from_file[1:] == from_blender[1:]
+        assert from_file[0].dtype == from_blender[0].dtype
+        assert np.array_equal(from_file[0], from_blender[0]), (keep_srgb, max_size)
+
+
+def test_textured_plane_renders_the_texture_colour(empty_scene, tmp_path, vn):
+    """A plane filling an orthographic camera, its Base Color an sRGB PNG (left half one colour,
+    right half another, 64 px wide, downscaled to 32): the Albedo view shows the texture's
+    colours decoded by the sRGB formula."""
+    from conftest import link
+    from vct.engine import native_renderer
+    from vct.export import export_scene, to_native
+    scene = empty_scene
+    left, right = (200, 40, 10), (20, 90, 230)
+    src = bpy.data.images.new("Halves", 64, 64, alpha=True)
+    px = np.ones((64, 64, 4), dtype=np.float32)
+    px[:, :32, :3] = np.array(left) / 255.0
+    px[:, 32:, :3] = np.array(right) / 255.0
+    src.pixels.foreach_set(px.ravel())
+    img = saved_png(tmp_path, src)
+    mat, node = principled_material("Textured")
+    image_node(mat, img, node.inputs["Base Color"])
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    bpy.context.active_object.data.materials.append(mat)
+    cam = link(scene, bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam")))
+    cam.data.type = 'ORTHO'
+    cam.data.ortho_scale = 2.0
+    cam.location = (0.0, 0.0, 3.0)
+    scene.camera = cam
+    scene.render.resolution_x = scene.render.resolution_y = 32
+    scene.vct.max_texture_size = 32
+    scene.vct.debug_view = 'ALBEDO'
+    scene.vct.voxel_resolution = 16
+    exported = export_scene(depsgraph())
+    assert any("Halves.png (64 x 64 -> 32 x 32)" in l for l in exported.issues.messages())
+    native_scene, settings = to_native(vn, exported)
+    image, _stats = native_renderer(vn).render(native_scene, settings, 32, 32)
+    expected = [((np.array(c) / 255.0 + 0.055) / 1.055) ** 2.4 for c in (left, right)]
+    # away from the seam and the border (bilinear filtering, mip blending)
+    assert image[4:28, 4:12, :3].mean(axis=(0, 1)) == pytest.approx(expected[0], abs=0.01)
+    assert image[4:28, 20:28, :3].mean(axis=(0, 1)) == pytest.approx(expected[1], abs=0.01)
