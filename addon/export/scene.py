@@ -3,6 +3,8 @@
 from dataclasses import dataclass, field
 
 from . import camera as camera_export
+from . import emittance
+from . import features
 from . import light as light_export
 from . import material as material_export
 from . import mesh as mesh_export
@@ -18,6 +20,10 @@ class Issues:
         "nonfinite": "Triangles with non-finite vertices skipped",
         "camera": "Camera",
         "world": "World",
+        "light": "Lights ignored",
+        "feature": "Not supported, rendered without",
+        "emittance": "Emittance LDR clips radiance above 1",
+        "texture": "Textures downscaled to Max Texture Size",
     }
 
     def __init__(self):
@@ -83,19 +89,27 @@ def export_scene(depsgraph, check_break=None):
         issues.add("camera", camera_object.name, p)
     width, height = camera_export.resolution(scene.render)
 
-    materials = material_export.MaterialTable(issues)
+    materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
     meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
     bounds = mesh_export.bounds(meshes)
-    lights = light_export.export_lights(depsgraph, bounds, check_break)
+    lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
+    features.check_scene(depsgraph, issues)
 
     world_color, problems = world_export.export_world(scene.world)
     for p in problems:
         issues.add("world", scene.world.name, p)
 
+    settings = settings_export.export_settings(scene)
+    clipping = emittance.ldr_clipping(settings, materials.descs, materials.names, lights, bounds)
+    if clipping:
+        radiance, what = clipping
+        issues.add("emittance", "strongest %s at %.3g" % (what, radiance),
+                   "indirect light up to %.3g times too dark; use Compressed HDR or HDR"
+                   % radiance)
+
     return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
                        materials=materials.descs, lights=lights, world_color=world_color,
-                       settings=settings_export.export_settings(scene), bounds=bounds,
-                       issues=issues)
+                       settings=settings, bounds=bounds, issues=issues)
 
 
 def to_native(vn, export, check_break=None):
