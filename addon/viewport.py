@@ -118,7 +118,7 @@ class ViewportSync:
     def _build_scene(self, depsgraph):
         vn = self.vn
         issues = export.Issues()
-        materials = material_export.MaterialTable(issues)
+        materials = material_export.MaterialTable(issues, int(depsgraph.scene.vct.max_texture_size))
         meshes = []
         seen = set()
         for obj, matrix, _is_instance in mesh_export.iter_geometry_instances(depsgraph):

@@ -83,6 +83,7 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   needs_ = n;
   warning_.clear();
   if (!n.any || !scene.has_geometry) {
+    needs_ = VoxelNeeds{};  // nothing to voxelize: nothing to converge either
     grids_.release();  // nothing the settings need stays allocated
     schedule_.reset();
     invalidate();
