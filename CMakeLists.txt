@@ -19,6 +19,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 find_package(Threads REQUIRED)
+find_package(meshoptimizer CONFIG REQUIRED)  # Debian: libmeshoptimizer-dev
 
 # Shaders are embedded into the library (so the installed add-on needs no shader path);
 # VCT_SHADER_DIR at run time loads them from disk instead, for shader development.
@@ -53,7 +54,8 @@ add_library(vct_core STATIC
   ${VCT_EMBEDDED_SHADERS})
 target_include_directories(vct_core PUBLIC native/src shaders)
 target_compile_definitions(vct_core PUBLIC GLM_FORCE_XYZW_ONLY VCT_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")
-target_link_libraries(vct_core PUBLIC glm::glm PkgConfig::EPOXY PkgConfig::EGL Threads::Threads)
+target_link_libraries(vct_core PUBLIC glm::glm PkgConfig::EPOXY PkgConfig::EGL Threads::Threads
+                      meshoptimizer::meshoptimizer)
 target_compile_options(vct_core PRIVATE -Wall -Wextra)
 
 # Dear ImGui (Debian: libimgui-dev, a static PIC library) draws the profiler HUD; without it the

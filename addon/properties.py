@@ -143,6 +143,12 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         items=RASTER_MODE_ITEMS,
         default='SOFTWARE',
     )
+    voxel_lod_error: FloatProperty(
+        name="Voxelization LOD",
+        description="Voxelize the scene simplified while no surface moves by more than this many "
+                    "voxels (0: the full mesh). Images and shadows always use the full mesh",
+        default=0.25, min=0.0, max=4.0, soft_max=1.0,
+    )
     indirect_diffuse: BoolProperty(
         name="Indirect Diffuse", description="Cone-traced diffuse indirect light", default=True,
     )

@@ -55,6 +55,7 @@ class VCT_RENDER_PT_voxels(VCTButtonsPanel, Panel):
         col.prop(vct, "voxel_resolution")
         col.prop(vct, "emittance_mode")
         col.prop(vct, "raster_mode")
+        col.prop(vct, "voxel_lod_error")
 
 
 class VCT_RENDER_PT_voxels_grid(VCTButtonsPanel, Panel):

@@ -32,7 +32,9 @@ vec3 encode_surface_point(vec3 offset_in_voxel) { return clamp((offset_in_voxel 
 vec3 decode_surface_point(vec3 stored) { return stored * 3.0 - 1.0; }
 
 // Diffuse emittance of one side of the surface at p with normal n: direct light with PCF
-// visibility, plus emission.
+// visibility, plus emission. (On the voxelization's LOD mesh p may lie up to the LOD's error
+// bound behind the real surface, whose shadow maps these are. Looking the light up that far above
+// it was measured and dropped: it lit what the real surface shadows, docs/gi.md.)
 vec3 side_radiance(vec3 p, vec3 n, vec3 albedo, GpuMaterial m) {
   vec3 e = vec3(0.0);
   for (int i = 0; i < frame.counts.x; ++i) {

@@ -22,6 +22,11 @@ flat out vec2 gs_tri[3];       // the (unexpanded) triangle in viewport pixels, 
 flat out vec3 gs_face_normal;  // the triangle's geometric normal (unit), for its projected areas
 flat out float gs_depth_slope; // half the depth (voxels) the triangle spans across one pixel
 
+// The voxelization LOD mesh (spec 5.2.1) keeps the full mesh's vertices, whose normals belong to
+// the triangles they came from, not to the simplified ones: those are shaded with their own
+// plane's normal, turned to the side their vertices' normals point to.
+layout(location = 1) uniform bool lod_face_normals;
+
 // Swizzles grid coordinates so that the dominant axis becomes depth.
 vec3 to_view(vec3 g, int axis) {
   return axis == 0 ? g.yzx : (axis == 1 ? g.zxy : g.xyz);
@@ -53,6 +58,7 @@ void main() {
   vec2 slope = abs(pn.z) > 1e-20 ? abs(pn.xy / pn.z) : vec2(1.0);
   float depth_slope = 0.5 * min(slope.x + slope.y, 2.0);
   vec3 face_unit = face_n / length(face_n);
+  vec3 face_side = dot(face_unit, vs_normal[0] + vs_normal[1] + vs_normal[2]) < 0.0 ? -face_unit : face_unit;
   vec4 aabb = vec4(min(p[0].xy, min(p[1].xy, p[2].xy)) - half_pixel,
                    max(p[0].xy, max(p[1].xy, p[2].xy)) + half_pixel);
   vec3 q[3] = p;
@@ -82,7 +88,7 @@ void main() {
     // Grid position of the (possibly moved) vertex, for lighting and voxel addressing.
     vec3 v = vec3((q[i].xy + 1.0) * 0.5 * vdims.xy, q[i].z * vdims.z);
     gs_grid = from_view(v, axis);
-    gs_normal = vs_normal[i];
+    gs_normal = lod_face_normals ? face_side : vs_normal[i];
     gs_uv = vs_uv[i];
     gs_aabb = aabb;
     gs_axis = axis;

@@ -25,6 +25,7 @@ def export_settings(scene, final=True):
         "grid_max": tuple(float(c) for c in vct.grid_max),
         "emittance_mode": vct.emittance_mode.lower(),
         "raster_mode": vct.raster_mode.lower(),
+        "voxel_lod_error": float(vct.voxel_lod_error),
         "indirect_diffuse": bool(vct.indirect_diffuse),
         "indirect_specular": bool(vct.indirect_specular),
         "ambient_occlusion": bool(vct.ambient_occlusion),

@@ -322,6 +322,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip)
       .def_readwrite("progressive", &Settings::progressive)
       .def_readwrite("gi_subsample", &Settings::gi_subsample)
+      .def_readwrite("voxel_lod_error", &Settings::voxel_lod_error)
       .def_readwrite("hud", &Settings::hud);
 
   py::class_<PyScene>(m, "Scene")
@@ -442,6 +443,7 @@ PYBIND11_MODULE(vct_native, m) {
             stats["rasterized"] = res.rasterized;
             stats["gbuffer_drawn"] = res.gbuffer_drawn;
             stats["gathered"] = res.gathered;
+            stats["voxel_triangles"] = res.voxel_triangles;
             stats["relit"] = res.relit;
             stats["converged"] = res.converged;
             stats["bounces_done"] = res.bounces_done;

@@ -3,6 +3,8 @@
 #include <cstring>
 #include <numeric>
 
+#include <meshoptimizer.h>
+
 #include "passes.h"
 
 namespace vct {
@@ -124,6 +126,14 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
     index_data.insert(index_data.end(), buckets[mi].begin(), buckets[mi].end());
   }
   has_geometry = scene.bounds(bounds_lo, bounds_hi);
+  // Kept for the voxelization LOD mesh, built when the voxel size is known (prepare_voxel_lod).
+  lod_positions_.resize(verts.size() * 3);
+  for (size_t i = 0; i < verts.size(); ++i) std::memcpy(&lod_positions_[3 * i], verts[i].position, 12);
+  buckets_ = std::move(buckets);
+  lod_error_ = -1.0f;
+  voxel_indices.reset();
+  voxel_draws.clear();
+  voxel_triangles = 0;
   vertex_bytes = verts.size() * sizeof(Vertex);
   index_bytes = index_data.size() * sizeof(uint32_t);
   vertices = make_buffer(vertex_bytes, verts.data());
@@ -172,9 +182,62 @@ void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
   upload_buffer(light_buffer, light_capacity, lights.data(), lights.size() * sizeof(interop::GpuLight));
 }
 
-void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform) const {
+void GpuScene::prepare_voxel_lod(float max_error) {
+  if (!(max_error > 0.0f)) max_error = 0.0f;
+  if (max_error == lod_error_) return;
+  lod_error_ = max_error;
+  voxel_indices.reset();
+  voxel_draws.clear();
+  voxel_triangles = 0;
+  if (max_error == 0.0f) {  // the full mesh
+    voxel_draws = draws;
+    voxel_triangles = triangles;
+    return;
+  }
+  const size_t vertex_count = lod_positions_.size() / 3;
+  // meshoptimizer measures error relative to the mesh's extent (here the whole vertex buffer's).
+  const float scale = meshopt_simplifyScale(lod_positions_.data(), vertex_count, 12);
+  const float target = scale > 0.0f ? max_error / scale : 0.0f;
+  std::vector<uint32_t> all, out, local, remap(vertex_count), first;
+  std::vector<float> positions;
+  for (size_t mi = 0; mi < buckets_.size(); ++mi) {
+    const std::vector<uint32_t>& in = buckets_[mi];
+    if (in.empty()) continue;
+    // Blender's corner normals split every vertex of a hard edge (and the exporter every corner):
+    // triangles that share only a position must count as connected, or nothing simplifies. So
+    // the simplifier gets this material's unique positions (and no unreferenced duplicates,
+    // which would lock every vertex they sit on), and its result is mapped back to one vertex
+    // of each position.
+    size_t unique = meshopt_generateVertexRemap(remap.data(), in.data(), in.size(), lod_positions_.data(),
+                                                vertex_count, 12);
+    positions.assign(unique * 3, 0.0f);
+    first.assign(unique, 0);
+    local.resize(in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      uint32_t u = remap[in[i]];
+      local[i] = u;
+      first[u] = in[i];
+      std::memcpy(&positions[3 * u], &lod_positions_[3 * static_cast<size_t>(in[i])], 12);
+    }
+    out.resize(in.size());
+    // No triangle budget (target index count 0): as far as the error bound allows; open
+    // borders stay where they are (walls and planes keep their outline).
+    size_t n = meshopt_simplify(out.data(), local.data(), local.size(), positions.data(), unique, 12, 0, target,
+                                meshopt_SimplifyLockBorder, nullptr);
+    if (n == 0) continue;
+    voxel_draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(all.size()), static_cast<uint32_t>(n)});
+    for (size_t i = 0; i < n; ++i) all.push_back(first[out[i]]);
+  }
+  voxel_triangles = all.size() / 3;
+  if (!all.empty()) voxel_indices = make_buffer(all.size() * sizeof(uint32_t), all.data());
+  check_gl("voxelization LOD mesh");
+}
+
+void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod) const {
   glBindVertexArray(vao.get());
-  for (const DrawRange& d : draws) {
+  const bool lod = voxel_lod && voxel_indices;
+  if (lod) glVertexArrayElementBuffer(vao.get(), voxel_indices.get());
+  for (const DrawRange& d : lod ? voxel_draws : draws) {
     if (bind_material_textures) {
       const MaterialTextures& t = textures[d.material];
       glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
@@ -185,6 +248,7 @@ void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform) con
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
                    reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
   }
+  if (lod) glVertexArrayElementBuffer(vao.get(), indices.get());
 }
 
 }  // namespace vct

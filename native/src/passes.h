@@ -39,9 +39,23 @@ struct GpuScene {
   uint64_t revision = ~0ull;
   uint64_t scene_id = 0;
 
+  // The voxelization's LOD mesh (spec 5.2.1): the same vertices, triangles simplified by
+  // meshoptimizer within `max_error` metres. Equal to the full mesh for max_error 0.
+  GlBuffer voxel_indices;
+  std::vector<DrawRange> voxel_draws;
+  size_t voxel_triangles = 0;
+
   void upload(const Scene& scene, const Settings& settings);  // geometry, materials, textures
   void upload_lights(const Scene& scene, const Settings& settings);
-  void draw_all(bool bind_material_textures, GLint material_uniform) const;
+  // Builds the voxelization LOD mesh for this error bound (kept while the bound is the same).
+  void prepare_voxel_lod(float max_error);
+  // One draw per material, of the full mesh or of the voxelization LOD mesh.
+  void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false) const;
+
+ private:
+  std::vector<float> lod_positions_;              // xyz per vertex, for the simplifier
+  std::vector<std::vector<uint32_t>> buckets_;    // full-mesh indices per material slot
+  float lod_error_ = -1.0f;                       // the bound voxel_indices was built for
 };
 
 class ShadowPass {

@@ -61,6 +61,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
   result.height = height;
   result.timings_ms = timers_.last_ms();
   result.triangles = gpu_scene_.triangles;
+  result.voxel_triangles = gpu_scene_.voxel_triangles;
   result.lights = gpu_scene_.lights.size();
   result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
   result.voxel_dims = voxels_.layout().dims;
@@ -172,8 +173,12 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
                                          voxelize_pass_.hardware_conservative());
   VoxelGrids& grids = voxels_.grids();
   if (voxel_work.voxelize || voxel_work.relight) {
-    if (voxel_work.voxelize)
+    if (voxel_work.voxelize) {
+      auto t_lod = Clock::now();
+      gpu_scene_.prepare_voxel_lod(voxel_settings.voxel_lod_error * grids.layout.voxel_size);
+      result.cpu_ms["voxel_lod"] = ms_since(t_lod);
       timed("voxelize", [&] { voxelize_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
+    }
     else
       timed("voxel_inject", [&] { inject_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
     timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, voxel_settings); });

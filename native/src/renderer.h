@@ -26,6 +26,7 @@ struct RenderResult {
   bool uploaded = false;  // whether this frame re-uploaded the scene
   bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
+  size_t voxel_triangles = 0;  // of the voxelization LOD mesh (spec 5.2.1)
   bool gbuffer_drawn = false;
   bool gathered = false;       // whether the cone-traced gather ran (else the sub-sampled one was reused)  // whether the G-buffer was redrawn (else reused: same camera and geometry)
   bool rasterized = false;  // whether it rasterized the scene into the voxels (else re-injected or reused)

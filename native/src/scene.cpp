@@ -107,6 +107,8 @@ void validate(const Settings& s) {
     throw std::invalid_argument("settings: specular_aperture_max must be in (0, 3) rad");
   if (!(s.ao_distance_scale > 0.0f) || !std::isfinite(s.ao_distance_scale))
     throw std::invalid_argument("settings: ao_distance_scale must be > 0");
+  if (!(s.voxel_lod_error >= 0.0f && s.voxel_lod_error <= 4.0f))
+    throw std::invalid_argument("settings: voxel_lod_error must be in [0, 4] voxels");
   if (s.gi_subsample != 1 && s.gi_subsample != 2 && s.gi_subsample != 4)
     throw std::invalid_argument("settings: gi_subsample must be 1, 2 or 4");
   if (s.voxel_debug_mip < 0 || s.voxel_debug_mip > 12)

@@ -89,6 +89,10 @@ struct Settings {
   glm::vec3 grid_min{-1.0f}, grid_max{1.0f};
   EmittanceMode emittance_mode = EmittanceMode::Chdr;
   RasterMode raster_mode = RasterMode::Software;
+  // Voxelization LOD mesh (spec 5.2.1): the voxelization rasterizes the scene simplified
+  // (meshoptimizer) while no surface moves by more than this many voxels; 0 = the full mesh.
+  // G-buffer and shadows always use the full mesh.
+  float voxel_lod_error = 0.25f;
   bool indirect_diffuse = true;
   bool indirect_specular = true;
   bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion

@@ -131,6 +131,7 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   append(geometry, g.dims);
   append(geometry, g.origin);
   append(geometry, g.voxel_size);
+  append(geometry, s.voxel_lod_error);
   for (auto v : {static_cast<int>(s.emittance_mode), static_cast<int>(s.raster_mode),
                  static_cast<int>(n.radiance), static_cast<int>(n.opacity), static_cast<int>(n.bounce),
                  static_cast<int>(n.normals), static_cast<int>(n.relight)})

@@ -1,5 +1,8 @@
 // vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]
 //           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
+//           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
+//           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1]
+// --light-edit 1 changes the first light's power before every frame (progressive: re-injection).
 // Replays a scene exported from Blender (docs/performance.md): times the context creation, the
 // upload and N frames, prints JSON. Runs where Blender is not installed (the GPU server).
 #include <algorithm>
@@ -25,13 +28,14 @@ int main(int argc, char** argv) {
   }
   std::string path = argv[1];
   int width = 1280, height = 720, frames = 10;
-  bool revoxelize = true;
+  bool revoxelize = true, light_edit = false;
   std::map<std::string, std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--height")) height = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--revoxelize")) revoxelize = std::atoi(argv[i + 1]) != 0;
+    else if (!std::strcmp(argv[i], "--light-edit")) light_edit = std::atoi(argv[i + 1]) != 0;
     else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
@@ -50,6 +54,16 @@ int main(int argc, char** argv) {
       else if (k == "raster")
         settings.raster_mode = v == "off" ? vct::RasterMode::Off
                                : v == "hardware" ? vct::RasterMode::Hardware : vct::RasterMode::Software;
+      else if (k == "step") settings.step_scale = static_cast<float>(std::atof(v.c_str()));
+      else if (k == "threshold") settings.opacity_threshold = static_cast<float>(std::atof(v.c_str()));
+      else if (k == "shadow")
+        settings.shadow_filter = v == "none" ? vct::ShadowFilter::None
+                                 : v == "pcf" ? vct::ShadowFilter::Pcf : vct::ShadowFilter::Pcss;
+      else if (k == "shadow-size") settings.shadow_map_size = std::atoi(v.c_str());
+      else if (k == "specular") settings.indirect_specular = std::atoi(v.c_str()) != 0;
+      else if (k == "aperture") settings.specular_aperture_max = static_cast<float>(std::atof(v.c_str()));
+      else if (k == "subsample") settings.gi_subsample = std::atoi(v.c_str());
+      else if (k == "progressive") settings.progressive = std::atoi(v.c_str()) != 0;
       else throw std::runtime_error("unknown option --" + k);
     }
     vct::validate(settings);
@@ -62,10 +76,15 @@ int main(int argc, char** argv) {
       info = renderer->info();
     });
     auto t2 = Clock::now();
+    if (light_edit)  // a light is dragged in a converged viewport: converge first (untimed)
+      for (int f = 0; f < 16; ++f)
+        if (thread.run([&] { return renderer->render(scene, settings, width, height); }).converged) break;
     std::vector<double> frame_ms;
     vct::RenderResult first, last;
     for (int f = 0; f < std::max(frames, 1); ++f) {
       if (revoxelize) thread.run([&] { renderer->voxels().invalidate(); });
+      if (light_edit && !scene.lights.empty())
+        scene.lights[0].intensity *= (f % 2) ? 0.9f : 1.0f / 0.9f;
       auto a = Clock::now();
       vct::RenderResult r = thread.run([&] { return renderer->render(scene, settings, width, height); });
       frame_ms.push_back(ms(a, Clock::now()));
@@ -85,6 +104,9 @@ int main(int argc, char** argv) {
                 first.cpu_ms["upload"]);
     std::printf("  \"steady_frame_median_ms\": %.2f,\n", steady[steady.size() / 2]);
     std::printf("  \"voxel_dims\": [%d, %d, %d],\n", last.voxel_dims.x, last.voxel_dims.y, last.voxel_dims.z);
+    std::printf("  \"last_frame\": {\"rasterized\": %d, \"relit\": %d, \"gathered\": %d, \"gbuffer_drawn\": %d, "
+                "\"shadows_drawn\": %d},\n", last.rasterized, last.relit, last.gathered, last.gbuffer_drawn,
+                last.shadows_drawn);
     std::printf("  \"gpu_median_ms\": {");
     bool comma = false;
     for (const auto& [k, v] : medians) {
