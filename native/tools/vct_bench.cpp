@@ -97,8 +97,8 @@ int main(int argc, char** argv) {
     std::sort(steady.begin(), steady.end());
     std::printf("{\n  \"renderer\": \"%s\",\n  \"version\": \"%s\",\n  \"device\": \"%s\",\n",
                 info["renderer"].c_str(), info["version"].c_str(), thread.context_description().c_str());
-    std::printf("  \"triangles\": %zu,\n  \"lights\": %zu,\n  \"width\": %d,\n  \"height\": %d,\n",
-                last.triangles, last.lights, width, height);
+    std::printf("  \"triangles\": %zu,\n  \"voxel_triangles\": %zu,\n  \"lights\": %zu,\n  \"width\": %d,\n  \"height\": %d,\n",
+                last.triangles, last.voxel_triangles, last.lights, width, height);
     std::printf("  \"load_ms\": %.2f,\n  \"context_and_shaders_ms\": %.2f,\n", ms(t0, t1), ms(t1, t2));
     std::printf("  \"first_frame_ms\": %.2f,\n  \"first_upload_ms\": %.2f,\n", frame_ms[0],
                 first.cpu_ms["upload"]);
