@@ -4,6 +4,7 @@ Python decides what to render (``export``); the native module renders it in its 
 context. The native Renderer is created once per Blender process and reused by every render.
 """
 
+import threading
 import time
 import traceback
 
@@ -33,6 +34,32 @@ def native_renderer(vn):
         renderer = vn.Renderer()
         vn._vct_process_renderer = renderer
     return renderer
+
+
+def render_cancellable(engine, vn, renderer, *args):
+    """``renderer.render(*args)``, stopped when Blender asks to (Esc, Ctrl-C): a watcher thread
+    polls ``engine.test_break()`` while the native render runs without the GIL, and cancels it
+    (the native side stops within one band of the deferred pass or one voxel pass)."""
+    done = threading.Event()
+
+    def watch():
+        while not done.wait(0.05):
+            try:
+                if engine.test_break():
+                    renderer.cancel()
+                    return
+            except ReferenceError:  # the engine is gone
+                return
+
+    watcher = threading.Thread(target=watch, name="vct-cancel-watch", daemon=True)
+    watcher.start()
+    try:
+        return renderer.render(*args)
+    except vn.Cancelled:
+        raise Cancelled() from None
+    finally:
+        done.set()
+        watcher.join()
 
 
 class VCTRenderEngine(bpy.types.RenderEngine):
@@ -99,7 +126,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         self.update_stats("", "VCT | Rendering %d x %d, %d triangles, %d light frusta" % (
             width, height, exported.triangle_count, len(exported.lights)))
         try:
-            image, stats = renderer.render(scene, settings, width, height)
+            image, stats = render_cancellable(self, vn, renderer, scene, settings, width, height)
         except ValueError as ex:
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return

@@ -6,9 +6,10 @@
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 1, rgba16f) uniform writeonly image2D out_diffuse_ao;
 layout(binding = 2, rgba16f) uniform writeonly image2D out_specular;
+layout(location = 0) uniform ivec2 band_origin;  // the gather runs in bands of rows
 
 void main() {
-  ivec2 lo = ivec2(gl_GlobalInvocationID.xy);
+  ivec2 lo = ivec2(gl_GlobalInvocationID.xy) + band_origin;
   if (any(greaterThanEqual(lo, imageSize(out_diffuse_ao)))) return;
   ivec2 pixel = indirect_source_pixel(lo);
   float depth = texelFetch(gbuffer_depth, pixel, 0).r;

@@ -175,6 +175,7 @@ PYBIND11_MODULE(vct_native, m) {
   m.doc() = "VCT renderer core (voxel cone tracing, OpenGL 4.5 through EGL)";
   static py::exception<ContextError> context_error(m, "ContextError", PyExc_RuntimeError);
   py::register_exception<ShaderError>(m, "ShaderError", PyExc_RuntimeError);
+  py::register_exception<Cancelled>(m, "Cancelled", PyExc_RuntimeError);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -411,6 +412,8 @@ PYBIND11_MODULE(vct_native, m) {
 
   py::class_<PyRenderer>(m, "Renderer")
       .def(py::init<>())
+      // From any Python thread while render() runs in another: that render raises Cancelled.
+      .def("cancel", [](PyRenderer& r) { r.renderer->request_cancel(); })
       .def("info",
            [](PyRenderer& r) {
              py::gil_scoped_release release;

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <chrono>
+
 #include "passes.h"
 
 namespace vct {
@@ -22,9 +25,31 @@ void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const Sh
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
 }
 
+// One dispatch per band of rows (uniform 0: the band's first pixel), `between` after each. Bands
+// start at 8 rows and are resized after each so that one takes about 50 ms of wall time
+// (`between` waits for the GPU in stills): on llvmpipe a 4K gather is ~100 bands and a cancel
+// waits for one of them; on a GPU the bands grow to the whole image within a few dispatches.
+void DeferredPass::dispatch_bands(int width, int height, const std::function<void()>& between) const {
+  using Clock = std::chrono::steady_clock;
+  constexpr double kBandSeconds = 0.05;
+  int rows = between ? 8 : height;
+  for (int y = 0; y < height;) {
+    auto t0 = Clock::now();
+    int n = std::min(rows, height - y);
+    glUniform2i(0, 0, y);
+    glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((n + 7) / 8), 1);
+    y += n;
+    if (!between || y >= height) break;
+    between();
+    double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    double scale = s > 1e-6 ? kBandSeconds / s : 8.0;
+    rows = std::clamp(static_cast<int>(n * std::min(scale, 8.0)), 8, height);
+  }
+}
+
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
                            GLuint target, int width, int height, int gi_subsample,
-                           const std::vector<uint8_t>& gather_key) {
+                           const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands) {
   bind_inputs(scene, g, shadows);
   bool gathered = false;
   if (gi_subsample > 1) {
@@ -40,10 +65,11 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
       lo_key_.clear();
     }
     if (gather_key.empty() || gather_key != lo_key_) {
+      lo_key_.clear();  // (until every band is done)
       glUseProgram(indirect_program_.get());
       glBindImageTexture(1, lo_diffuse_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
       glBindImageTexture(2, lo_specular_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-      glDispatchCompute(static_cast<GLuint>((lw + 7) / 8), static_cast<GLuint>((lh + 7) / 8), 1);
+      dispatch_bands(lw, lh, between_bands);
       glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
       lo_key_ = gather_key;
       gathered = true;
@@ -61,7 +87,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
   }
   glUseProgram(program_.get());
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
-  glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
+  dispatch_bands(width, height, between_bands);
   glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   for (GLuint unit = 0; unit <= VCT_TEX_INDIRECT_LO_SPEC; ++unit) glBindSampler(unit, 0);
   check_gl("deferred pass");

@@ -2,6 +2,7 @@
 // declared inputs and outputs and one execute(); its GPU resources are created once and resized
 // when the settings or the scene need it.
 #pragma once
+#include <functional>
 #include <vector>
 
 #include "gl_resources.h"
@@ -66,6 +67,7 @@ class ShadowPass {
   // orbiting the viewport reuses them all, moving one light redraws one map, and a change of a
   // light's colour or power none. Returns whether it drew.
   bool execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key);
+  void invalidate() { for (auto& k : keys_) k.clear(); }
   GLuint depth_array() const { return depth_.get(); }
   // Binds the maps to VCT_TEX_SHADOW_COMPARE (hardware PCF sampler) and VCT_TEX_SHADOW_DEPTH.
   void bind_for_sampling() const;
@@ -100,7 +102,8 @@ class GeometryPass {
   // light edit reuses it. Returns whether it drew.
   bool execute(const GpuScene& scene, GBuffer& gbuffer, uint64_t scene_key, const glm::mat4& view_proj,
                bool normal_mapping);
-  // Something else wrote into the G-buffer (the voxel views clear its depth): draw it next time.
+  // Something else wrote into the G-buffer (the voxel views clear its depth), or a cancelled
+  // frame left it half-drawn: draw it next time.
   void invalidate() { key_.clear(); }
 
  private:
@@ -117,13 +120,17 @@ class DeferredPass {
   // reused while `gather_key` (what it reads: G-buffer, camera, traced grid, tracing settings,
   // world) stays the same — a light edit in the viewport re-shades the direct light only.
   // Returns whether the gather ran.
+  // The image is shaded in bands of rows with `between_bands` called after each (the renderer's
+  // cancel check).
   bool execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
                GLuint target, int width, int height, int gi_subsample,
-               const std::vector<uint8_t>& gather_key);
+               const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands);
+  void invalidate() { lo_key_.clear(); }
   size_t memory_bytes() const { return lo_bytes_; }
 
  private:
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
+  void dispatch_bands(int width, int height, const std::function<void()>& between) const;
   GlProgram program_, indirect_program_;
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;

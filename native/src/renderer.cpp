@@ -103,7 +103,27 @@ std::vector<std::string> Renderer::hud_lines(const RenderResult& r) const {
   return lines;
 }
 
+void Renderer::checkpoint(bool wait_for_gpu) {
+  if (wait_for_gpu) glFinish();  // the queued work has run: a cancel now stops what is left
+  if (cancel_.load()) throw Cancelled();
+}
+
 RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height) {
+  cancel_.store(false);
+  try {
+    return render_frame(scene, settings, width, height);
+  } catch (const Cancelled&) {
+    // Passes may have stopped half-way: nothing of this frame is reused.
+    voxels_.invalidate();
+    geometry_pass_.invalidate();
+    deferred_pass_.invalidate();
+    shadow_pass_.invalidate();
+    timers_.resolve();
+    throw;
+  }
+}
+
+RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings, int width, int height) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (width < 1 || height < 1 || width > max_size || height > max_size)
@@ -159,10 +179,14 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
 
   auto t1 = Clock::now();
   const uint64_t scene_key = (scene.id << 32) ^ scene.revision;  // geometry and materials
-  auto timed = [this](const char* pass, auto&& work) {
+  // Stills wait for the GPU at each check so that a cancel stops the frame within a pass; the
+  // viewport's short frames only look at the flag.
+  const bool stills = !settings.progressive;
+  auto timed = [this, stills](const char* pass, auto&& work) {
     timers_.begin(pass);
     work();
     timers_.end(pass);
+    checkpoint(stills);
   };
   // The frame (spec Figure 5.2): shadow -> voxelize -> fix-up -> mips -> bounce -> geometry ->
   // deferred -> debug views. Each step runs only when what it depends on changed.
@@ -196,6 +220,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
         bounce_pass_.execute(grids, from, to);
         mip_pass_.execute(grids.radiance[to].get(), false, grids.layout, voxels_.uniforms());
         voxels_.bounce_done(to);
+        checkpoint(stills);
       }
     });
   voxels_.frame_done();
@@ -228,7 +253,8 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   }
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
-                                             voxels_.needs().any ? settings.gi_subsample : 1, gather_key);
+                                             voxels_.needs().any ? settings.gi_subsample : 1, gather_key,
+                                             [&] { checkpoint(stills); });
   });
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||

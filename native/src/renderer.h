@@ -1,8 +1,10 @@
 // The renderer: owns the GPU scene and the passes; render() runs one frame in the order of the
 // spec's Figure 5.2 and reads the image back. Runs on the render thread only.
 #pragma once
+#include <atomic>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,11 @@
 #include "voxel_stages.h"
 
 namespace vct {
+
+// Thrown by Renderer::render when request_cancel() was called during the frame.
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("render cancelled") {}
+};
 
 struct RenderResult {
   int width = 0, height = 0;
@@ -27,8 +34,8 @@ struct RenderResult {
   bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
   size_t voxel_triangles = 0;  // of the voxelization LOD mesh (spec 5.2.1)
-  bool gbuffer_drawn = false;
-  bool gathered = false;       // whether the cone-traced gather ran (else the sub-sampled one was reused)  // whether the G-buffer was redrawn (else reused: same camera and geometry)
+  bool gbuffer_drawn = false;  // whether the G-buffer was redrawn (else reused: same camera and geometry)
+  bool gathered = false;       // whether the cone-traced gather ran (else the sub-sampled one was reused)
   bool rasterized = false;  // whether it rasterized the scene into the voxels (else re-injected or reused)
   bool relit = false;       // whether it re-injected the direct light into the kept voxels
   bool converged = true;   // multi-bounce light has reached the requested bounces
@@ -41,13 +48,21 @@ struct RenderResult {
 class Renderer {
  public:
   Renderer();
+  // Throws Cancelled if request_cancel() is called while it runs: a still render (not
+  // progressive) waits for the GPU between passes and between bands of the deferred pass, so a
+  // cancel is seen within one band; whatever the frame left half-done is redone next time.
   RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
+  // Any thread: asks the render in flight to stop at its next check.
+  void request_cancel() { cancel_.store(true); }
   std::map<std::string, std::string> info() const;
   VoxelGi& voxels() { return voxels_; }
   const VoxelProbes& probes() const { return probes_; }
   std::map<std::string, double> median_gpu_ms() const { return timers_.median_ms(); }
 
  private:
+  RenderResult render_frame(const Scene& scene, const Settings& settings, int width, int height);
+  // Between passes: throws Cancelled when asked to (after waiting for the GPU, in stills).
+  void checkpoint(bool wait_for_gpu);
   // Sizes, counts, memory and warnings of the frame into `result`.
   void fill_stats(RenderResult& result, int width, int height) const;
   // The HUD's text: per-pass GPU medians, frame time, voxel memory, scene, convergence.
@@ -70,6 +85,7 @@ class Renderer {
   VoxelProbes probes_;
   std::unique_ptr<HudPass> hud_pass_;  // built on first use
   double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
+  std::atomic<bool> cancel_{false};
   GBuffer gbuffer_;
   GlTexture color_;
   GlFramebuffer color_fbo_;
