@@ -127,11 +127,13 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
   }
   has_geometry = scene.bounds(bounds_lo, bounds_hi);
   // Kept for the voxelization LOD mesh, built when the voxel size is known (prepare_voxel_lod).
-  lod_positions_.resize(verts.size() * 3);
-  for (size_t i = 0; i < verts.size(); ++i) std::memcpy(&lod_positions_[3 * i], verts[i].position, 12);
+  static_assert(sizeof(Vertex) == kLodVertexFloats * sizeof(float), "Vertex layout");
+  lod_vertices_.resize(verts.size() * kLodVertexFloats);
+  std::memcpy(lod_vertices_.data(), verts.data(), verts.size() * sizeof(Vertex));
   buckets_ = std::move(buckets);
   lod_error_ = -1.0f;
   voxel_indices.reset();
+  voxel_vertices.reset();
   voxel_draws.clear();
   voxel_triangles = 0;
   vertex_bytes = verts.size() * sizeof(Vertex);
@@ -187,6 +189,7 @@ void GpuScene::prepare_voxel_lod(float max_error) {
   if (max_error == lod_error_) return;
   lod_error_ = max_error;
   voxel_indices.reset();
+  voxel_vertices.reset();
   voxel_draws.clear();
   voxel_triangles = 0;
   if (max_error == 0.0f) {  // the full mesh
@@ -194,49 +197,79 @@ void GpuScene::prepare_voxel_lod(float max_error) {
     voxel_triangles = triangles;
     return;
   }
-  const size_t vertex_count = lod_positions_.size() / 3;
-  // meshoptimizer measures error relative to the mesh's extent (here the whole vertex buffer's).
-  const float scale = meshopt_simplifyScale(lod_positions_.data(), vertex_count, 12);
-  const float target = scale > 0.0f ? max_error / scale : 0.0f;
-  std::vector<uint32_t> all, out, local, remap(vertex_count), first;
-  std::vector<float> positions;
+  const size_t vertex_count = lod_vertices_.size() / kLodVertexFloats;
+  const float* all_vertices = lod_vertices_.data();
+  const size_t stride = kLodVertexFloats * sizeof(float);
+  std::vector<float> lod_vertices;  // this LOD's own vertices: one per position and material
+  std::vector<uint32_t> lod_indices, out, local, remap(vertex_count);
+  std::vector<float> positions, normal_sum;
   for (size_t mi = 0; mi < buckets_.size(); ++mi) {
     const std::vector<uint32_t>& in = buckets_[mi];
     if (in.empty()) continue;
     // Blender's corner normals split every vertex of a hard edge (and the exporter every corner):
     // triangles that share only a position must count as connected, or nothing simplifies. So
-    // the simplifier gets this material's unique positions (and no unreferenced duplicates,
-    // which would lock every vertex they sit on), and its result is mapped back to one vertex
-    // of each position.
-    size_t unique = meshopt_generateVertexRemap(remap.data(), in.data(), in.size(), lod_positions_.data(),
-                                                vertex_count, 12);
+    // the simplifier gets this material's unique positions (no unreferenced duplicates either:
+    // they would lock every vertex they sit on). Each position's vertex gets the mean of its
+    // corners' normals, which the voxelization uses to turn a simplified triangle's own plane
+    // normal to the side the surface faces (at a cube's corner that mean leans into every face).
+    size_t unique = meshopt_generateVertexRemap(remap.data(), in.data(), in.size(), all_vertices, vertex_count,
+                                                stride);
     positions.assign(unique * 3, 0.0f);
-    first.assign(unique, 0);
+    normal_sum.assign(unique * 3, 0.0f);
+    const size_t base = lod_vertices.size() / kLodVertexFloats;
+    lod_vertices.resize(lod_vertices.size() + unique * kLodVertexFloats);
     local.resize(in.size());
     for (size_t i = 0; i < in.size(); ++i) {
-      uint32_t u = remap[in[i]];
+      const uint32_t u = remap[in[i]];
+      const float* v = all_vertices + static_cast<size_t>(in[i]) * kLodVertexFloats;
       local[i] = u;
-      first[u] = in[i];
-      std::memcpy(&positions[3 * u], &lod_positions_[3 * static_cast<size_t>(in[i])], 12);
+      std::memcpy(&positions[3 * u], v, 12);
+      std::memcpy(&lod_vertices[(base + u) * kLodVertexFloats], v, stride);  // position, uv
+      for (int k = 0; k < 3; ++k) normal_sum[3 * u + k] += v[3 + k];
+    }
+    for (size_t u = 0; u < unique; ++u) {
+      glm::vec3 n(normal_sum[3 * u], normal_sum[3 * u + 1], normal_sum[3 * u + 2]);
+      float len = glm::length(n);
+      if (len > 1e-6f) std::memcpy(&lod_vertices[(base + u) * kLodVertexFloats + 3], &(n /= len), 12);
     }
     out.resize(in.size());
+    // meshoptimizer's error is relative to the extent of the positions it is given.
+    const float scale = meshopt_simplifyScale(positions.data(), unique, 12);
+    const float target = scale > 0.0f ? max_error / scale : 0.0f;
     // No triangle budget (target index count 0): as far as the error bound allows; open
     // borders stay where they are (walls and planes keep their outline).
     size_t n = meshopt_simplify(out.data(), local.data(), local.size(), positions.data(), unique, 12, 0, target,
                                 meshopt_SimplifyLockBorder, nullptr);
     if (n == 0) continue;
-    voxel_draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(all.size()), static_cast<uint32_t>(n)});
-    for (size_t i = 0; i < n; ++i) all.push_back(first[out[i]]);
+    voxel_draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(lod_indices.size()),
+                           static_cast<uint32_t>(n)});
+    for (size_t i = 0; i < n; ++i) lod_indices.push_back(static_cast<uint32_t>(base + out[i]));
   }
-  voxel_triangles = all.size() / 3;
-  if (!all.empty()) voxel_indices = make_buffer(all.size() * sizeof(uint32_t), all.data());
+  voxel_triangles = lod_indices.size() / 3;
+  if (!lod_indices.empty()) {
+    voxel_vertices = make_buffer(lod_vertices.size() * sizeof(float), lod_vertices.data());
+    voxel_indices = make_buffer(lod_indices.size() * sizeof(uint32_t), lod_indices.data());
+    if (!voxel_vao) {
+      GLuint id = 0;
+      glCreateVertexArrays(1, &id);
+      voxel_vao.reset(id);
+      for (GLuint a : {0u, 1u, 2u}) {
+        glEnableVertexArrayAttrib(id, a);
+        glVertexArrayAttribBinding(id, a, 0);
+      }
+      glVertexArrayAttribFormat(id, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
+      glVertexArrayAttribFormat(id, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
+      glVertexArrayAttribFormat(id, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
+    }
+    glVertexArrayVertexBuffer(voxel_vao.get(), 0, voxel_vertices.get(), 0, sizeof(Vertex));
+    glVertexArrayElementBuffer(voxel_vao.get(), voxel_indices.get());
+  }
   check_gl("voxelization LOD mesh");
 }
 
 void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod) const {
-  glBindVertexArray(vao.get());
   const bool lod = voxel_lod && voxel_indices;
-  if (lod) glVertexArrayElementBuffer(vao.get(), voxel_indices.get());
+  glBindVertexArray(lod ? voxel_vao.get() : vao.get());
   for (const DrawRange& d : lod ? voxel_draws : draws) {
     if (bind_material_textures) {
       const MaterialTextures& t = textures[d.material];
@@ -248,7 +281,6 @@ void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, boo
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
                    reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
   }
-  if (lod) glVertexArrayElementBuffer(vao.get(), indices.get());
 }
 
 }  // namespace vct

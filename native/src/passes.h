@@ -41,8 +41,10 @@ struct GpuScene {
   uint64_t scene_id = 0;
 
   // The voxelization's LOD mesh (spec 5.2.1): the same vertices, triangles simplified by
-  // meshoptimizer within `max_error` metres. Equal to the full mesh for max_error 0.
-  GlBuffer voxel_indices;
+  // meshoptimizer within `max_error` metres, with its own vertices (one per position, normals
+  // averaged). Equal to the full mesh for max_error 0.
+  GlVertexArray voxel_vao;
+  GlBuffer voxel_vertices, voxel_indices;
   std::vector<DrawRange> voxel_draws;
   size_t voxel_triangles = 0;
 
@@ -54,7 +56,8 @@ struct GpuScene {
   void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false) const;
 
  private:
-  std::vector<float> lod_positions_;              // xyz per vertex, for the simplifier
+  static constexpr size_t kLodVertexFloats = 8;   // position, normal, uv
+  std::vector<float> lod_vertices_;               // the vertex buffer's CPU copy, for the simplifier
   std::vector<std::vector<uint32_t>> buckets_;    // full-mesh indices per material slot
   float lod_error_ = -1.0f;                       // the bound voxel_indices was built for
 };
