@@ -111,7 +111,7 @@ struct GpuLight {
   vec4 direction_fov;      // xyz: shadow-frustum forward axis, w: tan(fov/2) (distant: ortho half extent)
   vec4 intensity;          // rgb: W/sr (distant: W/m^2), w: 1 if it casts a shadow
   vec4 cone;               // x: cos half cone (< -1: none), y: smooth width, z: profile power, w: 1 if distant
-  vec4 profile_axis;       // xyz: axis of the cosine profile
+  vec4 profile_axis;       // xyz: emission axis: of the cone and of the cosine profile
   vec4 shadow;             // x: shadow layer, y: constant bias (texels), z: normal bias (texels), w: 1/shadow size
   vec4 clip;               // x: near, y: far of the shadow frustum (distant: depth range), zw: unused
 };

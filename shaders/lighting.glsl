@@ -18,16 +18,18 @@ vec3 incident_light(GpuLight light, vec3 p, vec3 n, int shadow_filter, float siz
     // axis of a Lambertian disk; 1/d^2 far away).
     float r = light.position_radius.w;
     falloff = 1.0 / (dist2 + r * r);
-    // Square-frustum lights (faces of a point or area light) cover exactly their frustum.
-    if (light.cone.x < -1.0) {
-      vec4 c = light.view_proj * vec4(p, 1.0);
-      if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
-    }
+    // A frustum lights exactly what it sees: the faces of a point light, an area light or a wide
+    // spot (addon/export/light.py) tile the sphere of directions without overlap, each drawing
+    // its own shadow map. A single spot's cone lies inside its square frustum.
+    vec4 c = light.view_proj * vec4(p, 1.0);
+    if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
   }
   l = -to_point;
   float n_dot_l = dot(n, l);
   if (n_dot_l <= 0.0) return vec3(0.0);
-  float shape = spot_cone_falloff(to_point, light.direction_fov.xyz, light.cone.x, light.cone.y) *
+  // Cone and profile lie around the light's emission axis, which is the frustum's own only for a
+  // single-frustum spot: the side faces of a wide spot share the spot's cone.
+  float shape = spot_cone_falloff(to_point, light.profile_axis.xyz, light.cone.x, light.cone.y) *
                 emission_profile(to_point, light.profile_axis.xyz, light.cone.z);
   if (shape <= 0.0) return vec3(0.0);
   float visibility = shadow_visibility(light, p, n, shadow_filter, size_scale);

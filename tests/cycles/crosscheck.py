@@ -2,7 +2,7 @@
 """Cycles cross-check of VCT's direct light, one Cornell box per Blender light type.
 
     python3 tests/cycles/crosscheck.py [--resolution 128x128] [--samples 512]
-        [--types spot,area,point,sun] [--work DIR] [--json OUT.json] [--update-doc]
+        [--types spot,area,point,sun,spot170] [--work DIR] [--json OUT.json] [--update-doc]
         [--cycles-only]
 
 For each type: builds blender_scenes/cornell_TYPE.py, renders it with Cycles (CPU, direct light
@@ -66,10 +66,19 @@ def run(cmd, log_path, env=None, timeout=900):
     return p.stdout, wall
 
 
+def scene_script(kind):
+    """(script, extra arguments) of a kind: TYPE, or spotDEG for the spot with a DEG-degree cone."""
+    m = re.fullmatch(r'spot(\d+(?:\.\d+)?)', kind)
+    if m:
+        return os.path.join(ROOT, 'blender_scenes', 'cornell_spot.py'), ['--spot-size', m.group(1)]
+    return os.path.join(ROOT, 'blender_scenes', 'cornell_%s.py' % kind), []
+
+
 def build_scene(kind, work):
     out = os.path.join(work, 'cornell_%s.blend' % kind)
+    script, extra = scene_script(kind)
     log, _ = run([blender_exe(), '-b', '--factory-startup', '--python-exit-code', '1', '--python',
-                  os.path.join(ROOT, 'blender_scenes', 'cornell_%s.py' % kind), '--', '--out', out],
+                  script, '--', '--out', out] + extra,
                  os.path.join(work, 'build_%s.log' % kind))
     if 'SCENE_SAVED' not in log or not os.path.exists(out):
         raise RuntimeError('building cornell_%s failed; log: %s' % (kind, os.path.join(work, 'build_%s.log' % kind)))

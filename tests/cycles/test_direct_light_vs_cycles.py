@@ -46,6 +46,13 @@ THRESHOLDS = {
     'area': (0.018, 0.955, 0.07),     # measured 0.0135 / 0.9696 / 0.938
     'point': (0.006, 0.985, 0.025),   # measured 0.0036 / 0.9931 / 0.987
     'sun': (0.042, 0.965, 0.06),      # measured 0.0337 / 0.9755 / 0.959
+    # Spots wider than 150 deg are 5 frusta (hemicube; addon/export/light.py), held to the 120 deg
+    # spot's target. Before the fix (each face lit its whole own cone: overlap, cross seams):
+    # relMSE 2.61 / 2.79 / 3.14, mean 2.75-3.02x; after 0.0008 / 0.0009 / 0.0009 (140 deg, one
+    # frustum: 0.0013).
+    'spot160': (0.003, 0.99, 0.025),
+    'spot170': (0.003, 0.99, 0.025),
+    'spot179': (0.003, 0.99, 0.025),
 }
 
 NATIVE = glob.glob(os.path.join(ROOT, 'build', 'python', 'vct_native*.so'))

@@ -70,6 +70,55 @@ def test_radiance_follows_inverse_square_and_cosine_over_the_whole_cone(renderer
     assert max(errs) < 0.01, f"worst relative error {max(errs):.4f}"
 
 
+def wide_spot_frusta(position, cone_deg, intensity, profile_power):
+    """A spot wider than one square frustum as the add-on exports it (addon/export/light.py,
+    docs/mapping.md): five 90-degree frusta (hemicube) around the axis -Z, each with the spot's
+    cone and profile around that axis."""
+    axes = [(0, 0, -1), (1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0)]
+    return [vn.Light(position=position, direction=a, intensity=(intensity,) * 3, fov=math.pi / 2,
+                     cone_cos=math.cos(math.radians(0.5 * cone_deg)), profile_axis=(0, 0, -1),
+                     profile_power=profile_power, radius=0.0)
+            for a in axes]
+
+
+@pytest.mark.parametrize("cone_deg", [160.0, 170.0, 179.0])
+@pytest.mark.parametrize("profile_power", [0.0, 1.0])
+def test_wide_spot_lights_a_plane_once_without_seams(renderer, cone_deg, profile_power):
+    """Irradiance under a hemicube spot: I cos^p(axis) cos / d^2 inside the cone, 0 outside, at
+    every pixel of a 24 m plane 1 m below it, across the faces' seams (45 deg off the axis) too.
+    Before the fix each side face lit its own cone around its own axis: up to 3x, seams."""
+    half = 12.0
+    size = 97
+    scene, _ = plane_scene(half)
+    light = np.array((0.3, -0.2, 1.0))
+    intensity = 20.0
+    for l in wide_spot_frusta(tuple(light), cone_deg, intensity, profile_power):
+        scene.add_light(l)
+    scene.camera = ortho_top_camera(half)
+    img, _ = render(renderer, scene, size=size, shadow_filter="pcf")
+    half_cone = math.radians(0.5 * cone_deg)
+    inside = outside = 0
+    worst = 0.0
+    for row in range(size):
+        for col in range(size):
+            x, y = world_of(row, col, half, size)
+            d = np.array([x, y, 0.0]) - light
+            dist = np.linalg.norm(d)
+            angle = math.acos(-d[2] / dist)
+            got = img[row, col, 0]
+            # off the hard cone edge by the pixel footprint (0.25 m at up to 12 m: > 0.9 deg)
+            if angle > half_cone + math.radians(1.5):
+                assert got == 0.0, f"lit outside the cone at {math.degrees(angle):.1f} deg: {got}"
+                outside += 1
+            elif angle < half_cone - math.radians(1.5):
+                e = analytic(0.8, intensity * math.cos(angle) ** profile_power, light, (x, y, 0.0))
+                worst = max(worst, abs(got - e) / e)
+                inside += 1
+    assert inside > 1000
+    assert cone_deg > 175.0 or outside > 20
+    assert worst < 0.01, f"worst relative error {worst:.4f} inside the cone"
+
+
 def test_spot_cone_cuts_off_outside_and_blend_is_smooth(renderer):
     scene, _ = plane_scene(HALF)
     half_angle = math.radians(30)
