@@ -162,7 +162,7 @@ class ViewportSync:
         self.lights = light_export.export_lights(depsgraph, self.bounds)
         self.scene.clear_lights()
         for desc in self.lights:
-            self.scene.add_light(desc.to_native(self.vn))
+            self.scene.add_light(desc.to_native(self.vn), desc.name)
         COUNTERS["light_syncs"] += 1
 
 
@@ -229,5 +229,9 @@ def stats_line(stats, frame_ms, sync):
     voxel_mb = sum(v for k, v in stats.get("memory_bytes", {}).items()
                    if k.startswith("voxel_")) / 2.0 ** 20
     state = "converged" if stats.get("converged") else "bounce %d" % stats.get("bounces_done", 0)
-    return "VCT | frame %.0f ms | GPU ms: %s | voxels %.1f MiB | %d tris | %d lights | %s" % (
+    line = "VCT | frame %.0f ms | GPU ms: %s | voxels %.1f MiB | %d tris | %d lights | %s" % (
         frame_ms, passes, voxel_mb, stats.get("triangles", 0), stats.get("lights", 0), state)
+    # What the renderer changed by itself (e.g. smaller shadow maps): the viewport has no report
+    # list, so it goes into the status line; a final render reports it (engine.py).
+    warnings = stats.get("warnings") or ()
+    return line + "".join(" | %s" % w for w in warnings)

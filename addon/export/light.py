@@ -108,7 +108,8 @@ def spot_lights(light, matrix, name=""):
                   name=name)
     if size <= SPOT_MAX_FOV:
         return [LightDesc(direction=_t(front), fov=size, **common)]
-    # Spot size is at most 180 degrees, so the cone lies within the front hemisphere.
+    # Spot size is at most 180 degrees, so the cone lies within the front hemisphere. Each face
+    # lights only its own frustum; all five share the cone and profile around `front`.
     return [LightDesc(direction=_t(axis), fov=HALF_PI, **common)
             for axis in _hemicube(front, x, y)]
 

@@ -124,7 +124,7 @@ def to_native(vn, export, check_break=None):
             check_break()
         mesh.add_to(scene)
     for desc in export.lights:
-        scene.add_light(desc.to_native(vn))
+        scene.add_light(desc.to_native(vn), desc.name)  # the name: in the renderer's warnings
     scene.world_color = export.world_color
     scene.camera = export.camera.to_native(vn)
     return scene, settings_export.to_native(vn, export.settings)

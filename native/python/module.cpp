@@ -370,12 +370,20 @@ PYBIND11_MODULE(vct_native, m) {
           py::arg("positions"), py::arg("normals"), py::arg("uvs"), py::arg("indices"),
           py::arg("material_ids"))
       .def("add_light",
-           [](PyScene& s, const Light& l) {
+           [](PyScene& s, const Light& l, const std::string& name) {
              validate(l);
              s.scene->lights.push_back(l);  // lights are re-sent every frame: no re-upload needed
+             s.scene->light_names.resize(s.scene->lights.size() - 1);
+             s.scene->light_names.push_back(name);
              return static_cast<int>(s.scene->lights.size()) - 1;
-           })
-      .def("clear_lights", [](PyScene& s) { s.scene->lights.clear(); })
+           },
+           py::arg("light"), py::arg("name") = "",
+           "Adds one light frustum; `name` (the Blender light's) names it in warnings, and frusta\n"
+           "with the same name and position count as one light (a point light's six).")
+      .def("clear_lights", [](PyScene& s) {
+        s.scene->lights.clear();
+        s.scene->light_names.clear();
+      })
       .def_property(
           "world_color", [](const PyScene& s) { return from_vec3(s.scene->world_color); },
           [](PyScene& s, py::object v) {
@@ -417,6 +425,19 @@ PYBIND11_MODULE(vct_native, m) {
              info["device"] = r.thread->context_description();
              return info;
            })
+      .def_property(
+          "shadow_memory_budget",
+          [](PyRenderer& r) {
+            py::gil_scoped_release release;
+            return r.thread->run([&] { return r.renderer->shadow_memory_budget(); });
+          },
+          [](PyRenderer& r, size_t bytes) {
+            py::gil_scoped_release release;
+            r.thread->run([&] { r.renderer->set_shadow_memory_budget(bytes); });
+          },
+          "Bytes the shadow maps may take (0: half of the GPU memory free at the first render).\n"
+          "Over it, or over GL_MAX_ARRAY_TEXTURE_LAYERS frusta, maps shrink and then the lights\n"
+          "lighting the scene least lose their shadows, with a warning in the render stats.")
       .def(
           "render",
           [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height) {
@@ -448,6 +469,8 @@ PYBIND11_MODULE(vct_native, m) {
             stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);
             stats["voxel_size"] = res.voxel_size;
             stats["warnings"] = res.warnings;
+            stats["shadow_map_size"] = res.shadow_map_size;
+            stats["shadowless_lights"] = res.shadowless;
             return py::make_tuple(img, stats);
           },
           py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"))

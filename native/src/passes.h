@@ -2,6 +2,7 @@
 // declared inputs and outputs and one execute(); its GPU resources are created once and resized
 // when the settings or the scene need it.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "gl_resources.h"
@@ -44,9 +45,43 @@ struct GpuScene {
   void draw_all(bool bind_material_textures, GLint material_uniform) const;
 };
 
+// Shadow maps within what the GPU can hold (issue 10): one array layer per shadowed frustum, at
+// most max_layers (GL_MAX_ARRAY_TEXTURE_LAYERS) of them and at most budget_bytes of depth. Over
+// the limits every map shrinks, halving down to min(requested, 256) texels (all layers of the
+// array share one size), and then the lights that light the scene least lose their shadows, all
+// frusta of a light (a point light's six) together.
+struct ShadowBudget {
+  int requested_size = 0;
+  int size = 0;                     // edge of every map kept
+  size_t requested_frusta = 0;      // shadowed frusta asked for
+  size_t frusta = 0;                // kept
+  size_t lights = 0;                // shadowed lights asked for (frusta grouped by light)
+  int max_layers = 0;
+  size_t budget_bytes = 0;
+  std::vector<size_t> shadowless;          // frusta (light list indices) whose shadow was dropped
+  std::vector<std::string> shadowless_lights;  // their lights' names, the least light first
+  std::string warning;              // what changed, in a Blender user's words; empty if nothing
+  static size_t layer_bytes(int size) { return static_cast<size_t>(size) * size * 4; }
+  size_t bytes() const { return frusta * layer_bytes(size); }
+  bool operator==(const ShadowBudget& o) const;
+};
+// `names`: the lights' names (Scene::light_names; missing or empty ones become "light #i");
+// frusta with the same name and position are one light. lo/hi: the scene bounds, to rank lights
+// by the irradiance they give its centre.
+ShadowBudget plan_shadow_maps(const std::vector<interop::GpuLight>& lights,
+                              const std::vector<std::string>& names, int requested_size,
+                              int max_layers, size_t budget_bytes, const glm::vec3& lo,
+                              const glm::vec3& hi);
+// The plan applied to the uploaded light table: dropped frusta cast no shadow, layers renumbered
+// densely, texel size of the planned map size; re-uploads the light buffer.
+void apply_shadow_budget(GpuScene& scene, const ShadowBudget& plan);
+
 class ShadowPass {
  public:
   explicit ShadowPass(const ShaderLibrary& shaders);
+  // (Re)allocates `layers` maps of size^2 when they differ from the current ones. False, with
+  // nothing allocated, when the GPU is out of memory for them (GL_OUT_OF_MEMORY).
+  bool allocate(int size, int layers);
   // Output: one depth layer per light that casts a shadow (a 2D array; nothing when no light does).
   // A map is redrawn only when the geometry (scene_key) or that light's frustum or bias changed:
   // orbiting the viewport reuses them all, moving one light redraws one map, and a change of a

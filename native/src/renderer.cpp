@@ -1,9 +1,12 @@
 #include "renderer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+
+#include <unistd.h>
 
 namespace vct {
 namespace {
@@ -11,7 +14,44 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
+
+#ifndef GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX
+#define GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX 0x9049
+#endif
+#ifndef GL_TEXTURE_FREE_MEMORY_ATI
+#define GL_TEXTURE_FREE_MEMORY_ATI 0x87FC
+#endif
+
+// Free GPU memory as the driver reports it (NVX/ATI extensions); a software rasteriser's is the
+// machine's available RAM; a driver that tells nothing is assumed to have 2 GiB free.
+size_t free_gpu_memory() {
+  GLint kib[4] = {0, 0, 0, 0};
+  if (epoxy_has_gl_extension("GL_NVX_gpu_memory_info")) {
+    glGetIntegerv(GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX, kib);
+  } else if (epoxy_has_gl_extension("GL_ATI_meminfo")) {
+    glGetIntegerv(GL_TEXTURE_FREE_MEMORY_ATI, kib);  // [0]: total free in the pool, KiB
+  } else {
+    const GLubyte* r = glGetString(GL_RENDERER);
+    std::string name = r ? reinterpret_cast<const char*>(r) : "";
+    if (name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos) {
+      long pages = sysconf(_SC_AVPHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+      if (pages > 0 && page > 0) return static_cast<size_t>(pages) * static_cast<size_t>(page);
+    }
+  }
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  if (kib[0] > 0) return static_cast<size_t>(kib[0]) * 1024;
+  return size_t{2} << 30;
+}
 }  // namespace
+
+size_t Renderer::shadow_memory_budget() const {
+  if (shadow_budget_override_) return shadow_budget_override_;
+  // Half of what is free when the renderer first asks: the voxel grids, G-buffer and textures
+  // need the rest. Asked once, so that the plan does not change with what was allocated since.
+  if (!shadow_budget_queried_) shadow_budget_queried_ = std::max<size_t>(free_gpu_memory() / 2, 16u << 20);
+  return shadow_budget_queried_;
+}
 
 Renderer::Renderer()
     : shadow_pass_(shaders_),
@@ -37,10 +77,11 @@ std::map<std::string, std::string> Renderer::info() const {
     const GLubyte* s = glGetString(e);
     return std::string(s ? reinterpret_cast<const char*>(s) : "");
   };
-  GLint max3d = 0, max2d = 0;
+  GLint max3d = 0, max2d = 0, max_layers = 0;
   GLint64 max_ssbo = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max2d);
+  glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_ssbo);
   return {{"vendor", str(GL_VENDOR)},
           {"renderer", str(GL_RENDERER)},
@@ -49,6 +90,8 @@ std::map<std::string, std::string> Renderer::info() const {
           {"max_3d_texture_size", std::to_string(max3d)},
           {"max_texture_size", std::to_string(max2d)},
           {"max_storage_block_size", std::to_string(max_ssbo)},
+          {"max_array_texture_layers", std::to_string(max_layers)},
+          {"shadow_memory_budget", std::to_string(shadow_memory_budget())},
           {"conservative_raster",
            (epoxy_has_gl_extension("GL_NV_conservative_raster") ||
             epoxy_has_gl_extension("GL_INTEL_conservative_rasterization"))
@@ -66,6 +109,9 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
   result.voxel_dims = voxels_.layout().dims;
   result.voxel_size = voxels_.layout().voxel_size;
   if (!voxels_.warning().empty()) result.warnings.push_back(voxels_.warning());
+  if (!shadow_plan_.warning.empty()) result.warnings.push_back(shadow_plan_.warning);
+  result.shadow_map_size = shadow_plan_.size;
+  result.shadowless = shadow_plan_.shadowless;
   for (const auto& [name, bytes] : voxels_.memory_bytes()) result.memory_bytes["voxel_" + name] = bytes;
   result.memory_bytes.insert({{"vertices", gpu_scene_.vertex_bytes},
                          {"indices", gpu_scene_.index_bytes},
@@ -120,6 +166,24 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
     result.uploaded = true;
   }
   gpu_scene_.upload_lights(scene, settings);
+  // Shadow maps within the GPU's limits (plan_shadow_maps): smaller maps or fewer shadowed lights
+  // instead of an allocation error. One that fails within the budget teaches a smaller budget.
+  Settings shadow_settings = settings;
+  {
+    GLint max_layers = 0;
+    glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
+    for (;;) {
+      size_t budget = shadow_memory_budget();
+      if (shadow_budget_learned_) budget = std::min(budget, shadow_budget_learned_);
+      shadow_plan_ = plan_shadow_maps(gpu_scene_.lights, scene.light_names, settings.shadow_map_size,
+                                      max_layers, budget, gpu_scene_.bounds_lo, gpu_scene_.bounds_hi);
+      if (shadow_pass_.allocate(shadow_plan_.size, static_cast<int>(shadow_plan_.frusta))) break;
+      shadow_budget_learned_ = shadow_plan_.bytes() / 2;
+    }
+    if (shadow_plan_.size != settings.shadow_map_size || !shadow_plan_.shadowless.empty())
+      apply_shadow_budget(gpu_scene_, shadow_plan_);
+    shadow_settings.shadow_map_size = shadow_plan_.size;
+  }
   glFinish();
   result.cpu_ms["upload"] = ms_since(t0);
 
@@ -165,7 +229,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   };
   // The frame (spec Figure 5.2): shadow -> voxelize -> fix-up -> mips -> bounce -> geometry ->
   // deferred -> debug views. Each step runs only when what it depends on changed.
-  timed("shadow", [&] { result.shadows_drawn = shadow_pass_.execute(gpu_scene_, settings, scene_key); });
+  timed("shadow", [&] { result.shadows_drawn = shadow_pass_.execute(gpu_scene_, shadow_settings, scene_key); });
   Settings voxel_settings = settings;  // what the GPU can do of it (VoxelGi::prepare)
   VoxelWork voxel_work = voxels_.prepare(gpu_scene_, voxel_settings, scene_key,
                                          glm::clamp(scene.world_color, 0.0f, 65504.0f),

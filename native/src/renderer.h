@@ -35,6 +35,8 @@ struct RenderResult {
   glm::ivec3 voxel_dims{0};
   float voxel_size = 0.0f;
   std::vector<std::string> warnings;
+  int shadow_map_size = 0;            // the size used (the budget may lower the requested one)
+  std::vector<size_t> shadowless;     // lights (frusta) whose shadow the budget dropped
 };
 
 class Renderer {
@@ -45,6 +47,10 @@ class Renderer {
   VoxelGi& voxels() { return voxels_; }
   const VoxelProbes& probes() const { return probes_; }
   std::map<std::string, double> median_gpu_ms() const { return timers_.median_ms(); }
+  // Bytes the shadow maps may take; 0: half of what the GPU reports free, queried once
+  // (shadow_memory_budget()). Tests set it to force the degradation of plan_shadow_maps.
+  void set_shadow_memory_budget(size_t bytes) { shadow_budget_override_ = bytes; }
+  size_t shadow_memory_budget() const;
 
  private:
   // Sizes, counts, memory and warnings of the frame into `result`.
@@ -76,6 +82,10 @@ class Renderer {
   GlBuffer frame_ubo_;
   GlFramebuffer debug_fbo_;
   GpuTimers timers_;
+  size_t shadow_budget_override_ = 0;
+  mutable size_t shadow_budget_queried_ = 0;
+  size_t shadow_budget_learned_ = 0;  // lowered when an allocation within the budget still failed
+  ShadowBudget shadow_plan_;          // the last frame's
 };
 
 }  // namespace vct

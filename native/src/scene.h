@@ -45,9 +45,9 @@ struct Light {
   glm::vec3 direction{0.0f, 0.0f, -1.0f};
   glm::vec3 intensity{1.0f};  // W/sr (distant: W/m^2)
   float fov = 1.5707964f;     // full angle of the square shadow frustum
-  float cone_cos = -2.0f;     // < -1: no cone
+  float cone_cos = -2.0f;     // < -1: no cone; around profile_axis
   float cone_smooth = 0.0f;
-  glm::vec3 profile_axis{0.0f, 0.0f, -1.0f};
+  glm::vec3 profile_axis{0.0f, 0.0f, -1.0f};  // emission axis (cone and profile); = direction unless one of several frusta
   float profile_power = 0.0f;
   float radius = 0.0f;
   bool distant = false;
@@ -114,6 +114,7 @@ struct Scene {
   std::vector<Material> materials;
   std::vector<Mesh> meshes;
   std::vector<Light> lights;
+  std::vector<std::string> light_names;  // per light (may be shorter), for messages; not saved
   glm::vec3 world_color{0.05f};
   Camera camera;
   uint64_t revision = 0;  // bumped on every geometry/material change: the renderer re-uploads

@@ -1,5 +1,10 @@
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <map>
+#include <stdexcept>
+#include <tuple>
 
 #include "passes.h"
 
@@ -33,24 +38,42 @@ void ShadowPass::bind_for_sampling() const {
   glBindSampler(VCT_TEX_SHADOW_DEPTH, depth_sampler_.get());
 }
 
+bool ShadowPass::allocate(int size, int layers) {
+  if (layers == layers_ && size == size_ && (layers == 0 || depth_)) return true;
+  depth_.reset();
+  bytes_ = 0;
+  layers_ = 0;
+  size_ = size;
+  keys_.clear();
+  if (layers == 0) return true;
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  GlTexture depth = make_texture(GL_TEXTURE_2D_ARRAY);
+  glTextureStorage3D(depth.get(), 1, GL_DEPTH_COMPONENT32F, size, size, layers);
+  GLenum err = glGetError();
+  if (err == GL_OUT_OF_MEMORY) {
+    while (glGetError() != GL_NO_ERROR) {
+    }
+    return false;
+  }
+  if (err != GL_NO_ERROR)
+    throw std::runtime_error("OpenGL error " + std::to_string(err) + " during shadow map allocation of " +
+                             std::to_string(layers) + " layers at " + std::to_string(size) + "^2");
+  depth_ = std::move(depth);
+  layers_ = layers;
+  bytes_ = ShadowBudget::layer_bytes(size) * static_cast<size_t>(layers);
+  keys_.assign(static_cast<size_t>(layers), {});  // new maps are always drawn
+  return true;
+}
+
 bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64_t scene_key) {
   int needed = 0;
   for (const auto& l : scene.lights)
     if (l.shadow.x >= 0.0f) ++needed;
-  // Allocate exactly the layers the scene's shadowed lights need, at the chosen size.
-  if (needed != layers_ || settings.shadow_map_size != size_) {
-    depth_.reset();
-    bytes_ = 0;
-    layers_ = needed;
-    size_ = settings.shadow_map_size;
-    keys_.assign(static_cast<size_t>(needed), {});  // new maps are always drawn
-    if (needed > 0) {
-      depth_ = make_texture(GL_TEXTURE_2D_ARRAY);
-      glTextureStorage3D(depth_.get(), 1, GL_DEPTH_COMPONENT32F, size_, size_, needed);
-      check_gl("shadow map allocation");
-      bytes_ = static_cast<size_t>(size_) * size_ * needed * 4;
-    }
-  }
+  // Exactly the layers the scene's shadowed lights need, at the chosen size (the renderer has
+  // allocated them within the budget already; this is for other callers).
+  if (!allocate(settings.shadow_map_size, needed))
+    throw std::runtime_error("OpenGL error during shadow map allocation: GL_OUT_OF_MEMORY");
   if (needed == 0) return false;
   // What each layer's map depends on: the geometry and its light without the light's colour and
   // power (intensity.w, whether it casts a shadow, stays).
@@ -104,6 +127,131 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
   check_gl("shadow pass");
   keys_ = std::move(keys);
   return true;
+}
+
+
+bool ShadowBudget::operator==(const ShadowBudget& o) const {
+  return std::tie(requested_size, size, requested_frusta, frusta, max_layers, budget_bytes, shadowless) ==
+         std::tie(o.requested_size, o.size, o.requested_frusta, o.frusta, o.max_layers, o.budget_bytes,
+                  o.shadowless);
+}
+
+namespace {
+std::string mib_text(size_t bytes) {
+  char buf[32];
+  if (bytes >= (size_t{1} << 30))
+    std::snprintf(buf, sizeof(buf), "%.1f GiB", bytes / 1073741824.0);
+  else
+    std::snprintf(buf, sizeof(buf), "%.0f MiB", bytes / 1048576.0);
+  return buf;
+}
+}  // namespace
+
+ShadowBudget plan_shadow_maps(const std::vector<interop::GpuLight>& lights,
+                              const std::vector<std::string>& names, int requested_size,
+                              int max_layers, size_t budget_bytes, const glm::vec3& lo,
+                              const glm::vec3& hi) {
+  ShadowBudget plan;
+  plan.requested_size = plan.size = requested_size;
+  plan.max_layers = max_layers;
+  plan.budget_bytes = budget_bytes;
+  // Frusta grouped into lights (by name and position), each ranked by the irradiance it gives
+  // the scene's centre from at least a quarter of the scene's diagonal away (as the add-on's
+  // emittance estimate does): the least first to lose its shadow.
+  struct Group {
+    std::string name;
+    double importance = 0.0;
+    std::vector<size_t> frusta;
+  };
+  std::vector<Group> groups;
+  std::map<std::tuple<std::string, float, float, float>, size_t> index;
+  const glm::vec3 centre = 0.5f * (lo + hi);
+  const float min_dist = 0.25f * glm::length(hi - lo);
+  for (size_t i = 0; i < lights.size(); ++i) {
+    const interop::GpuLight& l = lights[i];
+    if (l.shadow.x < 0.0f) continue;
+    std::string name = i < names.size() && !names[i].empty() ? names[i] : "";
+    glm::vec3 p(l.position_radius);
+    auto key = std::make_tuple(name, p.x, p.y, p.z);
+    auto [it, fresh] = index.try_emplace(key, groups.size());
+    if (fresh) groups.push_back({name.empty() ? "light #" + std::to_string(i) : name, 0.0, {}});
+    Group& g = groups[it->second];
+    double power = 0.2126 * l.intensity.x + 0.7152 * l.intensity.y + 0.0722 * l.intensity.z;
+    if (l.cone.w < 0.5f) {
+      double d = std::max(glm::length(p - centre), min_dist);
+      power /= std::max(d * d, 1e-12);
+    }
+    g.importance = std::max(g.importance, power);
+    g.frusta.push_back(i);
+  }
+  plan.lights = groups.size();
+  std::stable_sort(groups.begin(), groups.end(),
+                   [](const Group& a, const Group& b) { return a.importance > b.importance; });
+  size_t kept = 0;
+  for (const Group& g : groups) kept += g.frusta.size();
+  plan.requested_frusta = kept;
+  size_t kept_groups = groups.size();
+  auto drop_last = [&] {
+    --kept_groups;
+    kept -= groups[kept_groups].frusta.size();
+  };
+  // The layer limit is absolute: lights go first.
+  while (kept > static_cast<size_t>(std::max(max_layers, 0))) drop_last();
+  // Memory: smaller maps first, down to 256 (or the requested size if smaller), then lights.
+  const int floor_size = std::min(requested_size, 256);
+  while (plan.size > floor_size && kept * ShadowBudget::layer_bytes(plan.size) > budget_bytes)
+    plan.size = std::max(plan.size / 2, floor_size);
+  while (kept > 0 && kept * ShadowBudget::layer_bytes(plan.size) > budget_bytes) drop_last();
+  plan.frusta = kept;
+  for (size_t g = kept_groups; g < groups.size(); ++g)
+    plan.shadowless.insert(plan.shadowless.end(), groups[g].frusta.begin(), groups[g].frusta.end());
+  std::sort(plan.shadowless.begin(), plan.shadowless.end());
+  for (size_t g = groups.size(); g-- > kept_groups;) plan.shadowless_lights.push_back(groups[g].name);
+
+  // One message: what changed, and which settings choose otherwise.
+  if (plan.size == requested_size && plan.shadowless.empty()) return plan;
+  const std::string res = std::to_string(requested_size) + "x" + std::to_string(requested_size);
+  std::string w = "Shadow maps: " + std::to_string(plan.lights) + (plan.lights == 1 ? " light needs " : " lights need ") +
+                  std::to_string(plan.requested_frusta) + " maps (one per frustum; a point light has 6)";
+  if (plan.requested_frusta > static_cast<size_t>(max_layers))
+    w += ", more than the " + std::to_string(max_layers) + " this GPU allows";
+  else
+    w += " at " + res + ", " +
+         mib_text(plan.requested_frusta * ShadowBudget::layer_bytes(requested_size)) +
+         ", more than this GPU can hold (" + mib_text(budget_bytes) + ")";
+  if (plan.size != requested_size)
+    w += "; using " + std::to_string(plan.size) + "x" + std::to_string(plan.size);
+  if (!plan.shadowless_lights.empty()) {
+    const size_t n = plan.shadowless_lights.size();
+    w += "; " + std::to_string(n) + (n == 1 ? " light casts" : " lights cast") +
+         " no shadow, those lighting the scene least: ";
+    const size_t shown = std::min<size_t>(n, 5);
+    for (size_t i = 0; i < shown; ++i) w += (i ? ", " : "") + plan.shadowless_lights[i];
+    if (n > shown) w += " and " + std::to_string(n - shown) + " more";
+  }
+  w += ". To choose yourself, lower Shadow Map Size (Render Properties > Shadows) or turn off "
+       "Shadow on lights that need none (Light Properties).";
+  plan.warning = w;
+  return plan;
+}
+
+void apply_shadow_budget(GpuScene& scene, const ShadowBudget& plan) {
+  size_t next = 0, dropped = 0;
+  const float texel = 1.0f / static_cast<float>(plan.size);
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    interop::GpuLight& l = scene.lights[i];
+    if (l.shadow.x < 0.0f) continue;
+    if (dropped < plan.shadowless.size() && plan.shadowless[dropped] == i) {
+      ++dropped;
+      l.shadow.x = -1.0f;
+      l.intensity.w = 0.0f;
+      continue;
+    }
+    l.shadow.x = static_cast<float>(next++);
+    l.shadow.w = texel;
+  }
+  upload_buffer(scene.light_buffer, scene.light_capacity, scene.lights.data(),
+                scene.lights.size() * sizeof(interop::GpuLight));
 }
 
 }  // namespace vct
