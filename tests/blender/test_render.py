@@ -130,3 +130,35 @@ def test_render_region_is_the_same_part_of_the_full_frame(tmp_path, crop):
         assert info["diff"]["max"] < 1e-6, info
     else:
         assert (info["width"], info["height"]) == (480, 270)
+
+
+MANY_LIGHTS = """
+import bpy
+s = bpy.context.scene
+s.render.resolution_x = s.render.resolution_y = 32
+s.render.resolution_percentage = 100
+s.vct.shadow_map_size = 16
+for i in range(1400):
+    light = bpy.data.lights.new("Many.%04d" % i, 'POINT')
+    light.energy = 10.0
+    ob = bpy.data.objects.new("Many.%04d" % i, light)
+    ob.location = (4.0 * (i % 40 - 20) / 20.0, 4.0 * (i // 40 - 17) / 17.0, 3.0)
+    s.collection.objects.link(ob)
+"""
+
+
+@requires_blender
+@requires_native
+def test_more_light_frusta_than_the_gpu_has_layers_render_with_a_warning(tmp_path):
+    """1400 point lights (8400 frusta, more than GL_MAX_ARRAY_TEXTURE_LAYERS on any GPU we know:
+    2048 on llvmpipe and NVIDIA, 8192 on AMD) used to fail with GL_INVALID_VALUE; now the image
+    comes with one warning in Blender's report that says what to change."""
+    run, path = render_cli(tmp_path, "--python-expr", MANY_LIGHTS)
+    run.assert_clean()
+    assert "Saved: '%s'" % path in run.output, run.output
+    warnings = [l for l in run.output.splitlines() if "Shadow maps:" in l]
+    assert len(warnings) == 1, run.output
+    assert "Many." in warnings[0] and "Shadow Map Size" in warnings[0], warnings[0]
+    info, = image_info([path])
+    assert info["nan"] == 0 and info["inf"] == 0
+    assert info["mean_rgb"][0] > 0.0
