@@ -1,8 +1,10 @@
 // vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]
 //           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
 //           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
-//           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1]
+//           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
+//           [--lod VOXELS]
 // --light-edit 1 changes the first light's power before every frame (progressive: re-injection).
+// --orbit 1 turns the camera by 0.5 deg before every frame (G-buffer and gather redrawn).
 // Replays a scene exported from Blender (docs/performance.md): times the context creation, the
 // upload and N frames, prints JSON. Runs where Blender is not installed (the GPU server).
 #include <algorithm>
@@ -11,6 +13,8 @@
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "render_thread.h"
 #include "renderer.h"
@@ -28,7 +32,7 @@ int main(int argc, char** argv) {
   }
   std::string path = argv[1];
   int width = 1280, height = 720, frames = 10;
-  bool revoxelize = true, light_edit = false;
+  bool revoxelize = true, light_edit = false, orbit = false;
   std::map<std::string, std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
@@ -36,6 +40,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--revoxelize")) revoxelize = std::atoi(argv[i + 1]) != 0;
     else if (!std::strcmp(argv[i], "--light-edit")) light_edit = std::atoi(argv[i + 1]) != 0;
+    else if (!std::strcmp(argv[i], "--orbit")) orbit = std::atoi(argv[i + 1]) != 0;
     else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
@@ -64,6 +69,7 @@ int main(int argc, char** argv) {
       else if (k == "aperture") settings.specular_aperture_max = static_cast<float>(std::atof(v.c_str()));
       else if (k == "subsample") settings.gi_subsample = std::atoi(v.c_str());
       else if (k == "progressive") settings.progressive = std::atoi(v.c_str()) != 0;
+      else if (k == "lod") settings.voxel_lod_error = static_cast<float>(std::atof(v.c_str()));
       else throw std::runtime_error("unknown option --" + k);
     }
     vct::validate(settings);
@@ -83,6 +89,9 @@ int main(int argc, char** argv) {
     vct::RenderResult first, last;
     for (int f = 0; f < std::max(frames, 1); ++f) {
       if (revoxelize) thread.run([&] { renderer->voxels().invalidate(); });
+      if (orbit)  // yaw about the camera's own vertical axis, alternating
+        scene.camera.view = glm::rotate(glm::mat4(1.0f), glm::radians((f % 2) ? 0.5f : -0.5f),
+                                        glm::vec3(0.0f, 1.0f, 0.0f)) * scene.camera.view;
       if (light_edit && !scene.lights.empty())
         scene.lights[0].intensity *= (f % 2) ? 0.9f : 1.0f / 0.9f;
       auto a = Clock::now();
