@@ -63,6 +63,78 @@ interop::GpuMaterial to_gpu(const Material& m) {
   return g;
 }
 
+// The box the voxel grid is fitted to. The scene's bounds, unless the geometry falls apart into
+// clusters separated by empty space much wider than they are: per axis, the triangles' extents
+// are merged into runs; where the widest gap between two runs is more than four times the wider
+// side's extent, only the side the camera is on (nearer to it; with the camera in the gap, the
+// side with more surface) is kept. A stray vertex, a cube 1 km off or a triangle at 3e38 would
+// otherwise stretch the grid until the room in view gets a few voxels.
+void robust_grid_bounds(const std::vector<float>& area, const std::vector<glm::vec3>& tri_lo,
+                        const std::vector<glm::vec3>& tri_hi, const glm::vec3& lo, const glm::vec3& hi,
+                        const glm::vec3& camera, GpuScene& g) {
+  g.grid_lo = lo;
+  g.grid_hi = hi;
+  g.outlier_area = g.outlier_distance = 0.0f;
+  const size_t n = area.size();
+  if (n < 2) return;
+  std::vector<uint8_t> keep(n, 1);
+  std::vector<uint32_t> order;
+  bool split = false;
+  for (int round = 0; round < 2; ++round)
+    for (int k = 0; k < 3; ++k) {
+      order.clear();
+      for (uint32_t i = 0; i < n; ++i)
+        if (keep[i]) order.push_back(i);
+      if (order.size() < 2) continue;
+      std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return tri_lo[a][k] < tri_lo[b][k]; });
+      const float first = tri_lo[order.front()][k];
+      float run_hi = tri_hi[order.front()][k], best_gap = 0.0f, cut_lo = 0.0f, cut_hi = 0.0f, last = run_hi;
+      for (uint32_t i : order) last = std::max(last, tri_hi[i][k]);
+      for (size_t j = 1; j < order.size(); ++j) {
+        const float start = tri_lo[order[j]][k];
+        if (start - run_hi > best_gap) {
+          best_gap = start - run_hi;
+          cut_lo = run_hi;
+          cut_hi = start;
+        }
+        run_hi = std::max(run_hi, tri_hi[order[j]][k]);
+      }
+      const float left = cut_lo - first, right = last - cut_hi;
+      if (!(best_gap > 4.0f * std::max(left, right))) continue;
+      double area_left = 0.0, area_right = 0.0;
+      for (uint32_t i : order) (tri_hi[i][k] <= cut_lo ? area_left : area_right) += area[i];
+      const float c = camera[k];
+      const float d_left = c <= cut_lo ? std::max(first - c, 0.0f) : c - cut_lo;
+      const float d_right = c >= cut_hi ? std::max(c - last, 0.0f) : cut_hi - c;
+      const bool keep_left = (c > cut_lo && c < cut_hi) ? area_left >= area_right : d_left <= d_right;
+      for (uint32_t i : order)
+        if ((tri_hi[i][k] <= cut_lo) != keep_left) keep[i] = 0;
+      split = true;
+    }
+  if (!split) return;
+  glm::vec3 new_lo(INFINITY), new_hi(-INFINITY);
+  double total = 0.0, outside = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    total += area[i];
+    if (keep[i]) {
+      new_lo = glm::min(new_lo, tri_lo[i]);
+      new_hi = glm::max(new_hi, tri_hi[i]);
+    } else {
+      outside += area[i];
+    }
+  }
+  float farthest = 0.0f;
+  for (size_t i = 0; i < n; ++i)
+    if (!keep[i]) {
+      glm::vec3 d = glm::max(glm::max(new_lo - tri_hi[i], tri_lo[i] - new_hi), glm::vec3(0.0f));
+      farthest = std::max(farthest, glm::length(d));
+    }
+  g.grid_lo = new_lo;
+  g.grid_hi = new_hi;
+  g.outlier_area = total > 0.0 ? static_cast<float>(outside / total) : 0.0f;
+  g.outlier_distance = farthest;
+}
+
 }  // namespace
 
 void GpuScene::upload(const Scene& scene, const Settings& settings) {
@@ -90,6 +162,8 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
   std::vector<Vertex> verts;
   verts.reserve(vertex_count);
   std::vector<std::vector<uint32_t>> buckets(materials.size());
+  std::vector<glm::vec3> tri_lo, tri_hi;
+  std::vector<float> areas;
   triangles = 0;
   for (const Mesh& m : scene.meshes) {
     const auto base = static_cast<uint32_t>(verts.size());
@@ -109,6 +183,10 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
       glm::vec3 e = glm::cross(m.positions[tri.y] - m.positions[tri.x],
                                m.positions[tri.z] - m.positions[tri.x]);
       if (!(glm::dot(e, e) > 0.0f)) continue;
+      const glm::vec3 p0 = m.positions[tri.x], p1 = m.positions[tri.y], p2 = m.positions[tri.z];
+      areas.push_back(0.5f * glm::length(e));
+      tri_lo.push_back(glm::min(p0, glm::min(p1, p2)));
+      tri_hi.push_back(glm::max(p0, glm::max(p1, p2)));
       auto& b = buckets[static_cast<size_t>(m.material_ids[t] + 1)];
       b.push_back(base + tri.x);
       b.push_back(base + tri.y);
@@ -126,6 +204,8 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
     index_data.insert(index_data.end(), buckets[mi].begin(), buckets[mi].end());
   }
   has_geometry = scene.bounds(bounds_lo, bounds_hi);
+  const glm::vec3 camera_position(glm::inverse(scene.camera.view)[3]);
+  robust_grid_bounds(areas, tri_lo, tri_hi, bounds_lo, bounds_hi, camera_position, *this);
   // Kept for the voxelization LOD mesh, built when the voxel size is known (prepare_voxel_lod).
   static_assert(sizeof(Vertex) == kLodVertexFloats * sizeof(float), "Vertex layout");
   lod_vertices_.resize(verts.size() * kLodVertexFloats);
@@ -161,7 +241,9 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
 
 void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
   lights.clear();
-  glm::vec3 lo = bounds_lo, hi = bounds_hi;
+  // Shadow frusta cover the voxel grid's box: the scene, or its cluster around the camera when
+  // something far away would stretch a sun's map to uselessness (robust_grid_bounds).
+  glm::vec3 lo = grid_lo, hi = grid_hi;
   if (!has_geometry) lo = hi = glm::vec3(0.0f);
   int layer = 0;
   for (const Light& l : scene.lights) {

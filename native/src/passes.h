@@ -35,6 +35,11 @@ struct GpuScene {
   GlBuffer light_buffer;
   size_t light_capacity = 0;
   glm::vec3 bounds_lo{0.0f}, bounds_hi{0.0f};
+  // Where the voxel grid goes (docs/gi.md "Grid fit"): the bounds, unless the geometry falls
+  // apart into clusters far apart; then the camera's cluster, and `outlier_area` (share of the
+  // surface area left outside) and `outlier_distance` (m, the farthest of it) say so.
+  glm::vec3 grid_lo{0.0f}, grid_hi{0.0f};
+  float outlier_area = 0.0f, outlier_distance = 0.0f;
   bool has_geometry = false;
   size_t triangles = 0;
   size_t vertex_bytes = 0, index_bytes = 0, texture_bytes = 0;

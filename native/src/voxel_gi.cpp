@@ -1,6 +1,7 @@
 #include "voxel_gi.h"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "passes.h"
 
@@ -91,8 +92,17 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
     ++traced_revision_;
     return work;
   }
-  glm::vec3 lo = s.grid_override ? s.grid_min : scene.bounds_lo;
-  glm::vec3 hi = s.grid_override ? s.grid_max : scene.bounds_hi;
+  glm::vec3 lo = s.grid_override ? s.grid_min : scene.grid_lo;
+  glm::vec3 hi = s.grid_override ? s.grid_max : scene.grid_hi;
+  if (!s.grid_override && scene.outlier_area > 0.0f) {
+    char buf[320];
+    std::snprintf(buf, sizeof(buf),
+                  "geometry far from the rest of the scene (%.2g %% of its surface, up to %.3g m away) lies "
+                  "outside the voxel grid and gets no indirect light: the grid covers the rest; use a "
+                  "Manual Grid to choose",
+                  100.0 * scene.outlier_area, scene.outlier_distance);
+    warning_ = buf;
+  }
   GLint max3d = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   VoxelGridLayout g = fit_voxel_grid(lo, hi, s.voxel_resolution, max3d, &warning_);

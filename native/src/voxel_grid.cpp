@@ -56,7 +56,7 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
       w += std::string(w.empty() ? "" : "; ") + "a voxel grid of " + std::to_string(wanted) +
            " needs a 3D texture " + std::to_string(6 * wanted) + " texels wide (six faces side by side), " +
            "this GPU allows " + std::to_string(max_texture_size) + ": using " + std::to_string(res);
-    *warning = w;
+    if (!w.empty()) *warning += std::string(warning->empty() ? "" : "; ") + w;
   }
   glm::vec3 centre = 0.5f * (lo + hi);
   g.origin = centre - 0.5f * glm::vec3(g.dims) * g.voxel_size;
