@@ -32,6 +32,15 @@ add_custom_command(
   DEPENDS ${VCT_SHADER_FILES} ${CMAKE_SOURCE_DIR}/cmake/embed_shaders.cmake
   COMMENT "Embedding shaders")
 
+# Sanitizers (scripts/sanitize-and-fuzz.sh, in CI): AddressSanitizer + UndefinedBehaviorSanitizer
+# on every target of this build tree.
+option(VCT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(VCT_FUZZ "Build the libFuzzer target for the snapshot loader (clang)" OFF)
+if(VCT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 add_library(vct_core STATIC
   native/src/egl_context.cpp
   native/src/render_thread.cpp
@@ -77,6 +86,16 @@ set_target_properties(vct_native PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BIN
 
 add_executable(vct_bench native/tools/vct_bench.cpp)
 target_link_libraries(vct_bench PRIVATE vct_core)
+
+# The snapshot loader's libFuzzer target (clang only; scripts/sanitize-and-fuzz.sh, in CI).
+if(VCT_FUZZ)
+  add_executable(vct_fuzz_scene_io native/tools/fuzz_scene_io.cpp native/src/scene.cpp native/src/scene_io.cpp)
+  target_include_directories(vct_fuzz_scene_io PRIVATE native/src shaders)
+  target_compile_definitions(vct_fuzz_scene_io PRIVATE GLM_FORCE_XYZW_ONLY)
+  target_link_libraries(vct_fuzz_scene_io PRIVATE glm::glm)
+  target_compile_options(vct_fuzz_scene_io PRIVATE -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  target_link_options(vct_fuzz_scene_io PRIVATE -fsanitize=fuzzer,address,undefined)
+endif()
 
 if(VCT_BUILD_TESTS)
   enable_testing()

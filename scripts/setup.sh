@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config
   python3 python3-dev python3-numpy python3-scipy python3-pytest python3-skimage python3-openimageio python3-matplotlib
   pybind11-dev libglm-dev libepoxy-dev libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libmeshoptimizer-dev
-  libimgui-dev libgtest-dev
+  libimgui-dev libgtest-dev clang libclang-rt-14-dev
   blender xvfb xauth openimageio-tools
 )
 

@@ -1,5 +1,6 @@
 #include "scene_io.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -37,23 +38,41 @@ struct Writer {
   }
 };
 
+// A bool or an enum read as raw bytes is only a value once checked: a corrupt byte would be
+// undefined behaviour where it is used. Checked through a copy of its bytes.
+template <class T>
+void check_byte_range(const T& field, unsigned max, const std::string& path, const char* what) {
+  static_assert(sizeof(T) == 1 || sizeof(T) == 4);
+  uint32_t raw = 0;
+  std::memcpy(&raw, &field, sizeof(T));
+  if (raw > max) throw std::runtime_error(path + ": corrupt " + what);
+}
+
 struct Reader {
-  std::ifstream in;
+  std::istream& in;
   std::string path;
+  uint64_t remaining = 0;  // bytes left in the stream: no count may promise more
   template <class T>
   T pod() {
     T v{};
     in.read(reinterpret_cast<char*>(&v), sizeof(T));
     if (!in) throw std::runtime_error(path + ": truncated scene file");
+    remaining -= std::min<uint64_t>(remaining, sizeof(T));
     return v;
+  }
+  // A count of elements of at least `min_bytes` each, bounded by what is left of the file.
+  uint64_t count(uint64_t min_bytes) {
+    auto n = pod<uint64_t>();
+    if (n > remaining / std::max<uint64_t>(min_bytes, 1)) throw std::runtime_error(path + ": corrupt count");
+    return n;
   }
   template <class T>
   void vec(std::vector<T>& v) {
-    auto n = pod<uint64_t>();
-    if (n > (1ull << 34) / sizeof(T)) throw std::runtime_error(path + ": corrupt array size");
+    auto n = count(sizeof(T));
     v.resize(n);
     in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
     if (!in) throw std::runtime_error(path + ": truncated scene file");
+    remaining -= std::min<uint64_t>(remaining, n * sizeof(T));
   }
   int version = 3;
   void texture(Texture& t) {
@@ -66,7 +85,8 @@ struct Reader {
     else
       vec(t.rgba);
     size_t n = is_bytes ? t.bytes.size() : t.rgba.size();
-    if (n != static_cast<size_t>(t.width) * t.height * 4 || (is_bytes && n == 0 && !t.empty()))
+    if (t.width < 0 || t.height < 0 || n != static_cast<size_t>(t.width) * static_cast<size_t>(t.height) * 4 ||
+        (is_bytes && n == 0 && !t.empty()))
       throw std::runtime_error(path + ": texture size mismatch");
   }
 };
@@ -105,8 +125,17 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
 }
 
 void load_scene(const std::string& path, Scene& s, Settings& st) {
-  Reader r{std::ifstream(path, std::ios::binary), path};
-  if (!r.in) throw std::runtime_error("cannot open " + path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  load_scene(in, path, s, st);
+}
+
+void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& st) {
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  in.seekg(0, std::ios::beg);
+  if (!in || size < 0) throw std::runtime_error(path + ": cannot read");
+  Reader r{in, path, static_cast<uint64_t>(size)};
   char magic[8];
   r.in.read(magic, sizeof(magic));
   if (r.in && std::memcmp(magic, kMagic02, sizeof(magic)) == 0)
@@ -116,9 +145,19 @@ void load_scene(const std::string& path, Scene& s, Settings& st) {
   if (r.pod<uint32_t>() != kLayout)
     throw std::runtime_error(path + ": written by another build of VCT (struct layouts differ); export it again");
   st = r.pod<Settings>();
+  for (bool Settings::*b : {&Settings::normal_mapping, &Settings::film_transparent, &Settings::gi,
+                            &Settings::grid_override, &Settings::indirect_diffuse, &Settings::indirect_specular,
+                            &Settings::ambient_occlusion, &Settings::progressive, &Settings::hud})
+    check_byte_range(st.*b, 1, path, "settings flag");
+  check_byte_range(st.shadow_filter, 2, path, "shadow filter");
+  check_byte_range(st.debug_view, 10, path, "debug view");
+  check_byte_range(st.emittance_mode, 2, path, "emittance mode");
+  check_byte_range(st.raster_mode, 2, path, "raster mode");
   s.world_color = r.pod<glm::vec3>();
   s.camera = r.pod<Camera>();
-  s.materials.resize(r.pod<uint64_t>());
+  check_byte_range(s.camera.ortho, 1, path, "camera");
+  // a material is at least its 12 floats and three empty textures (2 ints, 1-2 flag bytes, a count)
+  s.materials.resize(r.count(12 * 4 + 3 * (8 + 1 + 8)));
   for (Material& m : s.materials) {
     m.kd = r.pod<glm::vec3>();
     m.ks = r.pod<glm::vec3>();
@@ -130,7 +169,7 @@ void load_scene(const std::string& path, Scene& s, Settings& st) {
     r.texture(m.specular);
     r.texture(m.normal_map);
   }
-  s.meshes.resize(r.pod<uint64_t>());
+  s.meshes.resize(r.count(5 * 8));  // five array counts
   for (Mesh& m : s.meshes) {
     r.vec(m.positions);
     r.vec(m.normals);
@@ -140,7 +179,11 @@ void load_scene(const std::string& path, Scene& s, Settings& st) {
     validate(m, s.materials.size());
   }
   r.vec(s.lights);
-  for (const Light& l : s.lights) validate(l);
+  for (const Light& l : s.lights) {
+    check_byte_range(l.distant, 1, path, "light");
+    check_byte_range(l.cast_shadow, 1, path, "light");
+    validate(l);
+  }
   validate(s.camera);
   validate(st);
   ++s.revision;

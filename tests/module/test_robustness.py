@@ -7,7 +7,7 @@ import textwrap
 
 import numpy as np
 import pytest
-from native_scene import BUILD_PYTHON, ROOT, ortho_top_camera, plane_scene, quad, vn
+from native_scene import BUILD_PYTHON, ROOT, box, ortho_top_camera, plane_scene, quad, vn
 
 
 def render(renderer, scene, size=48, **settings):
@@ -213,3 +213,35 @@ def test_scene_snapshot_round_trips_and_rejects_foreign_files(renderer, tmp_path
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert '"triangles": 2' in r.stdout
+
+
+def test_truncated_or_corrupt_snapshots_raise_and_never_crash(tmp_path):
+    """scene_io's loader on damaged copies of a real snapshot: every truncation, and bytes
+    overwritten at random (counts, flags, enums, sizes), give an exception or a valid scene. The
+    libFuzzer target (scripts/sanitize-and-fuzz.sh) searches further under ASan/UBSan."""
+    scene, m = plane_scene(2.0)
+    box(scene, (-0.5, -0.5, 0.0), (0.5, 0.5, 1.0), m)
+    scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0, radius=0.1))
+    scene.camera = ortho_top_camera(2.0)
+    good = tmp_path / "good.vctb"
+    scene.save(str(good), vn.Settings())
+    data = good.read_bytes()
+    bad = tmp_path / "bad.vctb"
+    for n in range(0, len(data), 5):
+        bad.write_bytes(data[:n])
+        with pytest.raises((RuntimeError, ValueError)):
+            vn.Scene.load(str(bad))
+    rng = np.random.default_rng(7)
+    loaded = 0
+    for _ in range(300):
+        b = bytearray(data)
+        for pos in rng.integers(8, len(b), size=int(rng.integers(1, 4))):
+            b[pos] = int(rng.choice([0x00, 0x02, 0x7F, 0xFF, int(rng.integers(0, 256))]))
+        bad.write_bytes(bytes(b))
+        try:
+            s, _ = vn.Scene.load(str(bad))
+            loaded += 1
+            assert s.triangle_count >= 0
+        except (RuntimeError, ValueError):
+            pass
+    assert loaded < 300  # (most damage is caught; what loads is a valid scene)

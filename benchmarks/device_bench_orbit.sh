@@ -1,0 +1,19 @@
+#!/bin/bash
+for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
+export LD_LIBRARY_PATH=$PWD/.gl:$LD_LIBRARY_PATH
+[ -e /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
+nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader > $OUT/gpu.txt 2>&1
+B=.gl/vct_bench; S=.gl/atrium.vctb
+THESIS="--width 1280 --height 720 --voxels 128 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32"
+run() { name=$1; shift; echo "=== $name $*" >> $OUT/results.txt; timeout 120 $B $S "$@" >> $OUT/results.txt 2>&1; echo "rc $?" >> $OUT/results.txt; }
+for mode in ldr chdr hdr; do
+  run "vox_orbit_${mode}_hardware" $THESIS --mode $mode --raster hardware --subsample 1 --orbit 1
+  run "vox_orbit_${mode}_off" $THESIS --mode $mode --raster off --subsample 1 --orbit 1
+  run "orbit_${mode}_sub1" $THESIS --mode $mode --raster hardware --subsample 1 --orbit 1 --revoxelize 0
+  run "orbit_${mode}_sub2" $THESIS --mode $mode --raster hardware --subsample 2 --orbit 1 --revoxelize 0
+done
+for lod in 0 0.25; do run "lod_${lod}_chdr_off" $THESIS --mode chdr --raster off --subsample 1 --lod $lod; run "lod_${lod}_chdr_hw" $THESIS --mode chdr --raster hardware --subsample 1 --lod $lod; done
+run hd256_orbit_sub1 --width 1920 --height 1080 --voxels 256 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32 --mode chdr --raster hardware --subsample 1 --revoxelize 0 --orbit 1
+run hd256_orbit_sub2 --width 1920 --height 1080 --voxels 256 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32 --mode chdr --raster hardware --subsample 2 --revoxelize 0 --orbit 1
+run hd256_orbit_sub2_lightedit --width 1920 --height 1080 --voxels 256 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32 --mode chdr --raster hardware --subsample 2 --revoxelize 0 --progressive 1 --light-edit 1
+true
