@@ -1,4 +1,7 @@
 #!/bin/bash
+# Device benchmark, second part (issue 9): camera-moved frames (vct_bench --orbit) in the thesis'
+# configuration, the LOD on/off, and 1080p/256 with the gather sub-sampled; run as
+# `bash .gl/device_bench_orbit.sh` like device_bench.sh. (Not yet run: the device was not lent.)
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export LD_LIBRARY_PATH=$PWD/.gl:$LD_LIBRARY_PATH
 [ -e /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
