@@ -14,13 +14,12 @@ import math
 import statistics
 import sys
 import time
-import traceback
 
 import bpy
 from mathutils import Quaternion
 
 sys.path.insert(0, __import__("os").path.dirname(__file__))
-from viewport_session import counters, view3d, viewport_stats  # noqa: E402
+from viewport_session import counters, run_steps, view3d, viewport_stats  # noqa: E402
 
 
 def draw_times(window, area, region, rv3d, frames, rotate=True):
@@ -92,18 +91,4 @@ def bench():
         "eevee_region": [region.width, region.height]}), flush=True)
 
 
-gen = bench()
-
-
-def tick():
-    try:
-        return next(gen)
-    except StopIteration:
-        bpy.ops.wm.quit_blender()
-    except Exception:
-        traceback.print_exc()
-        __import__("os")._exit(1)
-    return None
-
-
-bpy.app.timers.register(tick, first_interval=1.0)
+run_steps(bench())

@@ -11,22 +11,13 @@ import json
 import os
 import sys
 import time
-import traceback
 
 import bpy
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from viewport_session import counters, run_steps, view3d  # noqa: E402
+
 IDLE_S = 2.0
-
-
-def counters():
-    return dict(sys.modules["vct.viewport"].COUNTERS)
-
-
-def view3d():
-    window = bpy.context.window_manager.windows[0]
-    area = max((a for a in window.screen.areas if a.type == 'VIEW_3D'),
-               key=lambda a: a.width * a.height)
-    return area
 
 
 def session():
@@ -37,7 +28,7 @@ def session():
     scene.vct.voxel_resolution = 16
     scene.vct.resolution_scale = 0.25
     scene.vct.progressive = True
-    area = view3d()
+    _window, area, _region = view3d()
     area.spaces.active.shading.type = 'RENDERED'
     area.tag_redraw()
     t0 = time.time()
@@ -53,22 +44,5 @@ def session():
           flush=True)
 
 
-def driver():
-    gen = session()
-
-    def tick():
-        try:
-            return next(gen)
-        except StopIteration:
-            bpy.ops.wm.quit_blender()
-        except Exception:
-            traceback.print_exc()
-            sys.stdout.flush()
-            os._exit(1)
-        return None
-
-    bpy.app.timers.register(tick, first_interval=1.0)
-
-
 if __name__ == "__main__":
-    driver()
+    run_steps(session())

@@ -229,8 +229,9 @@ def session():
                seconds=time.time() - t0, counters=counters())
 
 
-def driver():
-    gen = session()
+def run_steps(gen):
+    """Runs the generator `gen` from Blender's timer (each yield: seconds until the next step),
+    then quits Blender; an exception prints its traceback and exits with status 1."""
 
     def tick():
         try:
@@ -247,4 +248,4 @@ def driver():
 
 
 if __name__ == "__main__":
-    driver()
+    run_steps(session())
