@@ -55,22 +55,29 @@ py::array_t<T, py::array::c_style | py::array::forcecast> as_array(const py::han
   return a;
 }
 
+// An image array's shape: [H, W, 4] or [H, W, 3], at most 16384 a side. Sets t's size and
+// returns the channel count.
+size_t image_shape(const py::array& a, Texture& t, const char* what, const char* kind) {
+  if (!a || a.ndim() != 3 || (a.shape(2) != 4 && a.shape(2) != 3) || a.shape(0) < 1 || a.shape(1) < 1)
+    throw py::value_error(std::string(what) + " must be " + kind + " [H, W, 4] (or [H, W, 3])");
+  if (a.shape(0) > 16384 || a.shape(1) > 16384)
+    throw py::value_error(std::string(what) + " is larger than 16384 pixels");
+  t.height = static_cast<int>(a.shape(0));
+  t.width = static_cast<int>(a.shape(1));
+  return static_cast<size_t>(a.shape(2));
+}
+
 // uint8 arrays are kept as bytes (one copy, no conversion); anything else becomes float.
 Texture to_texture(const py::object& o, bool srgb, const char* what) {
   Texture t;
   if (o.is_none()) return t;
+  t.srgb = srgb;
   if (py::isinstance<py::array_t<uint8_t>>(o)) {
     auto a = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(o);
-    if (!a || a.ndim() != 3 || (a.shape(2) != 4 && a.shape(2) != 3) || a.shape(0) < 1 || a.shape(1) < 1)
-      throw py::value_error(std::string(what) + " must be an array [H, W, 4] (or [H, W, 3])");
-    if (a.shape(0) > 16384 || a.shape(1) > 16384)
-      throw py::value_error(std::string(what) + " is larger than 16384 pixels");
-    t.height = static_cast<int>(a.shape(0));
-    t.width = static_cast<int>(a.shape(1));
-    t.srgb = srgb;
+    const size_t c = image_shape(a, t, what, "an array");
     const size_t n = static_cast<size_t>(t.width) * t.height;
     const uint8_t* src = a.data();
-    if (a.shape(2) == 4) {
+    if (c == 4) {
       t.bytes.assign(src, src + n * 4);
     } else {
       t.bytes.resize(n * 4);
@@ -82,17 +89,10 @@ Texture to_texture(const py::object& o, bool srgb, const char* what) {
     return t;
   }
   auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(o);
-  if (!a || a.ndim() != 3 || (a.shape(2) != 4 && a.shape(2) != 3) || a.shape(0) < 1 || a.shape(1) < 1)
-    throw py::value_error(std::string(what) + " must be a uint8 or float array [H, W, 4] (or [H, W, 3])");
-  if (a.shape(0) > 16384 || a.shape(1) > 16384)
-    throw py::value_error(std::string(what) + " is larger than 16384 pixels");
-  t.height = static_cast<int>(a.shape(0));
-  t.width = static_cast<int>(a.shape(1));
-  t.srgb = srgb;
+  const size_t c = image_shape(a, t, what, "a uint8 or float array");
   const size_t n = static_cast<size_t>(t.width) * t.height;
   t.rgba.resize(n * 4);
   const float* src = a.data();
-  const size_t c = static_cast<size_t>(a.shape(2));
   for (size_t i = 0; i < n; ++i)
     for (size_t k = 0; k < 4; ++k) t.rgba[i * 4 + k] = k < c ? src[i * c + k] : 1.0f;
   return t;

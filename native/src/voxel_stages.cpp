@@ -6,6 +6,12 @@ namespace vct {
 namespace {
 GLuint groups(int n, int size) { return static_cast<GLuint>((n + size - 1) / size); }
 
+// "#define <prefix>LDR" (CHDR, HDR): a shader's variant for the emittance mode.
+std::string mode_define(const char* prefix, EmittanceMode m) {
+  const char* mode = m == EmittanceMode::Ldr ? "LDR" : m == EmittanceMode::Chdr ? "CHDR" : "HDR";
+  return std::string("#define ") + prefix + mode + "\n";
+}
+
 void dispatch_faces(const VoxelGridLayout& g) {
   glDispatchCompute(groups(6 * g.dims.x, 4), groups(g.dims.y, 4), groups(g.dims.z, 4));
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
@@ -80,10 +86,7 @@ void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, con
 
 void VoxelInjectPass::execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& g,
                               const Settings& s) {
-  const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_INJECT_LDR\n"
-                       : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_INJECT_CHDR\n"
-                                                                 : "#define VCT_INJECT_HDR\n";
-  glUseProgram(programs_.get("voxel_inject.comp", define));
+  glUseProgram(programs_.get("voxel_inject.comp", mode_define("VCT_INJECT_", s.emittance_mode)));
   glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
   glBindImageTexture(VCT_IMG_MATERIAL, g.material.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
   glBindImageTexture(VCT_IMG_SURFACE, g.surface_view.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
@@ -108,10 +111,7 @@ void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s)
     dispatch_faces(g.layout);
   }
   if (!g.needs.radiance) return;
-  const char* define = s.emittance_mode == EmittanceMode::Ldr    ? "#define VCT_FIXUP_LDR\n"
-                       : s.emittance_mode == EmittanceMode::Chdr ? "#define VCT_FIXUP_CHDR\n"
-                                                                 : "#define VCT_FIXUP_HDR\n";
-  glUseProgram(programs_.get("voxel_fixup.comp", define));
+  glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode)));
   glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[target].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   if (g.packed_emittance)
     glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
