@@ -78,6 +78,13 @@ def box(scene, lo, hi, material, inward=False):
         quad(scene, corners[::-1] if inward else corners, n, material)
 
 
+def relmse(a, b, eps=0.01):
+    """Relative MSE of two images over R, G, B: mean (a - b)^2 / (b^2 + eps), b the reference (the
+    metric of tests/cycles/compare.py)."""
+    a, b = np.asarray(a)[..., :3].astype(np.float64), np.asarray(b)[..., :3].astype(np.float64)
+    return float(np.mean((a - b) ** 2 / (b ** 2 + eps)))
+
+
 def settings(**kw):
     st = vn.Settings()
     for k, v in kw.items():

@@ -4,15 +4,10 @@ near the camera got a few voxels and no indirect light, silently. Expected image
 without the outlier (which is out of view), rendered by the same renderer."""
 import numpy as np
 import pytest
-from native_scene import box, plane_scene, quad, settings, vn
+from native_scene import box, plane_scene, relmse, settings, vn
 from test_gi import cornell
 
 ST = dict(voxel_resolution=32, bounces=2, emittance_mode="hdr", diffuse_cones=9)
-
-
-def relmse(a, b, eps=0.01):
-    a, b = a[..., :3].astype(np.float64), b[..., :3].astype(np.float64)
-    return float(np.mean((a - b) ** 2 / (b ** 2 + eps)))
 
 
 def with_outlier(kind):

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import box, ortho_camera, quad, settings, vn
+from native_scene import box, ortho_camera, quad, relmse, settings, vn
 
 SIZE = 64
 MODES = ["ldr", "chdr", "hdr"]
@@ -58,11 +58,6 @@ def converge(renderer, scene, st, size=SIZE):
         if stats["converged"]:
             return img, frames
     raise AssertionError("no convergence in 12 frames: %r" % [f["bounces_done"] for f in frames])
-
-
-def relmse(a, b, eps=0.01):
-    a, b = a[..., :3].astype(np.float64), b[..., :3].astype(np.float64)
-    return float(np.mean((a - b) ** 2 / (b ** 2 + eps)))
 
 
 def progressive(mode, **kw):

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import ortho_camera, settings, vn
+from native_scene import ortho_camera, relmse, settings, vn
 
 L = 0.4
 
@@ -114,11 +114,11 @@ def test_a_quarter_voxel_lod_leaves_the_image_as_the_full_mesh_gives_it(renderer
     lod, sl = renderer.render(scene, settings(voxel_lod_error=0.25, **base), 64, 64)
     assert sf["voxel_triangles"] == sf["triangles"]
     assert sl["voxel_triangles"] < sf["triangles"] / 5, sl["voxel_triangles"]
-    err = float(np.mean((lod[..., :3] - full[..., :3]) ** 2 / (full[..., :3] ** 2 + 0.01)))
+    err = relmse(lod, full)
     assert err < 1e-3, err
     # and the indirect light is there to be changed (GI off differs from both by far more)
     direct, _ = renderer.render(scene, settings(gi=False), 64, 64)
-    assert np.mean((direct[..., :3] - full[..., :3]) ** 2 / (full[..., :3] ** 2 + 0.01)) > 50 * max(err, 1e-5)
+    assert relmse(direct, full) > 50 * max(err, 1e-5)
 
 
 def test_lod_error_is_validated(renderer):
