@@ -78,8 +78,9 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         default=1.0, min=0.0, soft_max=10.0,
     )
     shadow_bias_normal: FloatProperty(
-        name="Normal Bias",
-        description="Offset of shadow lookups along the surface normal, in shadow-map texels",
+        name="Slope Bias",
+        description="Depth bias of shadow casters per unit of slope (tan of the angle between "
+                    "surface and light), in shadow-map texels",
         default=1.0, min=0.0, soft_max=10.0,
     )
     max_texture_size: IntProperty(

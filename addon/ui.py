@@ -127,7 +127,7 @@ class VCT_RENDER_PT_shadows(VCTButtonsPanel, Panel):
         sub.prop(vct, "pcss_light_size_scale")
         col = layout.column(align=True)
         col.prop(vct, "shadow_bias_constant", text="Bias Constant")
-        col.prop(vct, "shadow_bias_normal", text="Normal")
+        col.prop(vct, "shadow_bias_normal", text="Slope")
 
 
 class VCT_RENDER_PT_debug(VCTButtonsPanel, Panel):

@@ -77,7 +77,7 @@ struct Settings {
   ShadowFilter shadow_filter = ShadowFilter::Pcss;
   float pcss_light_size_scale = 1.0f;
   float shadow_bias_constant = 1.0f;  // shadow-map texels
-  float shadow_bias_normal = 1.0f;    // shadow-map texels
+  float shadow_bias_normal = 1.0f;    // shadow-map texels per unit of slope (shadow.vert)
   bool normal_mapping = true;
   DebugView debug_view = DebugView::Full;
   bool film_transparent = false;
