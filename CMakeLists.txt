@@ -60,6 +60,7 @@ add_library(vct_core STATIC
   native/src/voxel_inspect.cpp
   native/src/voxel_stages.cpp
   native/src/hud_pass.cpp
+  native/src/environment.cpp
   ${VCT_EMBEDDED_SHADERS})
 target_include_directories(vct_core PUBLIC native/src shaders)
 target_compile_definitions(vct_core PUBLIC GLM_FORCE_XYZW_ONLY VCT_SOURCE_SHADER_DIR="${CMAKE_SOURCE_DIR}/shaders")

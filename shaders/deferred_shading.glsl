@@ -42,8 +42,9 @@ Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bo
     float half_angle = acos(clamp(pow(0.5, 1.0 / max(ns, 1.0)), -1.0, 1.0));
     float aperture = clamp(2.0 * half_angle, 0.005, voxel.trace2.x);
     vec3 d = reflect(-v, n);
-    ConeResult t = cone_trace(voxel_radiance, origin, d, 2.0 * tan(0.5 * aperture), voxel.trace.w);
-    r.specular = t.radiance + (t.escaped ? (1.0 - t.opacity) * sky : vec3(0.0));
+    float ratio = 2.0 * tan(0.5 * aperture);
+    ConeResult t = cone_trace(voxel_radiance, origin, d, ratio, voxel.trace.w);
+    r.specular = t.radiance + (t.escaped ? (1.0 - t.opacity) * sky_radiance(sky, d, ratio) : vec3(0.0));
   }
   r.valid = true;
   return r;
@@ -129,10 +130,32 @@ Indirect upsample_indirect(ivec2 pixel, vec3 p, vec3 n) {
   return r;
 }
 
+// The world's image behind the scene, prefiltered to the pixel's solid angle (so that a sharp
+// image does not alias in a small render): the view ray through the pixel and its neighbour.
+vec3 background_radiance(vec2 v_ndc) {
+  vec3 d0, d1;
+  vec2 ndc1 = v_ndc + vec2(2.0 / frame.shadow_params.z, 0.0);
+  if (frame.camera_position.w > 0.5) {
+    d0 = d1 = frame.camera_forward.xyz;
+  } else {
+    vec4 a = frame.inv_view_proj * vec4(v_ndc, 0.5, 1.0), b = frame.inv_view_proj * vec4(ndc1, 0.5, 1.0);
+    d0 = normalize(a.xyz / a.w - frame.camera_position.xyz);
+    d1 = normalize(b.xyz / b.w - frame.camera_position.xyz);
+  }
+  float angle = max(acos(clamp(dot(d0, d1), -1.0, 1.0)), 1e-6);
+  return environment_radiance(d0, angle * angle);
+}
+
+// Cosine-weighted sky light around n for AO-only GI: the world colour, or the world's image
+// prefiltered to the hemisphere.
+vec3 sky_irradiance(vec3 n) {
+  return environment_present() ? environment_radiance(n, 2.0 * VCT_PI) : frame.world_color.rgb;
+}
+
 vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   float depth = texelFetch(gbuffer_depth, pixel, 0).r;
   if (depth <= 0.0) {  // reversed Z: 0 is the far plane, nothing was drawn
-    return frame.world_color;
+    return vec4(environment_present() ? background_radiance(v_ndc) : frame.world_color.rgb, frame.world_color.a);
   }
   vec4 world = frame.inv_view_proj * vec4(v_ndc, depth, 1.0);
   vec3 p = world.xyz / world.w;
@@ -162,7 +185,7 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   // grid (AO-only GI) the sky light is attenuated by the traced ambient occlusion instead.
   vec3 indirect_diffuse = vec3(0.0);
   if (radiance && (flags & VCT_GI_DIFFUSE) != 0) indirect_diffuse = diffuse_weight * ind.diffuse;
-  else if (!radiance && (flags & VCT_GI_AO) != 0) indirect_diffuse = diffuse_weight * frame.world_color.rgb * ind.ao;
+  else if (!radiance && (flags & VCT_GI_AO) != 0) indirect_diffuse = diffuse_weight * sky_irradiance(n) * ind.ao;
   vec3 indirect_specular = fresnel_v * ks * ind.specular;
   vec3 color;
   if (view == VCT_DEBUG_AO) {

@@ -47,6 +47,7 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_VOXEL_ALBEDO 13
 #define VCT_TEX_INDIRECT_LO 14       // sub-sampled gather: rgb diffuse, a AO
 #define VCT_TEX_INDIRECT_LO_SPEC 15  // sub-sampled gather: rgb specular
+#define VCT_TEX_ENVIRONMENT 16       // the world's image as a mip-mapped cube map (environment.glsl)
 
 // (image units 0-7: GL guarantees 8, and NVIDIA exposes 8)
 #define VCT_IMG_COVERAGE 0           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1
@@ -134,6 +135,8 @@ VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
   ivec4 counts;            // x: light count, y: shadow filter, z: debug view, w: normal mapping on
   vec4 shadow_params;      // x: PCSS light size scale, y: scene scale (m), z: viewport width, w: height
   ivec4 gi;                // x: indirect light sub-sampling factor (1, 2, 4; spec 8.1.8), yzw: unused
+  mat4 environment_rotation;  // world direction -> the environment image's (upper 3x3)
+  vec4 environment;        // x: strength, y: last mip level, z: log2 sqrt(mip 0 texel solid angle), w: 1 if present
 VCT_END_UBO(frame)
 
 VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)
@@ -159,7 +162,7 @@ VCT_END_UBO(voxel)
 static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
-static_assert(sizeof(FrameUniforms) == 2 * 64 + 6 * 16, "FrameUniforms layout");
+static_assert(sizeof(FrameUniforms) == 3 * 64 + 7 * 16, "FrameUniforms layout");
 }  // namespace vct::interop
 #else
 VCT_BEGIN_SSBO(LightBuffer, VCT_SSBO_LIGHTS)

@@ -1,5 +1,6 @@
 #include "interop.h"
 #include "shading_math.h"
+#include "environment.glsl"
 // The anisotropic voxel grid (spec 5.3.6.3): six faces packed along X (Listing 6). Face 2k+1 holds
 // surfaces whose normal points along +axis k, face 2k those along -axis k. A trace travelling along
 // +k meets the surfaces facing -k, so it reads face 2k (Listing 15).
@@ -208,7 +209,8 @@ struct Gather {
 // Diffuse gather (spec 5.3.6.9-10) at a surface point p with normal n, shared by the final gather,
 // the bounce pass and the probes: the cone set over the hemisphere around n, from one voxel off
 // the surface along n (so a surface never occludes itself at grazing cone angles). `radiance`
-// false: an opacity-only grid, only AO is meaningful.
+// false: an opacity-only grid, only AO is meaningful. Escaping cones see `sky`, or the world's
+// image prefiltered to their aperture (sky_radiance).
 Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
   int count = cone_set_size(voxel.modes.w);
   float ratio = cone_set_ratio(count);
@@ -217,9 +219,10 @@ Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
   Gather g = Gather(vec3(0.0), 0.0);
   for (int i = 0; i < count; ++i) {
     vec4 c = cone_set_cone(count, i);
-    ConeResult t = cone_trace_from(tex, origin, n, normalize(tbn * c.xyz), ratio, voxel.trace.w);
+    vec3 dir = normalize(tbn * c.xyz);
+    ConeResult t = cone_trace_from(tex, origin, n, dir, ratio, voxel.trace.w);
     vec3 l = radiance ? t.radiance : vec3(0.0);
-    if (t.escaped) l += (1.0 - t.opacity) * sky;  // sky light through what is left
+    if (t.escaped) l += (1.0 - t.opacity) * sky_radiance(sky, dir, ratio);  // sky light through what is left
     g.radiance += c.w * l;
     g.ao += c.w * (1.0 - t.occlusion);
   }

@@ -395,6 +395,49 @@ PYBIND11_MODULE(vct_native, m) {
             s.scene->world_color = c;
           })
       .def_property(
+          "environment_image",
+          [](const PyScene& s) -> py::object {
+            const Texture& t = s.scene->environment.image;
+            if (t.empty()) return py::none();
+            return py::make_tuple(t.width, t.height);
+          },
+          [](PyScene& s, py::object o) {
+            Environment& env = s.scene->environment;
+            if (o.is_none()) {
+              env.image = Texture{};
+            } else {
+              auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(o);
+              if (!a) throw py::value_error("environment_image must be a float array [H, W, 3 or 4]");
+              env.image = to_texture(a, false, "environment_image");
+            }
+            ++env.revision;  // the renderer rebuilds its cube map (rotation and strength do not)
+          },
+          "The World's equirectangular image: float [H, W, 3 or 4], linear, row 0 = bottom (Blender's\n"
+          "convention); None for none. Reads back as (width, height) or None.")
+      .def_property(
+          "environment_rotation",
+          [](const PyScene& s) { return from_mat4(glm::mat4(s.scene->environment.rotation)); },
+          [](PyScene& s, py::object o) {
+            auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(o);
+            if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+              throw py::value_error("environment_rotation must be a 3x3 matrix");
+            glm::mat3 m(1.0f);
+            auto r = a.unchecked<2>();
+            for (int row = 0; row < 3; ++row)
+              for (int col = 0; col < 3; ++col) {
+                if (!std::isfinite(r(row, col))) throw py::value_error("environment_rotation must be finite");
+                m[col][row] = static_cast<float>(r(row, col));
+              }
+            s.scene->environment.rotation = m;
+          },
+          "World direction -> image direction (the Mapping node); reads back as 4x4.")
+      .def_property(
+          "environment_strength", [](const PyScene& s) { return s.scene->environment.strength; },
+          [](PyScene& s, float v) {
+            if (!std::isfinite(v) || v < 0.0f) throw py::value_error("environment_strength must be finite and >= 0");
+            s.scene->environment.strength = v;
+          })
+      .def_property(
           "camera", [](const PyScene& s) { return s.scene->camera; },
           [](PyScene& s, const Camera& c) { s.scene->camera = c; })
       .def_property_readonly("triangle_count", [](const PyScene& s) { return s.scene->triangle_count(); })

@@ -121,6 +121,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
                          {"gbuffer", gbuffer_.bytes},
                          {"output", static_cast<size_t>(width) * height * 16}});
   if (deferred_pass_.memory_bytes()) result.memory_bytes["indirect_subsampled"] = deferred_pass_.memory_bytes();
+  if (environment_.memory_bytes()) result.memory_bytes["environment"] = environment_.memory_bytes();
 }
 
 std::vector<std::string> Renderer::hud_lines(const RenderResult& r) const {
@@ -187,6 +188,8 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     result.uploaded = true;
   }
   gpu_scene_.upload_lights(scene, settings);
+  environment_.update(scene);
+  environment_.bind();
   // Shadow maps within the GPU's limits (plan_shadow_maps): smaller maps or fewer shadowed lights
   // instead of an allocation error. One that fails within the budget teaches a smaller budget.
   Settings shadow_settings = settings;
@@ -237,6 +240,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
                                static_cast<float>(width), static_cast<float>(height));
   fu.gi = glm::ivec4(settings.gi_subsample, 0, 0, 0);
+  environment_.fill(scene, fu);
   glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
@@ -258,7 +262,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   Settings voxel_settings = settings;  // what the GPU can do of it (VoxelGi::prepare)
   VoxelWork voxel_work = voxels_.prepare(gpu_scene_, voxel_settings, scene_key,
                                          glm::clamp(scene.world_color, 0.0f, 65504.0f),
-                                         voxelize_pass_.hardware_conservative());
+                                         environment_.key(scene), voxelize_pass_.hardware_conservative());
   VoxelGrids& grids = voxels_.grids();
   if (voxel_work.voxelize || voxel_work.relight) {
     if (voxel_work.voxelize) {
@@ -314,6 +318,8 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     gather_key.insert(gather_key.end(), a, a + sizeof(ids));
     gather_key.insert(gather_key.end(), b, b + sizeof(masked));
     gather_key.insert(gather_key.end(), c, c + sizeof(interop::VoxelUniforms));
+    const std::vector<uint8_t> sky = environment_.key(scene);  // (which image: rotation and strength are in fu)
+    gather_key.insert(gather_key.end(), sky.begin(), sky.end());
   }
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,

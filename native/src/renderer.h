@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "environment.h"
 #include "gpu_timer.h"
 #include "hud_pass.h"
 #include "passes.h"
@@ -89,6 +90,7 @@ class Renderer {
   VoxelBouncePass bounce_pass_;
   VoxelDebugPass voxel_debug_pass_;
   VoxelProbes probes_;
+  EnvironmentMap environment_;  // the world's image, while the scene has one
   std::unique_ptr<HudPass> hud_pass_;  // built on first use
   double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
   std::atomic<bool> cancel_{false};

@@ -114,12 +114,26 @@ struct Settings {
   bool hud = false;
 };
 
+// World image lighting (docs/gi.md "Environment"): an equirectangular image in Blender's
+// convention (image direction (x, y, z) at u = 1/2 - atan2(y, x) / 2pi, v = 1/2 + asin(z) / pi,
+// row 0 = bottom), looked up along `rotation` * (world direction) — the World's Mapping node —
+// and scaled by `strength` (the Background's). The camera background and the sky that escaping
+// cones see; an empty image leaves both to Scene::world_color.
+struct Environment {
+  Texture image;             // float RGBA, linear (alpha unused)
+  glm::mat3 rotation{1.0f};  // world direction -> image direction (need not be orthonormal)
+  float strength = 1.0f;
+  uint64_t revision = 0;     // bumped when the image changes: the renderer rebuilds its cube map
+  bool empty() const { return image.empty(); }
+};
+
 struct Scene {
   std::vector<Material> materials;
   std::vector<Mesh> meshes;
   std::vector<Light> lights;
   std::vector<std::string> light_names;  // per light (may be shorter), for messages; not saved
   glm::vec3 world_color{0.05f};
+  Environment environment;  // the world's image, if any (lights, camera background)
   Camera camera;
   uint64_t revision = 0;  // bumped on every geometry/material change: the renderer re-uploads
   const uint64_t id = next_id();  // tells scenes apart (addresses get reused)

@@ -1,6 +1,7 @@
 #include "scene_io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -8,8 +9,10 @@
 
 namespace vct {
 namespace {
-// 03: textures hold bytes or floats (a format byte before the texels); 02 (floats only) still reads.
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
+// 04: the world's environment image after the lights. 03: textures hold bytes or floats (a
+// format byte before the texels); 02 (floats only) and 03 still read.
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
+constexpr char kMagic03[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
 constexpr char kMagic02[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
 // Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
 constexpr uint32_t kLayout = sizeof(Settings) | (sizeof(Camera) << 12) | (sizeof(Light) << 22);
@@ -74,7 +77,7 @@ struct Reader {
     if (!in) throw std::runtime_error(path + ": truncated scene file");
     remaining -= std::min<uint64_t>(remaining, n * sizeof(T));
   }
-  int version = 3;
+  int version = 4;
   void texture(Texture& t) {
     t.width = pod<int>();
     t.height = pod<int>();
@@ -121,6 +124,12 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
     w.vec(m.material_ids);
   }
   w.vec(s.lights);
+  w.pod<uint8_t>(!s.environment.empty());
+  if (!s.environment.empty()) {
+    w.texture(s.environment.image);
+    w.pod(s.environment.rotation);
+    w.pod(s.environment.strength);
+  }
   if (!w.out) throw std::runtime_error("error writing " + path);
 }
 
@@ -140,6 +149,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
   r.in.read(magic, sizeof(magic));
   if (r.in && std::memcmp(magic, kMagic02, sizeof(magic)) == 0)
     r.version = 2;
+  else if (r.in && std::memcmp(magic, kMagic03, sizeof(magic)) == 0)
+    r.version = 3;
   else if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
   if (r.pod<uint32_t>() != kLayout)
@@ -184,6 +195,23 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     check_byte_range(l.cast_shadow, 1, path, "light");
     validate(l);
   }
+  s.environment = Environment{};
+  if (r.version >= 4) {
+    const uint8_t present = r.pod<uint8_t>();
+    check_byte_range(present, 1, path, "environment flag");
+    if (present) {
+      r.texture(s.environment.image);
+      if (s.environment.image.empty() || s.environment.image.is_bytes())
+        throw std::runtime_error(path + ": corrupt environment image");
+      s.environment.rotation = r.pod<glm::mat3>();
+      s.environment.strength = r.pod<float>();
+      const float* m = &s.environment.rotation[0][0];
+      if (!std::all_of(m, m + 9, [](float v) { return std::isfinite(v); }) ||
+          !(s.environment.strength >= 0.0f && std::isfinite(s.environment.strength)))
+        throw std::runtime_error(path + ": corrupt environment");
+    }
+  }
+  ++s.environment.revision;
   validate(s.camera);
   validate(st);
   ++s.revision;

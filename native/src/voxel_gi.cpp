@@ -78,7 +78,8 @@ void BounceSchedule::frame_done() {
 VoxelGi::VoxelGi() : trace_sampler_(make_voxel_trace_sampler()) {}
 
 VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
-                           const glm::vec3& world_color, bool hw_conservative) {
+                           const glm::vec3& world_color, const std::vector<uint8_t>& sky_key,
+                           bool hw_conservative) {
   VoxelWork work;
   VoxelNeeds n = VoxelNeeds::of(s);
   needs_ = n;
@@ -154,6 +155,7 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
                  s.shadow_bias_normal})
     append(light, v);
   append(light, world_color);
+  light.insert(light.end(), sky_key.begin(), sky_key.end());  // the environment image bounces too
   if (geometry != geometry_key_) {
     work.voxelize = true;
   } else if (light != light_key_) {

@@ -58,7 +58,8 @@ class VoxelGi {
   // `s` may be changed where the GPU cannot do what it asks (HDR sums larger than one storage
   // buffer may be: CHDR instead); the voxel stages run with it, and warning() says so.
   VoxelWork prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
-                    const glm::vec3& world_color, bool hw_conservative);
+                    const glm::vec3& world_color, const std::vector<uint8_t>& sky_key,
+                    bool hw_conservative);
   void voxelized(const VoxelWork& work);
   int bounce_passes_now(const VoxelWork& work) const;
   std::pair<int, int> next_bounce() const { return schedule_.next_pass(); }

@@ -1,0 +1,33 @@
+#include "interop.h"
+// World image lighting (docs/gi.md "Environment"): the world's equirect, resampled on the CPU onto
+// a cube map whose box-filtered mips are the image prefiltered to wider and wider apertures. A
+// cone of solid angle omega reads the level whose texels cover omega (trilinear, explicit LOD:
+// no implicit derivatives, so no seam at the equirect's wrap, and the cube has no poles).
+layout(binding = VCT_TEX_ENVIRONMENT) uniform samplerCube environment_map;
+
+bool environment_present() { return frame.environment.w > 0.5; }
+
+// Solid angle (sr) of a cone with ratio 2 tan(aperture / 2).
+float cone_solid_angle(float cone_ratio) {
+  return 2.0 * VCT_PI * (1.0 - inversesqrt(1.0 + 0.25 * cone_ratio * cone_ratio));
+}
+
+// The environment's radiance averaged over `solid_angle` around world direction dir. The level's
+// texel width w matches the cone's spread rather than its area: a trilinear lookup spreads a box
+// of width w by a tent of the same width (variance w^2 / 6), a cone of half-angle theta has
+// variance theta^2 / 4 per axis, so w = sqrt(1.5) theta = sqrt(1.5 / pi) sqrt(omega): 0.53 levels
+// finer than the texel of equal solid angle (which blurred a sharp horizon 10 % into the upper
+// hemisphere's ring cones; docs/gi.md "Environment").
+#define VCT_ENV_LOD_BIAS -0.533
+vec3 environment_radiance(vec3 dir, float solid_angle) {
+  vec3 d = mat3(frame.environment_rotation) * dir;
+  float lod = clamp(0.5 * log2(max(solid_angle, 1e-12)) - frame.environment.z + VCT_ENV_LOD_BIAS, 0.0,
+                    frame.environment.y);
+  return frame.environment.x * textureLod(environment_map, d, lod).rgb;
+}
+
+// What a cone leaving the scene along dir sees: the environment prefiltered to the cone's
+// aperture, or the uniform world colour `sky` when the world has no image.
+vec3 sky_radiance(vec3 sky, vec3 dir, float cone_ratio) {
+  return environment_present() ? environment_radiance(dir, cone_solid_angle(cone_ratio)) : sky;
+}
