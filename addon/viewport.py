@@ -52,6 +52,7 @@ class ViewportSync:
         self.issues = export.Issues()
         self.lights = []         # [LightDesc]
         self.triangles = 0
+        self.environment = world_export.EnvironmentSync()  # the world image, read once
 
     # -- what changed ------------------------------------------------------------------------
     def update(self, depsgraph, hud=False):
@@ -98,8 +99,9 @@ class ViewportSync:
         if "lights" in changed:
             self._sync_lights(depsgraph)
         if "world" in changed:
-            color, _problems = world_export.export_world(depsgraph.scene.world)
-            self.scene.world_color = color
+            world, problems = world_export.export_world_lighting(depsgraph.scene.world)
+            self.scene.world_color = world.color
+            self.environment.send(self.scene, world, int(depsgraph.scene.vct.max_texture_size), problems)
             COUNTERS["world_syncs"] += 1
         return changed
 

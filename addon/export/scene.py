@@ -62,6 +62,8 @@ class SceneExport:
     settings: dict
     bounds: object                     # (lo, hi) numpy arrays or None
     issues: Issues = field(default_factory=Issues)
+    environment: object = None         # world.EnvironmentDesc or None
+    environment_pixels: object = None  # its float32 [H, W, 4] pixels (None: not used)
 
     @property
     def triangle_count(self):
@@ -95,7 +97,11 @@ def export_scene(depsgraph, check_break=None):
     lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
     features.check_scene(depsgraph, issues)
 
-    world_color, problems = world_export.export_world(scene.world)
+    world, problems = world_export.export_world_lighting(scene.world)
+    env_pixels = None
+    if world.environment is not None:
+        env_pixels = world_export.environment_pixels(world.environment, int(scene.vct.max_texture_size),
+                                                     problems)
     for p in problems:
         issues.add("world", scene.world.name, p)
 
@@ -108,8 +114,10 @@ def export_scene(depsgraph, check_break=None):
                    % radiance)
 
     return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
-                       materials=materials.descs, lights=lights, world_color=world_color,
-                       settings=settings, bounds=bounds, issues=issues)
+                       materials=materials.descs, lights=lights, world_color=world.color,
+                       settings=settings, bounds=bounds, issues=issues,
+                       environment=world.environment if env_pixels is not None else None,
+                       environment_pixels=env_pixels)
 
 
 def to_native(vn, export, check_break=None):
@@ -126,5 +134,9 @@ def to_native(vn, export, check_break=None):
     for desc in export.lights:
         scene.add_light(desc.to_native(vn), desc.name)  # the name: in the renderer's warnings
     scene.world_color = export.world_color
+    if export.environment is not None:
+        scene.environment_image = export.environment_pixels
+        scene.environment_rotation = export.environment.rotation
+        scene.environment_strength = max(export.environment.strength, 0.0)
     scene.camera = export.camera.to_native(vn)
     return scene, settings_export.to_native(vn, export.settings)

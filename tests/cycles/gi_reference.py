@@ -47,6 +47,12 @@ SCENES = {
     'cornell_area': (128, 128),
     'atrium': (192, 108),
 }
+# Scenes with a reference of their own test (not the GI cross-check's parametrized cases):
+# hdri_objects -> tests/cycles/test_hdri_vs_cycles.py.
+OTHER_SCENES = {
+    'hdri_objects': (160, 90),
+}
+ALL_SCENES = dict(SCENES, **OTHER_SCENES)
 DEFAULT_SAMPLES = 8192
 DEFAULT_BOUNCES = 8
 DEFAULT_EQUAL_TIME = (1, 2, 4, 8, 16, 32, 64)
@@ -169,7 +175,7 @@ def make_reference(name, samples, bounces, equal_time, out_dir, work):
     import numpy as np
     sys.path.insert(0, HERE)
     import compare
-    w, h = SCENES[name]
+    w, h = ALL_SCENES[name]
     t0 = time.perf_counter()
     blend = build_scene(name, work)
     half = max(samples // 2, 1)
@@ -238,8 +244,8 @@ def main(argv=None):
     os.makedirs(work, exist_ok=True)
     equal_time = [int(s) for s in a.equal_time.split(',') if s.strip()]
     for name in [s for s in a.scenes.split(',') if s]:
-        if name not in SCENES:
-            raise SystemExit('unknown scene %r (known: %s)' % (name, ', '.join(SCENES)))
+        if name not in ALL_SCENES:
+            raise SystemExit('unknown scene %r (known: %s)' % (name, ', '.join(ALL_SCENES)))
         info = make_reference(name, a.samples, a.bounces, equal_time, a.out, work)
         print(json.dumps(info, indent=1), flush=True)
     print('work files: %s' % work)

@@ -25,7 +25,7 @@ sys.path.insert(0, HERE)
 import compare  # noqa: E402
 import gi_reference  # noqa: E402
 
-SCENES = gi_reference.SCENES
+SCENES = gi_reference.ALL_SCENES  # (the GI cross-check runs gi_reference.SCENES)
 REF_DIR = gi_reference.REF_DIR
 NATIVE_DIR = os.path.join(ROOT, 'build', 'python')
 

@@ -37,7 +37,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import gi_vct  # noqa: E402
 
-SCENES = list(gi_vct.SCENES)          # cornell_spot, cornell_area, atrium
+SCENES = list(gi_vct.gi_reference.SCENES)  # cornell_spot, cornell_area, atrium
 SETTINGS = ('default', 'final')
 
 # Targets of issue 7 (not today's output with a margin): (scene, setting) -> (max relMSE,
