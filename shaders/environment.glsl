@@ -16,8 +16,8 @@ float cone_solid_angle(float cone_ratio) {
 // texel width w matches the cone's spread rather than its area: a trilinear lookup spreads a box
 // of width w by a tent of the same width (variance w^2 / 6), a cone of half-angle theta has
 // variance theta^2 / 4 per axis, so w = sqrt(1.5) theta = sqrt(1.5 / pi) sqrt(omega): 0.53 levels
-// finer than the texel of equal solid angle (which blurred a sharp horizon 10 % into the upper
-// hemisphere's ring cones; docs/gi.md "Environment").
+// finer than the texel of equal solid angle (which blurred a sharp horizon 6 % into the ring
+// cones of the upper hemisphere, 50 % into the 5-cone set's lower one; docs/gi.md "Environment").
 #define VCT_ENV_LOD_BIAS -0.533
 vec3 environment_radiance(vec3 dir, float solid_angle) {
   vec3 d = mat3(frame.environment_rotation) * dir;
