@@ -1,0 +1,119 @@
+"""World image lighting export (issue 11 item 1): Environment Texture, Mapping, Strength, and
+bad input reported (never a traceback)."""
+
+import math
+import os
+
+import bpy
+import numpy as np
+import pytest
+
+from conftest import depsgraph
+from vct import _native
+from vct.export import export_scene, to_native, world as world_export
+
+
+def float_image(name, w=32, h=16, value=(0.5, 0.25, 0.125)):
+    img = bpy.data.images.new(name, w, h, alpha=False, float_buffer=True)
+    px = np.tile(np.array(list(value) + [1.0], np.float32), (h, w, 1))
+    px[h // 2:, :, 0] = 2.0  # upper half brighter in red: row 0 = bottom
+    img.pixels.foreach_set(px.ravel())
+    return img
+
+
+def env_world(scene, image, rotation=None, strength=1.0, projection='EQUIRECTANGULAR', vector_type='POINT'):
+    world = scene.world
+    tree = world.node_tree
+    bg = tree.nodes["Background"]
+    env = tree.nodes.new("ShaderNodeTexEnvironment")
+    env.image = image
+    env.projection = projection
+    tree.links.new(env.outputs["Color"], bg.inputs["Color"])
+    bg.inputs["Strength"].default_value = strength
+    if rotation is not None:
+        coords = tree.nodes.new("ShaderNodeTexCoord")
+        mapping = tree.nodes.new("ShaderNodeMapping")
+        mapping.vector_type = vector_type
+        mapping.inputs["Rotation"].default_value = rotation
+        tree.links.new(coords.outputs["Generated"], mapping.inputs["Vector"])
+        tree.links.new(mapping.outputs["Vector"], env.inputs["Vector"])
+    return world
+
+
+def test_environment_texture_is_exported_with_mapping_and_strength(default_scene):
+    world = env_world(default_scene, float_image("sky"), rotation=(0.0, 0.0, math.radians(90.0)), strength=1.5)
+    desc, problems = world_export.export_world_lighting(world)
+    assert problems == []
+    env = desc.environment
+    assert env is not None and env.strength == pytest.approx(1.5)
+    # Mapping (Point) rotation 90 deg about Z: image direction = R world direction; +X -> +Y.
+    assert env.rotation @ np.array([1.0, 0.0, 0.0]) == pytest.approx([0.0, 1.0, 0.0], abs=1e-6)
+    px = world_export.environment_pixels(env, 4096, problems)
+    assert px.shape == (16, 32, 4) and px.dtype == np.float32
+    assert px[12, 3, 0] == pytest.approx(2.0) and px[3, 3, 0] == pytest.approx(0.5)
+
+
+def test_texture_mapping_inverts_the_rotation(default_scene):
+    world = env_world(default_scene, float_image("sky"), rotation=(0.0, 0.0, math.radians(90.0)),
+                      vector_type='TEXTURE')
+    env = world_export.export_world_lighting(world)[0].environment
+    assert env.rotation @ np.array([1.0, 0.0, 0.0]) == pytest.approx([0.0, -1.0, 0.0], abs=1e-6)
+
+
+def test_environment_reaches_the_native_scene(default_scene):
+    env_world(default_scene, float_image("sky"), strength=2.0)
+    exp = export_scene(depsgraph())
+    scene, _settings = to_native(_native.load(), exp)
+    assert scene.environment_image == (32, 16)
+    assert scene.environment_strength == pytest.approx(2.0)
+    assert "world" not in exp.issues.kinds()
+
+
+def test_missing_image_file_is_reported_not_raised(default_scene, tmp_path):
+    img = bpy.data.images.new("gone", 4, 2, float_buffer=True)
+    img.source = 'FILE'
+    img.filepath = str(tmp_path / "does_not_exist.hdr")
+    env_world(default_scene, img)
+    exp = export_scene(depsgraph())
+    scene, _settings = to_native(_native.load(), exp)
+    assert scene.environment_image is None
+    text = " ".join(exp.issues.messages())
+    assert "gone" in text and "ignored" in text, text
+
+
+def test_mirror_ball_projection_is_reported(default_scene):
+    world = env_world(default_scene, float_image("ball"), projection='MIRROR_BALL')
+    desc, problems = world_export.export_world_lighting(world)
+    assert desc.environment is None
+    assert len(problems) == 1 and "Mirror Ball" in problems[0] and "ignored" in problems[0]
+
+
+def test_environment_without_image_and_other_vectors_are_reported(default_scene):
+    tree = default_scene.world.node_tree
+    env = tree.nodes.new("ShaderNodeTexEnvironment")
+    tree.links.new(env.outputs["Color"], tree.nodes["Background"].inputs["Color"])
+    desc, problems = world_export.export_world_lighting(default_scene.world)
+    assert desc.environment is None and "without an image" in problems[0]
+    env.image = float_image("sky")
+    coords = tree.nodes.new("ShaderNodeTexCoord")
+    tree.links.new(coords.outputs["Window"], env.inputs["Vector"])
+    desc, problems = world_export.export_world_lighting(default_scene.world)
+    assert desc.environment is not None
+    assert len(problems) == 1 and "Window" in problems[0], problems
+
+
+def test_environment_sync_reads_pixels_once(default_scene):
+    env_world(default_scene, float_image("sky"))
+    vn = _native.load()
+    sync = world_export.EnvironmentSync()
+    desc, problems = world_export.export_world_lighting(default_scene.world)
+    s = vn.Scene()
+    assert sync.send(s, desc, 4096, problems)
+    pixels = sync.pixels
+    desc.environment.strength = 3.0
+    assert sync.send(s, desc, 4096, problems) and sync.pixels is pixels
+    assert s.environment_strength == pytest.approx(3.0)
+    s2 = vn.Scene()  # a rebuilt viewport scene gets the pixels already read
+    assert sync.send(s2, desc, 4096, problems) and s2.environment_image == (32, 16)
+    assert sync.send(s, world_export.WorldDesc(), 4096, problems) is False
+    assert s.environment_image is None
