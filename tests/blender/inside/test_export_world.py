@@ -117,3 +117,20 @@ def test_environment_sync_reads_pixels_once(default_scene):
     assert sync.send(s2, desc, 4096, problems) and s2.environment_image == (32, 16)
     assert sync.send(s, world_export.WorldDesc(), 4096, problems) is False
     assert s.environment_image is None
+
+
+def test_viewport_sync_sends_the_environment_and_progressive_frames_render(default_scene):
+    from vct import viewport
+    env_world(default_scene, float_image("sky"), strength=2.0)
+    vn = _native.load()
+    sync = viewport.ViewportSync(vn)
+    sync.update(depsgraph())
+    assert sync.scene.environment_image == (32, 16)
+    assert sync.scene.environment_strength == pytest.approx(2.0)
+    st = sync.settings
+    st.progressive = True
+    r = vn.Renderer()
+    for _ in range(3):  # the viewport's progressive frames: bounces converge over frames
+        img, stats = r.render(sync.scene, st, 32, 18)
+        assert np.isfinite(img).all() and img[..., :3].max() > 0.0
+    assert stats["memory_bytes"]["environment"] > 0
