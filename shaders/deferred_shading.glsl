@@ -65,8 +65,11 @@ void indirect_wants(out bool want_diffuse, out bool want_specular) {
   int flags = voxel.modes.z;
   bool gi = (flags & VCT_GI_ON) != 0;
   bool radiance = (flags & VCT_GI_RADIANCE) != 0;
+  // (The AO render pass traces the diffuse cones for their occlusion even where the image uses
+  // neither their light nor their AO.)
   want_diffuse = gi && (view == VCT_DEBUG_AO || view == VCT_DEBUG_INDIRECT_DIFFUSE ||
-                        ((view == VCT_DEBUG_FULL) && ((flags & (VCT_GI_DIFFUSE | VCT_GI_AO)) != 0)));
+                        ((view == VCT_DEBUG_FULL) && ((flags & (VCT_GI_DIFFUSE | VCT_GI_AO)) != 0)) ||
+                        (frame.gi.y & (1 << VCT_PASS_AO)) != 0);
   want_specular = gi && radiance && (view == VCT_DEBUG_INDIRECT_SPECULAR ||
                                      (view == VCT_DEBUG_FULL && (flags & VCT_GI_SPECULAR) != 0));
 }
@@ -129,6 +132,11 @@ Indirect upsample_indirect(ivec2 pixel, vec3 p, vec3 n) {
   return r;
 }
 
+#ifdef VCT_PASSES
+// This pixel's render passes, filled by shade_pixel (surfaces; deferred.comp fills the background's).
+vec3 pass_values[VCT_PASS_COUNT];
+#endif
+
 vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   float depth = texelFetch(gbuffer_depth, pixel, 0).r;
   if (depth <= 0.0) {  // reversed Z: 0 is the far plane, nothing was drawn
@@ -160,9 +168,10 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   vec3 diffuse_weight = kd;  // as phong_brdf: the specular layer adds on top (Cycles 3.4)
   // Indirect diffuse: Kd times the cosine-weighted average incoming radiance. Without a radiance
   // grid (AO-only GI) the sky light is attenuated by the traced ambient occlusion instead.
-  vec3 indirect_diffuse = vec3(0.0);
-  if (radiance && (flags & VCT_GI_DIFFUSE) != 0) indirect_diffuse = diffuse_weight * ind.diffuse;
-  else if (!radiance && (flags & VCT_GI_AO) != 0) indirect_diffuse = diffuse_weight * frame.world_color.rgb * ind.ao;
+  vec3 indirect_light = vec3(0.0);
+  if (radiance && (flags & VCT_GI_DIFFUSE) != 0) indirect_light = ind.diffuse;
+  else if (!radiance && (flags & VCT_GI_AO) != 0) indirect_light = frame.world_color.rgb * ind.ao;
+  vec3 indirect_diffuse = diffuse_weight * indirect_light;
   vec3 indirect_specular = fresnel_v * ks * ind.specular;
   vec3 color;
   if (view == VCT_DEBUG_AO) {
@@ -178,11 +187,42 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   } else if (view == VCT_DEBUG_DEPTH) {
     color = vec3(depth);
   } else {
+#ifdef VCT_PASSES
+    // The full view's terms grouped as Blender's passes (docs/native-api.md "Render passes"):
+    // Combined = (DiffDir + DiffInd) DiffCol + (GlossDir + GlossInd) GlossCol + Emit (+ Env).
+    // Diffuse: colour Kd, light the irradiance / pi. Glossy: colour F(n.v) Ks, the specular
+    // reflectance towards the viewer; direct light the lights' F(n.l) lobe / F(n.v) (F(n.v) is
+    // 0 only where F0 = 0, and then so is every F(n.l)), indirect the specular cone's radiance.
+    vec3 diffuse_direct = vec3(0.0), glossy_reflected = vec3(0.0);
+    for (int i = 0; i < frame.counts.x; ++i) {
+      vec3 l;
+      vec3 e = incident_light(lights.items[i], p, n, frame.counts.y, frame.shadow_params.x, l);
+      if (all(equal(e, vec3(0.0)))) continue;
+      diffuse_direct += e * (1.0 / VCT_PI);
+      glossy_reflected += e * phong_glossy(ns, f0, n, l, v);
+    }
+    vec3 glossy_color = fresnel_v * ks;
+    vec3 glossy_direct = fresnel_v > 0.0 ? glossy_reflected / fresnel_v : vec3(0.0);
+    pass_values[VCT_PASS_DEPTH] = vec3(dot(p - frame.camera_position.xyz, frame.camera_forward.xyz));
+    pass_values[VCT_PASS_NORMAL] = n;
+    pass_values[VCT_PASS_DIFFUSE_DIRECT] = diffuse_direct;
+    pass_values[VCT_PASS_DIFFUSE_INDIRECT] = indirect_light;
+    pass_values[VCT_PASS_DIFFUSE_COLOR] = kd;
+    pass_values[VCT_PASS_GLOSSY_DIRECT] = glossy_direct;
+    pass_values[VCT_PASS_GLOSSY_INDIRECT] = ind.specular;
+    pass_values[VCT_PASS_GLOSSY_COLOR] = glossy_color;
+    pass_values[VCT_PASS_EMISSION] = m.emission_f0.rgb;
+    pass_values[VCT_PASS_ENVIRONMENT] = vec3(0.0);
+    pass_values[VCT_PASS_AO] = vec3(ind.ao);
+    color = (diffuse_direct + indirect_light) * kd + (glossy_direct + ind.specular) * glossy_color +
+            m.emission_f0.rgb;
+#else
     color = vec3(0.0);
     for (int i = 0; i < frame.counts.x; ++i)
       color += light_contribution(lights.items[i], p, n, v, kd, ks, ns, f0);
     color += m.emission_f0.rgb;
     if (view == VCT_DEBUG_FULL) color += indirect_diffuse + indirect_specular;
+#endif
   }
   // No NaN or Inf leaves the renderer; clamp to the float16 range the viewport uploads.
   if (any(isnan(color))) color = vec3(0.0);

@@ -75,6 +75,23 @@ using uvec4 = glm::uvec4;
 #define VCT_DEBUG_VOXEL_EMITTANCE 9
 #define VCT_DEBUG_VOXEL_NORMAL 10
 
+// Render passes (docs/native-api.md "Render passes"): FrameUniforms.gi.y holds bit 1 << id of
+// each pass asked for; the deferred pass writes each into its own layer of an RGBA32F array (the
+// passes asked for, in id order). Combined is the output image itself.
+#define VCT_PASS_DEPTH 0
+#define VCT_PASS_NORMAL 1
+#define VCT_PASS_DIFFUSE_DIRECT 2
+#define VCT_PASS_DIFFUSE_INDIRECT 3
+#define VCT_PASS_DIFFUSE_COLOR 4
+#define VCT_PASS_GLOSSY_DIRECT 5
+#define VCT_PASS_GLOSSY_INDIRECT 6
+#define VCT_PASS_GLOSSY_COLOR 7
+#define VCT_PASS_EMISSION 8
+#define VCT_PASS_ENVIRONMENT 9
+#define VCT_PASS_AO 10
+#define VCT_PASS_COUNT 11
+#define VCT_PASS_BACKGROUND_DEPTH 1e10  // Depth where no surface is (Cycles' value)
+
 #define VCT_EMITTANCE_LDR 0
 #define VCT_EMITTANCE_CHDR 1
 #define VCT_EMITTANCE_HDR 2
@@ -133,7 +150,7 @@ VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
   vec4 world_color;        // rgb: background radiance, a: film alpha of the background
   ivec4 counts;            // x: light count, y: shadow filter, z: debug view, w: normal mapping on
   vec4 shadow_params;      // x: PCSS light size scale, y: scene scale (m), z: viewport width, w: height
-  ivec4 gi;                // x: indirect light sub-sampling factor (1, 2, 4; spec 8.1.8), yzw: unused
+  ivec4 gi;                // x: indirect light sub-sampling factor (1, 2, 4; spec 8.1.8), y: render passes (bits), zw: unused
 VCT_END_UBO(frame)
 
 VCT_BEGIN_UBO(ShadowPassUniforms, VCT_UBO_SHADOW_PASS)

@@ -76,11 +76,17 @@ VCT_FN float specular_fresnel(float f0, float cos_theta) {
 // radiance matches the reference, Cycles 3.4's Principled BSDF, which adds its specular layer on
 // top of the diffuse one: eq. 5.1's (1 - F) weight on the diffuse is left out (measured against
 // Cycles it removed up to 85 % of the diffuse at grazing light).
-VCT_FN vec3 phong_brdf(vec3 kd, vec3 ks, float ns, float f0, vec3 n, vec3 l, vec3 v) {
+// The specular lobe of phong_brdf per unit of specular colour Ks: Fresnel times the normalised
+// Phong lobe (the render passes keep it apart from the diffuse lobe).
+VCT_FN float phong_glossy(float ns, float f0, vec3 n, vec3 l, vec3 v) {
   float fresnel = specular_fresnel(f0, dot(n, l));
   vec3 r = reflect(-l, n);
   float lobe = pow(max(dot(r, v), 0.0f), ns) * (ns + 2.0f) / (2.0f * VCT_PI);
-  return kd / VCT_PI + fresnel * ks * lobe;
+  return fresnel * lobe;
+}
+
+VCT_FN vec3 phong_brdf(vec3 kd, vec3 ks, float ns, float f0, vec3 n, vec3 l, vec3 v) {
+  return kd / VCT_PI + ks * phong_glossy(ns, f0, n, l, v);
 }
 
 // Interleaved gradient noise (Jimenez 2014), extended to 3D as in spec Listing 3.

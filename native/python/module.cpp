@@ -186,6 +186,12 @@ PYBIND11_MODULE(vct_native, m) {
     }
   });
 
+  {
+    py::list passes;  // (name, channels) of every render pass render() can return, in order
+    for (const RenderPassInfo& info : kRenderPasses) passes.append(py::make_tuple(info.name, info.channels));
+    m.attr("RENDER_PASSES") = py::tuple(passes);
+  }
+
   py::class_<Material>(m, "Material")
       .def(py::init([](py::object kd, py::object ks, float ns, float f0, py::object emission,
                        py::object base_color_texture, bool base_color_srgb,
@@ -444,16 +450,27 @@ PYBIND11_MODULE(vct_native, m) {
           "lighting the scene least lose their shadows, with a warning in the render stats.")
       .def(
           "render",
-          [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height) {
+          [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height,
+             const std::vector<std::string>& passes) {
+            const uint32_t mask = render_pass_mask(passes);
             RenderResult res;
             {
               py::gil_scoped_release release;
               std::shared_ptr<Scene> scene = s.scene;
-              res = r.thread->run([&] { return r.renderer->render(*scene, settings, width, height); });
+              res = r.thread->run([&] { return r.renderer->render(*scene, settings, width, height, mask); });
             }
             py::array_t<float> img({res.height, res.width, 4});
             std::memcpy(img.mutable_data(), res.rgba.data(), res.rgba.size() * sizeof(float));
+            py::dict pass_images;
+            for (const RenderPassInfo& info : kRenderPasses) {
+              auto it = res.passes.find(info.name);
+              if (it == res.passes.end()) continue;
+              py::array_t<float> a({res.height, res.width, info.channels});
+              std::memcpy(a.mutable_data(), it->second.data(), it->second.size() * sizeof(float));
+              pass_images[info.name] = a;
+            }
             py::dict stats;
+            stats["passes"] = pass_images;
             stats["timings_ms"] = res.timings_ms;
             stats["median_gpu_ms"] = res.median_gpu_ms;
             stats["cpu_ms"] = res.cpu_ms;
@@ -478,7 +495,12 @@ PYBIND11_MODULE(vct_native, m) {
             stats["shadowless_lights"] = res.shadowless;
             return py::make_tuple(img, stats);
           },
-          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"))
+          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"),
+          py::arg("passes") = std::vector<std::string>{},
+          "Renders one frame: (image float32 [H, W, 4], stats dict), row 0 = bottom. `passes`: names of\n"
+          "render passes to return besides the image (depth, normal, diffuse_direct, diffuse_indirect,\n"
+          "diffuse_color, glossy_direct, glossy_indirect, glossy_color, emission, environment, ao) as\n"
+          "stats['passes'][name], float32 [H, W, 1 or 3]; they need debug_view 'full'.")
       .def(
           "read_voxels",
           [](PyRenderer& r, const std::string& what, int mip) {

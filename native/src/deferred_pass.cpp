@@ -1,12 +1,16 @@
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "passes.h"
 
 namespace vct {
 
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
-    : program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
+    : shaders_(shaders),
+      program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
       indirect_program_(shaders.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}})),
       point_sampler_(make_sampler()) {
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -49,7 +53,8 @@ void DeferredPass::dispatch_bands(int width, int height, const std::function<voi
 
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
                            GLuint target, int width, int height, int gi_subsample,
-                           const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands) {
+                           const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands,
+                           uint32_t passes) {
   bind_inputs(scene, g, shadows);
   bool gathered = false;
   if (gi_subsample > 1) {
@@ -85,13 +90,45 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     lo_bytes_ = 0;
     lo_key_.clear();
   }
-  glUseProgram(program_.get());
+  const int layers = __builtin_popcount(passes);
+  if (passes && (width != pass_w_ || height != pass_h_ || layers != pass_layers_ || !pass_array_)) {
+    pass_array_ = make_texture(GL_TEXTURE_2D_ARRAY);
+    glTextureStorage3D(pass_array_.get(), 1, GL_RGBA32F, width, height, layers);
+    pass_w_ = width;
+    pass_h_ = height;
+    pass_layers_ = layers;
+    pass_bytes_ = static_cast<size_t>(width) * height * 16 * layers;
+    check_gl("render pass allocation");
+  } else if (!passes && pass_array_) {  // a render without passes: release them
+    pass_array_.reset();
+    pass_w_ = pass_h_ = pass_layers_ = 0;
+    pass_bytes_ = 0;
+  }
+  pass_mask_ = passes;
+  if (passes && !passes_program_)
+    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, "#define VCT_PASSES\n"));
+  glUseProgram(passes ? passes_program_.get() : program_.get());
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
+  if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   dispatch_bands(width, height, between_bands);
   glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   for (GLuint unit = 0; unit <= VCT_TEX_INDIRECT_LO_SPEC; ++unit) glBindSampler(unit, 0);
   check_gl("deferred pass");
   return gathered || gi_subsample <= 1;
+}
+
+std::vector<float> DeferredPass::read_pass(int id, int channels) const {
+  if (!(pass_mask_ & (1u << id)) || (channels != 1 && channels != 3))
+    throw std::logic_error("read_pass: pass " + std::to_string(id) + " was not rendered");
+  const int layer = __builtin_popcount(pass_mask_ & ((1u << id) - 1u));
+  std::vector<float> out(static_cast<size_t>(pass_w_) * pass_h_ * channels);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glGetTextureSubImage(pass_array_.get(), 0, 0, 0, layer, pass_w_, pass_h_, 1, channels == 1 ? GL_RED : GL_RGB,
+                       GL_FLOAT, static_cast<GLsizei>(out.size() * sizeof(float)), out.data());
+  check_gl("render pass read back");
+  for (float& v : out)  // last line of defence, as for the image
+    if (!std::isfinite(v)) v = 0.0f;
+  return out;
 }
 
 }  // namespace vct

@@ -165,21 +165,34 @@ class DeferredPass {
   // Returns whether the gather ran.
   // The image is shaded in bands of rows with `between_bands` called after each (the renderer's
   // cancel check).
+  // `passes` (bits 1 << VCT_PASS_*, the frame UBO's gi.y): render passes to write besides the
+  // image, by the shader's VCT_PASSES variant (built on first use) into an RGBA32F array with a
+  // layer per pass, allocated only then; 0 runs the plain shader and releases the array.
   bool execute(const GpuScene& scene, const GBuffer& gbuffer, const ShadowPass& shadows,
                GLuint target, int width, int height, int gi_subsample,
-               const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands);
+               const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands,
+               uint32_t passes = 0);
+  // The last execute's pass `id` (VCT_PASS_*, one it wrote), its first `channels` (1 or 3) as
+  // float [height][width][channels], row 0 = bottom.
+  std::vector<float> read_pass(int id, int channels) const;
   void invalidate() { lo_key_.clear(); }
   size_t memory_bytes() const { return lo_bytes_; }
+  size_t pass_bytes() const { return pass_bytes_; }
 
  private:
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
-  GlProgram program_, indirect_program_;
+  const ShaderLibrary& shaders_;
+  GlProgram program_, indirect_program_, passes_program_;
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;
   int lo_w_ = 0, lo_h_ = 0;
   size_t lo_bytes_ = 0;
   std::vector<uint8_t> lo_key_;  // what the sub-sampled gather was computed from
+  GlTexture pass_array_;         // the render passes asked for, a layer each
+  int pass_w_ = 0, pass_h_ = 0, pass_layers_ = 0;
+  uint32_t pass_mask_ = 0;
+  size_t pass_bytes_ = 0;
 };
 
 }  // namespace vct

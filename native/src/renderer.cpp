@@ -121,6 +121,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
                          {"gbuffer", gbuffer_.bytes},
                          {"output", static_cast<size_t>(width) * height * 16}});
   if (deferred_pass_.memory_bytes()) result.memory_bytes["indirect_subsampled"] = deferred_pass_.memory_bytes();
+  if (deferred_pass_.pass_bytes()) result.memory_bytes["render_passes"] = deferred_pass_.pass_bytes();
 }
 
 std::vector<std::string> Renderer::hud_lines(const RenderResult& r) const {
@@ -154,10 +155,41 @@ void Renderer::checkpoint(bool wait_for_gpu) {
   if (cancel_.load()) throw Cancelled();
 }
 
-RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height) {
+const RenderPassInfo kRenderPasses[VCT_PASS_COUNT] = {
+    {VCT_PASS_DEPTH, "depth", 1},
+    {VCT_PASS_NORMAL, "normal", 3},
+    {VCT_PASS_DIFFUSE_DIRECT, "diffuse_direct", 3},
+    {VCT_PASS_DIFFUSE_INDIRECT, "diffuse_indirect", 3},
+    {VCT_PASS_DIFFUSE_COLOR, "diffuse_color", 3},
+    {VCT_PASS_GLOSSY_DIRECT, "glossy_direct", 3},
+    {VCT_PASS_GLOSSY_INDIRECT, "glossy_indirect", 3},
+    {VCT_PASS_GLOSSY_COLOR, "glossy_color", 3},
+    {VCT_PASS_EMISSION, "emission", 3},
+    {VCT_PASS_ENVIRONMENT, "environment", 3},
+    {VCT_PASS_AO, "ao", 3},
+};
+
+uint32_t render_pass_mask(const std::vector<std::string>& names) {
+  uint32_t mask = 0;
+  for (const std::string& name : names) {
+    const RenderPassInfo* found = nullptr;
+    for (const RenderPassInfo& info : kRenderPasses)
+      if (name == info.name) found = &info;
+    if (!found) {
+      std::string all;
+      for (const RenderPassInfo& info : kRenderPasses) all += std::string(all.empty() ? "" : ", ") + info.name;
+      throw std::invalid_argument("render: unknown render pass '" + name + "' (passes: " + all + ")");
+    }
+    mask |= 1u << found->id;
+  }
+  return mask;
+}
+
+RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height,
+                              uint32_t passes) {
   cancel_.store(false);
   try {
-    return render_frame(scene, settings, width, height);
+    return render_frame(scene, settings, width, height, passes);
   } catch (const Cancelled&) {
     // Passes may have stopped half-way: nothing of this frame is reused.
     voxels_.invalidate();
@@ -169,7 +201,8 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
   }
 }
 
-RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings, int width, int height) {
+RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings, int width, int height,
+                                    uint32_t passes) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (width < 1 || height < 1 || width > max_size || height > max_size)
@@ -177,6 +210,10 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
                                 std::to_string(height) + " outside 1.." + std::to_string(max_size));
   validate(settings);
   validate(scene.camera);
+  if (passes >= (1u << VCT_PASS_COUNT))
+    throw std::invalid_argument("render: render pass bits outside the " + std::to_string(VCT_PASS_COUNT) + " passes");
+  if (passes && settings.debug_view != DebugView::Full)
+    throw std::invalid_argument("render: render passes need debug_view 'full'");
   RenderResult result;
   auto t0 = Clock::now();
   // Re-upload only when the scene changed (or is another scene object).
@@ -236,7 +273,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glm::vec3 extent = gpu_scene_.bounds_hi - gpu_scene_.bounds_lo;
   fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
                                static_cast<float>(width), static_cast<float>(height));
-  fu.gi = glm::ivec4(settings.gi_subsample, 0, 0, 0);
+  fu.gi = glm::ivec4(settings.gi_subsample, static_cast<int>(passes), 0, 0);
   glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
@@ -318,8 +355,11 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
                                              voxels_.needs().any ? settings.gi_subsample : 1, gather_key,
-                                             [&] { checkpoint(stills); });
+                                             [&] { checkpoint(stills); }, passes);
   });
+  if ((passes & (1u << VCT_PASS_AO)) && !voxels_.needs().any)
+    result.warnings.push_back("AO pass: no voxel grid is traced (global illumination off, or nothing to trace), "
+                              "so the pass is white on surfaces");
   const bool voxel_view = settings.debug_view == DebugView::VoxelOpacity ||
                           settings.debug_view == DebugView::VoxelEmittance ||
                           settings.debug_view == DebugView::VoxelNormal;
@@ -360,6 +400,8 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   // Last line of defence: nothing non-finite leaves the renderer.
   for (float& v : result.rgba)
     if (!std::isfinite(v)) v = 0.0f;
+  for (const RenderPassInfo& info : kRenderPasses)
+    if (passes & (1u << info.id)) result.passes[info.name] = deferred_pass_.read_pass(info.id, info.channels);
   result.cpu_ms["readback"] = ms_since(t2);
 
   last_frame_ms_ = ms_since(t0);

@@ -22,9 +22,22 @@ struct Cancelled : std::runtime_error {
   Cancelled() : std::runtime_error("render cancelled") {}
 };
 
+// The render passes besides the image (Combined), in VCT_PASS_* order (docs/native-api.md
+// "Render passes"): the name the Python API uses and the channels read back.
+struct RenderPassInfo {
+  int id;
+  const char* name;
+  int channels;
+};
+extern const RenderPassInfo kRenderPasses[VCT_PASS_COUNT];
+// Bits 1 << VCT_PASS_* of the named passes; std::invalid_argument names an unknown one.
+uint32_t render_pass_mask(const std::vector<std::string>& names);
+
 struct RenderResult {
   int width = 0, height = 0;
   std::vector<float> rgba;  // row 0 = bottom
+  // The render passes asked for: name -> float [height][width][channels], row 0 = bottom.
+  std::map<std::string, std::vector<float>> passes;
   std::map<std::string, double> timings_ms;    // GPU time per pass (this frame)
   std::map<std::string, double> median_gpu_ms;  // median of the last 32 readings per pass
   std::map<std::string, double> cpu_ms;        // CPU wall time per stage
@@ -53,7 +66,10 @@ class Renderer {
   // Throws Cancelled if request_cancel() is called while it runs: a still render (not
   // progressive) waits for the GPU between passes and between bands of the deferred pass, so a
   // cancel is seen within one band; whatever the frame left half-done is redone next time.
-  RenderResult render(const Scene& scene, const Settings& settings, int width, int height);
+  // `passes`: render passes to return besides the image (render_pass_mask; needs the full
+  // view): nothing of them is allocated, shaded or read back for 0.
+  RenderResult render(const Scene& scene, const Settings& settings, int width, int height,
+                      uint32_t passes = 0);
   // Any thread: asks the render in flight to stop at its next check.
   void request_cancel() { cancel_.store(true); }
   std::map<std::string, std::string> info() const;
@@ -66,7 +82,8 @@ class Renderer {
   size_t shadow_memory_budget() const;
 
  private:
-  RenderResult render_frame(const Scene& scene, const Settings& settings, int width, int height);
+  RenderResult render_frame(const Scene& scene, const Settings& settings, int width, int height,
+                            uint32_t passes);
   // Between passes: throws Cancelled when asked to (after waiting for the GPU, in stills).
   void checkpoint(bool wait_for_gpu);
   // Sizes, counts, memory and warnings of the frame into `result`.
