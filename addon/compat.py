@@ -111,13 +111,15 @@ def corner_normals(mesh, version=None):
 
 # --- render results ------------------------------------------------------------------------------
 
-def set_pass_pixels(render_pass, rgba):
-    """Write float32 [H, W, 4] pixels into a RenderPass. 3.x takes one 4-sequence per pixel;
-    4.x/5.0's ``rect.foreach_set`` wants the flat array (W * H * 4 floats)."""
+def set_pass_pixels(render_pass, pixels):
+    """Write float32 [H, W, C] pixels into a RenderPass of C channels (Combined 4, Depth 1, the
+    colour passes 3). 3.x takes one C-sequence per pixel; 4.x/5.0's ``rect.foreach_set`` wants
+    the flat array (W * H * C floats)."""
+    pixels = np.ascontiguousarray(pixels, dtype=np.float32)
     if VERSION >= (4, 0, 0):
-        render_pass.rect.foreach_set(rgba.reshape(-1))
+        render_pass.rect.foreach_set(pixels.reshape(-1))
     else:
-        render_pass.rect.foreach_set(rgba.reshape(-1, 4))
+        render_pass.rect.foreach_set(pixels.reshape(-1, pixels.shape[-1]))
 
 
 # --- viewport ------------------------------------------------------------------------------------

@@ -16,6 +16,7 @@ from . import _native
 from . import compat
 from . import export
 from . import viewport
+from .export import passes as render_passes
 
 
 class Cancelled(Exception):
@@ -123,10 +124,12 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         self._check_break()
 
         width, height = exported.width, exported.height
+        passes = self._requested_passes(depsgraph)
         self.update_stats("", "VCT | Rendering %d x %d, %d triangles, %d light frusta" % (
             width, height, exported.triangle_count, len(exported.lights)))
         try:
-            image, stats = render_cancellable(self, vn, renderer, scene, settings, width, height)
+            image, stats = render_cancellable(self, vn, renderer, scene, settings, width, height,
+                                              [p.native for p in passes])
         except ValueError as ex:
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return
@@ -134,11 +137,25 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         for warning in stats.get("warnings", ()) if isinstance(stats, dict) else ():
             self.report({'WARNING'}, "VCT: %s" % warning)
 
-        image, width, height = self._render_region(depsgraph.scene.render, image)
+        full = image
+        image, width, height = self._render_region(depsgraph.scene.render, full)
+        pass_images = stats.get("passes", {}) if isinstance(stats, dict) else {}
         result = self.begin_result(0, 0, width, height, layer=depsgraph.view_layer.name)
         try:
-            # row 0 is the bottom in both; the pass wants one RGBA tuple per pixel.
-            compat.set_pass_pixels(result.layers[0].passes["Combined"], image)
+            # row 0 is the bottom in both.
+            layer = result.layers[0]
+            if layer.passes.find_by_name("Combined", "") is not None:
+                compat.set_pass_pixels(layer.passes["Combined"], image)
+            missing = []
+            for p in passes:
+                target = layer.passes.find_by_name(p.name, "")
+                if target is None or p.native not in pass_images:
+                    missing.append(p.name)
+                    continue
+                compat.set_pass_pixels(target, self._render_region(depsgraph.scene.render,
+                                                                   pass_images[p.native])[0])
+            if missing:
+                self.report({'WARNING'}, "VCT: render passes left empty: %s" % ", ".join(missing))
         finally:
             self.end_result(result)
         self.update_progress(1.0)
@@ -147,6 +164,27 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         gpu_ms = sum(v for v in timings.values() if isinstance(v, (int, float)))
         self.update_stats("", "VCT | Done: export %.0f ms, render %.0f ms" % (
             1000.0 * t_export, gpu_ms))
+
+    def _requested_passes(self, depsgraph):
+        """The view layer's supported passes on (export/passes.py), reporting the ones VCT
+        cannot fill: unsupported kinds, and all of them under a debug view."""
+        view_layer = depsgraph.view_layer
+        left_out = render_passes.unsupported(view_layer)
+        if left_out:
+            self.report({'WARNING'}, "VCT: render passes not supported, left empty: %s" % ", ".join(left_out))
+        passes = render_passes.requested(view_layer)
+        view = depsgraph.scene.vct.debug_view
+        if passes and view != 'FULL':
+            self.report({'WARNING'}, "VCT: render passes are left empty under Debug View '%s' "
+                        "(Render Properties > Debug); Combined shows the debug view" % view)
+            return []
+        return passes
+
+    def update_render_passes(self, scene=None, renderlayer=None):
+        """The passes a render of ``renderlayer`` makes: the compositor's Render Layers node
+        and the render result list these."""
+        for p in render_passes.registered(renderlayer):
+            self.register_pass(scene, renderlayer, p.name, p.channels, p.chan_id, p.type)
 
     # -- interactive viewport (docs/viewport.md) ------------------------------------------------
     def view_update(self, context, depsgraph):

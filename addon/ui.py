@@ -158,6 +158,46 @@ class VCT_RENDER_PT_film(VCTButtonsPanel, Panel):
         layout.prop(context.scene.render, "film_transparent", text="Transparent")
 
 
+class VCT_VIEWLAYER_PT_passes_data(VCTButtonsPanel, Panel):
+    """Under Blender's View Layer > Passes: the data passes VCT fills (export/passes.py)."""
+    bl_label = "Data"
+    bl_context = "view_layer"
+    bl_parent_id = "VIEWLAYER_PT_layer_passes"
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        view_layer = context.view_layer
+        col = layout.column(heading="Include", align=True)
+        col.prop(view_layer, "use_pass_combined")
+        col.prop(view_layer, "use_pass_z")
+        col.prop(view_layer, "use_pass_normal")
+
+
+class VCT_VIEWLAYER_PT_passes_light(VCTButtonsPanel, Panel):
+    """Under Blender's View Layer > Passes: the light passes, as Cycles groups them."""
+    bl_label = "Light"
+    bl_context = "view_layer"
+    bl_parent_id = "VIEWLAYER_PT_layer_passes"
+
+    def draw(self, context):
+        layout = _split(self.layout)
+        view_layer = context.view_layer
+        col = layout.column(heading="Diffuse", align=True)
+        col.prop(view_layer, "use_pass_diffuse_direct", text="Direct")
+        col.prop(view_layer, "use_pass_diffuse_indirect", text="Indirect")
+        col.prop(view_layer, "use_pass_diffuse_color", text="Color")
+        col = layout.column(heading="Glossy", align=True)
+        col.prop(view_layer, "use_pass_glossy_direct", text="Direct")
+        col.prop(view_layer, "use_pass_glossy_indirect", text="Indirect")
+        col.prop(view_layer, "use_pass_glossy_color", text="Color")
+        col = layout.column(heading="Other", align=True)
+        col.prop(view_layer, "use_pass_emit", text="Emission")
+        col.prop(view_layer, "use_pass_environment")
+        col.prop(view_layer, "use_pass_ambient_occlusion", text="Ambient Occlusion")
+        if context.scene.vct.debug_view != 'FULL':
+            layout.label(text="Left empty under a Debug View", icon='INFO')
+
+
 class VCT_LIGHT_PT_shadow(VCTButtonsPanel, Panel):
     bl_label = "Shadow"
     bl_context = "data"
@@ -184,6 +224,8 @@ classes = (
     VCT_RENDER_PT_shadows,
     VCT_RENDER_PT_debug,
     VCT_RENDER_PT_film,
+    VCT_VIEWLAYER_PT_passes_data,
+    VCT_VIEWLAYER_PT_passes_light,
     VCT_LIGHT_PT_shadow,
 )
 
@@ -197,7 +239,6 @@ EXCLUDE_PANELS = {
     'RENDER_PT_freestyle',    # no Freestyle
     'MATERIAL_PT_freestyle_line',
     'RENDER_PT_stereoscopy',  # one view
-    'VIEWLAYER_PT_layer_passes',  # only the Combined pass
 }
 
 # Engine-specific panels that show exactly what VCT reads.
@@ -206,6 +247,11 @@ EXTRA_PANELS = {
     'EEVEE_MATERIAL_PT_context_material',  # the material slot list
     'EEVEE_MATERIAL_PT_surface',        # the surface node tree
     'EEVEE_WORLD_PT_surface',           # background colour / node
+}
+
+# Blender's own panels that VCT fills with its own children (like Cycles' View Layer > Passes).
+PARENT_PANELS = {
+    'VIEWLAYER_PT_layer_passes',        # "Passes": VCT_VIEWLAYER_PT_passes_data / _light below it
 }
 
 
@@ -217,8 +263,9 @@ def get_panels():
         if engines is None:
             continue
         name = panel.__name__
-        if (name in EXTRA_PANELS and eevee in engines) or ('BLENDER_RENDER' in engines and name not in EXCLUDE_PANELS
-                                    and not name.startswith('VIEWLAYER_PT_freestyle')):
+        if (name in EXTRA_PANELS and eevee in engines) or name in PARENT_PANELS or (
+                'BLENDER_RENDER' in engines and name not in EXCLUDE_PANELS
+                and not name.startswith('VIEWLAYER_PT_freestyle')):
             panels.append(panel)
     return panels
 

@@ -13,7 +13,8 @@ def test_addon_registers_and_unregisters_cleanly():
     run.assert_clean()
     states = {s["tag"]: s for s in run.json_lines("VCT_ADDON")}
     on_keys = ("enabled", "scene_vct", "engine_class", "light_panel", "spot_panel",
-               "format_panel", "material_panel", "world_panel", "camera_panel", "own_panel")
+               "format_panel", "material_panel", "world_panel", "camera_panel", "own_panel",
+               "passes_panel")
     for tag in ("start", "enabled again"):
         s = states[tag]
         assert "'VCT'" in s["engines"], s

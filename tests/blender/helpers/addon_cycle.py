@@ -30,6 +30,8 @@ def state(tag):
         "world_panel": 'VCT' in bpy.types.EEVEE_WORLD_PT_surface.COMPAT_ENGINES,
         "camera_panel": 'VCT' in bpy.types.DATA_PT_lens.COMPAT_ENGINES,
         "own_panel": hasattr(bpy.types, "VCT_RENDER_PT_shadows"),
+        "passes_panel": ('VCT' in bpy.types.VIEWLAYER_PT_layer_passes.COMPAT_ENGINES
+                         and hasattr(bpy.types, "VCT_VIEWLAYER_PT_passes_light")),
     }), flush=True)
 
 
