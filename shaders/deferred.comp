@@ -8,6 +8,16 @@ layout(local_size_x = 8, local_size_y = 8) in;
 layout(binding = 0, rgba32f) uniform writeonly image2D out_image;
 #ifdef VCT_PASSES
 layout(binding = 1, rgba32f) uniform writeonly image2DArray out_passes;  // a layer per pass asked for
+
+// Pass `id` (a constant: pass_values stays in registers) into its layer, if it was asked for.
+void store_pass(int id, ivec2 pixel) {
+  int mask = frame.gi.y;
+  if ((mask & (1 << id)) == 0) return;
+  vec3 value = pass_values[id];
+  if (any(isnan(value))) value = vec3(0.0);  // nothing non-finite leaves the renderer
+  value = clamp(value, vec3(-3.0e38), vec3(3.0e38));
+  imageStore(out_passes, ivec3(pixel, bitCount(mask & ((1 << id) - 1))), vec4(value, 1.0));
+}
 #endif
 layout(location = 0) uniform ivec2 band_origin;  // the image is shaded in bands of rows
 
@@ -19,20 +29,24 @@ void main() {
 #ifndef VCT_PASSES
   imageStore(out_image, pixel, shade_pixel(pixel, ndc));
 #else
-  for (int i = 0; i < VCT_PASS_COUNT; ++i) pass_values[i] = vec3(0.0);
+  pass_values = vec3[VCT_PASS_COUNT](vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0),
+                                     vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0), vec3(0.0));
   vec4 color = shade_pixel(pixel, ndc);
   imageStore(out_image, pixel, color);
   if (texelFetch(gbuffer_depth, pixel, 0).r <= 0.0) {  // the background: what the camera sees of the world
     pass_values[VCT_PASS_DEPTH] = vec3(VCT_PASS_BACKGROUND_DEPTH);
     pass_values[VCT_PASS_ENVIRONMENT] = color.rgb;
   }
-  int mask = frame.gi.y;
-  for (int i = 0; i < VCT_PASS_COUNT; ++i) {
-    if ((mask & (1 << i)) == 0) continue;
-    vec3 value = pass_values[i];
-    if (any(isnan(value))) value = vec3(0.0);  // nothing non-finite leaves the renderer
-    value = clamp(value, vec3(-3.0e38), vec3(3.0e38));
-    imageStore(out_passes, ivec3(pixel, bitCount(mask & ((1 << i) - 1))), vec4(value, 1.0));
-  }
+  store_pass(VCT_PASS_DEPTH, pixel);
+  store_pass(VCT_PASS_NORMAL, pixel);
+  store_pass(VCT_PASS_DIFFUSE_DIRECT, pixel);
+  store_pass(VCT_PASS_DIFFUSE_INDIRECT, pixel);
+  store_pass(VCT_PASS_DIFFUSE_COLOR, pixel);
+  store_pass(VCT_PASS_GLOSSY_DIRECT, pixel);
+  store_pass(VCT_PASS_GLOSSY_INDIRECT, pixel);
+  store_pass(VCT_PASS_GLOSSY_COLOR, pixel);
+  store_pass(VCT_PASS_EMISSION, pixel);
+  store_pass(VCT_PASS_ENVIRONMENT, pixel);
+  store_pass(VCT_PASS_AO, pixel);
 #endif
 }
