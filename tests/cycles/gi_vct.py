@@ -51,6 +51,17 @@ def native_built():
     return bool(glob.glob(os.path.join(NATIVE_DIR, 'vct_native*.so')))
 
 
+def requires_native_and_blender():
+    """pytest marks for the Cycles comparisons: skip without the built native module or without
+    Blender (needed to build and export the scenes)."""
+    import shutil
+    import pytest
+    return [pytest.mark.skipif(not native_built(),
+                               reason='VCT native module not built (build/python/vct_native*.so)'),
+            pytest.mark.skipif(shutil.which(os.environ.get('BLENDER', 'blender')) is None,
+                               reason='Blender not found (needed to build and export the scenes)')]
+
+
 def vct_native():
     if NATIVE_DIR not in sys.path:
         sys.path.insert(0, NATIVE_DIR)

@@ -27,7 +27,6 @@ The whole module takes ~30 s on the 2-core CI machine (building + exporting the 
 """
 import json
 import os
-import shutil
 import sys
 
 import numpy as np
@@ -70,12 +69,7 @@ def _target_cases():
 
 IMAGES = {}  # (scene, setting) -> the VCT render, float64 [H, W, 3], filled by `results`
 
-pytestmark = [
-    pytest.mark.skipif(not gi_vct.native_built(),
-                       reason='VCT native module not built (build/python/vct_native*.so)'),
-    pytest.mark.skipif(shutil.which(os.environ.get('BLENDER', 'blender')) is None,
-                       reason='Blender not found (needed to build and export the scenes)'),
-]
+pytestmark = gi_vct.requires_native_and_blender()
 
 
 @pytest.fixture(scope='module')

@@ -10,7 +10,6 @@ luminance VCT / Cycles within 0.9-1.1; and the image must be closer to Cycles th
 image ignored (the world's unlinked colour: 6 % of Cycles' brightness before this work).
 """
 import os
-import shutil
 import sys
 
 import numpy as np
@@ -23,12 +22,7 @@ import gi_vct  # noqa: E402
 NAME = 'hdri_objects'
 MAX_RELMSE, MEAN_RANGE = 0.05, (0.9, 1.1)
 
-pytestmark = [
-    pytest.mark.skipif(not gi_vct.native_built(),
-                       reason='VCT native module not built (build/python/vct_native*.so)'),
-    pytest.mark.skipif(shutil.which(os.environ.get('BLENDER', 'blender')) is None,
-                       reason='Blender not found (needed to build and export the scene)'),
-]
+pytestmark = gi_vct.requires_native_and_blender()
 
 
 @pytest.fixture(scope='module')

@@ -1,4 +1,5 @@
 """Scene-building helpers for the native module tests."""
+import math
 import os
 import pathlib
 import sys
@@ -76,6 +77,17 @@ def box(scene, lo, hi, material, inward=False):
     for corners, n in faces:
         # inward: reverse the winding with the normal, so that front faces face the inside
         quad(scene, corners[::-1] if inward else corners, n, material)
+
+
+CUBE_AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
+
+
+def add_point_light(scene, position, intensity, name="", radius=0.0):
+    """A point light as the add-on exports it (addon/export/light.py): six 90-degree frusta (a
+    cube map), isotropic, one name. Returns the six light indices."""
+    return [scene.add_light(vn.Light(position=tuple(position), direction=a, intensity=(intensity,) * 3,
+                                     fov=math.pi / 2, profile_axis=a, radius=radius), name)
+            for a in CUBE_AXES]
 
 
 def relmse(a, b, eps=0.01):

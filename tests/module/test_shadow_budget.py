@@ -6,23 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import ortho_top_camera, pixel_of, plane_scene, quad, vn, world_of
+from native_scene import add_point_light, ortho_top_camera, pixel_of, plane_scene, quad, vn, world_of
 
 HALF = 5.0
 SIZE = 32
-CUBE_AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
 BRIGHT = (0.0, 0.0, 3.0)      # the light whose shadow must survive, above the blocker
 BRIGHT_I = 100.0
-
-
-def add_point_light(scene, position, intensity, name):
-    """A point light as the add-on exports it: six 90-degree frusta, one name."""
-    first = None
-    for a in CUBE_AXES:
-        i = scene.add_light(vn.Light(position=position, direction=a, intensity=(intensity,) * 3,
-                                     fov=math.pi / 2, profile_axis=a, radius=0.0), name)
-        first = i if first is None else first
-    return list(range(first, first + 6))
 
 
 def blocker_scene(dim_lights, dim_intensity=1e-6):

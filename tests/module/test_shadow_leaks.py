@@ -9,19 +9,10 @@ import math
 import numpy as np
 import pytest
 import vct_native as vn
-from native_scene import box, ortho_top_camera, plane_scene, settings, world_of
+from native_scene import add_point_light, box, ortho_top_camera, plane_scene, settings, world_of
 
-CUBE_AXES = [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]
 SIZE = 192
 VIEW_HALF = 3.0
-
-
-def point_light(scene, position, intensity, radius=0.0):
-    """A point light as the add-on exports it: six 90-degree frusta (a cube map)."""
-    for a in CUBE_AXES:
-        scene.add_light(vn.Light(position=tuple(position), direction=a, intensity=(intensity,) * 3,
-                                 fov=math.pi / 2, cone_cos=-2.0, profile_axis=a, profile_power=0.0,
-                                 radius=radius))
 
 
 def box_on_floor(scale):
@@ -43,7 +34,7 @@ def floor_points():
 @pytest.mark.parametrize("height,radius", [(1.0, 0.0), (0.02, 0.0), (1.0, 0.1)])
 def test_light_inside_a_closed_box_stays_inside(renderer, shadow_filter, scale, height, radius):
     scene = box_on_floor(scale)
-    point_light(scene, (0.0, 0.0, height * scale), 100.0 * scale * scale, radius * scale)
+    add_point_light(scene, (0.0, 0.0, height * scale), 100.0 * scale * scale, radius=radius * scale)
     img, _ = renderer.render(scene, settings(gi=False, shadow_filter=shadow_filter), SIZE, SIZE)
     x, y = floor_points()
     x, y = x * scale, y * scale
@@ -73,7 +64,7 @@ def test_light_outside_shadows_from_the_base_and_lights_the_rest(renderer, shado
     # by both, a known tie noted in docs/accuracy.md)
     light = np.array((4.0, 0.51, 3.0))
     intensity = 50.0
-    point_light(scene, light, intensity)
+    add_point_light(scene, light, intensity)
     img, _ = renderer.render(scene, settings(gi=False, shadow_filter=shadow_filter), SIZE, SIZE)
     x, y = floor_points()
     px = VIEW_HALF / SIZE * 2.0   # pixel width, m
