@@ -128,3 +128,25 @@ def test_open_furnace_plane_under_a_uniform_sky(renderer, cones):
                   debug_view="ao")
     img, _ = renderer.render(scene, st, 32, 32)
     assert img[..., 0].min() > 0.98, img[..., 0].min()
+
+
+@pytest.mark.xfail(strict=True, reason="coarse mips average the empty rows outside a closed box "
+                   "into the cells holding its walls: wide cones leave the grid (docs/accuracy.md, "
+                   "'Walls inside the grid lose light at coarse mips')")
+@pytest.mark.parametrize("cones", [5, 16])
+def test_closed_furnace_with_walls_inside_the_grid(renderer, cones):
+    """The closed furnace with the grid 1.5 voxels larger than the box on every side (a Manual
+    Grid): the walls are inside the grid, as every wall of a real scene that is not on the
+    grid's border. The answer is still L."""
+    res = 64
+    margin = 1.5 * 2.0 / (res - 3.0)  # in metres: 1.5 of the grid's voxels
+    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
+                  indirect_specular=False)
+    st.grid_override = True
+    st.grid_min = (-1.0 - margin,) * 3
+    st.grid_max = (1.0 + margin,) * 3
+    renderer.render(closed_box(), st, 8, 8)
+    points, normals = interior_probes(renderer.voxel_grid()["voxel_size"])
+    ratio = renderer.gather_diffuse(points, normals)[:, :3] / L
+    assert np.isfinite(ratio).all()
+    assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
