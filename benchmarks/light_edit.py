@@ -30,7 +30,7 @@ def light_copy(vn, l, **kw):
     d = dict(position=l.position, direction=l.direction, intensity=l.intensity, fov=l.fov,
              cone_cos=l.cone_cos, cone_smooth=l.cone_smooth, profile_axis=l.profile_axis,
              profile_power=l.profile_power, radius=l.radius, distant=l.distant,
-             ortho_extent=l.ortho_extent, cast_shadow=l.cast_shadow)
+             ortho_extent=l.ortho_extent, cast_shadow=l.cast_shadow, frame=l.frame)
     d.update(kw)
     return vn.Light(**d)
 

@@ -131,7 +131,10 @@ struct GpuLight {
   vec4 cone;               // x: cos half cone (< -1: none), y: smooth width, z: profile power, w: 1 if distant
   vec4 profile_axis;       // xyz: emission axis: of the cone and of the cosine profile
   vec4 shadow;             // x: shadow layer, y: constant bias (texels), z: normal bias (texels), w: 1/shadow size
-  vec4 clip;               // x: near, y: far of the shadow frustum (distant: depth range), zw: unused
+  vec4 clip;               // x: near, y: far of the shadow frustum (distant: depth range), z: face (+-(k+1): +-frame axis k; 0: none), w: unused
+  vec4 frame_x;            // xyz: the frame shared by the faces of one light (scene.h Light::frame), w: unused
+  vec4 frame_y;
+  vec4 frame_z;
 };
 
 // One material (spec 5.3.5 eq. 5.1-5.2), indexed by the G-buffer's material index.
@@ -177,7 +180,7 @@ VCT_END_UBO(voxel)
 
 #ifdef __cplusplus
 static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
-static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
+static_assert(sizeof(GpuLight) == 64 + 10 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
 static_assert(sizeof(FrameUniforms) == 3 * 64 + 7 * 16, "FrameUniforms layout");
 }  // namespace vct::interop

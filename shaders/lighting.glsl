@@ -21,8 +21,22 @@ vec3 incident_light(GpuLight light, vec3 p, vec3 n, int shadow_filter, float siz
     // A frustum lights exactly what it sees: the faces of a point light, an area light or a wide
     // spot (addon/export/light.py) tile the sphere of directions without overlap, each drawing
     // its own shadow map. A single spot's cone lies inside its square frustum.
-    vec4 c = light.view_proj * vec4(p, 1.0);
-    if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
+    int face = int(light.clip.z);
+    if (face != 0) {
+      // A face of a cube (hemicube): it owns the directions whose dominant axis in the light's
+      // shared frame is its own, ties to the lower axis. Every face computes the same q from the
+      // same bits, so a direction on a seam (|q.x| = |q.y|) is lit by exactly one face; two
+      // inclusive frustum tests lit it twice (a 2x diagonal on grid-aligned floors).
+      vec3 q = vec3(dot(d, light.frame_x.xyz), dot(d, light.frame_y.xyz), dot(d, light.frame_z.xyz));
+      vec3 a = abs(q);
+      int dominant = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+      int k = abs(face) - 1;
+      float along = k == 0 ? q.x : (k == 1 ? q.y : q.z);
+      if (dominant != k || !(face > 0 ? along > 0.0 : along < 0.0)) return vec3(0.0);
+    } else {
+      vec4 c = light.view_proj * vec4(p, 1.0);
+      if (c.w <= 0.0 || any(greaterThan(abs(c.xy), vec2(c.w)))) return vec3(0.0);
+    }
   }
   l = -to_point;
   float n_dot_l = dot(n, l);

@@ -52,6 +52,7 @@ class LightDesc:
     distant: bool = False
     ortho_extent: float = 1.0
     cast_shadow: bool = True
+    frame: tuple = None  # rows x, y, z: the frame shared by the faces of one cube / hemicube light
     name: str = ""   # Blender light object, for messages; not passed to the renderer
 
     def kwargs(self):
@@ -82,6 +83,18 @@ def _hemicube(front, x, y):
     return [front, x, -x, y, -y]
 
 
+def _face_frame(front, x):
+    """An orthonormal frame (x, y, front) with ``front`` exact and x as near the light's x axis as
+    a sheared matrix allows: the hemicube's axes and the frame all its faces share (each face then
+    lights the directions whose dominant frame axis is its own, no overlap or gap on the seams)."""
+    x = x - np.dot(x, front) * front
+    if np.linalg.norm(x) < 1e-6:  # degenerate matrix: any axis across front
+        x = np.cross(front, (0.0, 0.0, 1.0) if abs(front[2]) < 0.9 else (0.0, 1.0, 0.0))
+    x = _unit(x)
+    y = np.cross(front, x)
+    return x, y, (_t(x), _t(y), _t(front))
+
+
 CUBE_AXES = [np.array(a, dtype=np.float64) for a in
              ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))]
 
@@ -89,10 +102,11 @@ CUBE_AXES = [np.array(a, dtype=np.float64) for a in
 def point_lights(light, matrix, name=""):
     pos, _x, _y, _front = light_frame(matrix)
     intensity = _t(np.array(light.color[:3]) * light.energy * POINT_INTENSITY_PER_WATT)
+    world = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
     return [LightDesc(position=_t(pos), direction=_t(axis), intensity=intensity, fov=HALF_PI,
                       cone_cos=NO_CONE, profile_axis=_t(axis), profile_power=0.0,
                       radius=float(light.shadow_soft_size), cast_shadow=bool(light.use_shadow),
-                      name=name)
+                      frame=world, name=name)
             for axis in CUBE_AXES]
 
 
@@ -110,7 +124,8 @@ def spot_lights(light, matrix, name=""):
         return [LightDesc(direction=_t(front), fov=size, **common)]
     # Spot size is at most 180 degrees, so the cone lies within the front hemisphere. Each face
     # lights only its own frustum; all five share the cone and profile around `front`.
-    return [LightDesc(direction=_t(axis), fov=HALF_PI, **common)
+    x, y, frame = _face_frame(front, x)
+    return [LightDesc(direction=_t(axis), fov=HALF_PI, frame=frame, **common)
             for axis in _hemicube(front, x, y)]
 
 
@@ -118,10 +133,11 @@ def area_lights(light, matrix, name=""):
     pos, x, y, front = light_frame(matrix)
     m = np.asarray(matrix, dtype=np.float64).reshape(4, 4)
     intensity = _t(np.array(light.color[:3]) * light.energy * AREA_INTENSITY_PER_WATT)
+    x, y, frame = _face_frame(front, x)
     return [LightDesc(position=_t(pos), direction=_t(axis), intensity=intensity, fov=HALF_PI,
                       cone_cos=NO_CONE, profile_axis=_t(front), profile_power=1.0,
                       radius=area_radius(light, m), cast_shadow=bool(light.use_shadow),
-                      name=name)
+                      frame=frame, name=name)
             for axis in _hemicube(front, x, y)]
 
 

@@ -229,7 +229,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def(py::init([](py::object position, py::object direction, py::object intensity, float fov,
                        float cone_cos, float cone_smooth, py::object profile_axis,
                        float profile_power, float radius, bool distant, float ortho_extent,
-                       bool cast_shadow) {
+                       bool cast_shadow, py::object frame) {
              Light l;
              l.position = to_vec3(position, "position");
              l.direction = to_vec3(direction, "direction");
@@ -243,6 +243,15 @@ PYBIND11_MODULE(vct_native, m) {
              l.distant = distant;
              l.ortho_extent = ortho_extent;
              l.cast_shadow = cast_shadow;
+             if (!frame.is_none()) {
+               auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(frame);
+               if (!a || a.ndim() != 2 || a.shape(0) != 3 || a.shape(1) != 3)
+                 throw py::value_error("frame must be a 3x3 matrix (rows: the x, y, z axes) or None");
+               auto r = a.unchecked<2>();
+               for (int axis = 0; axis < 3; ++axis)
+                 l.frame[axis] = glm::vec3(static_cast<float>(r(axis, 0)), static_cast<float>(r(axis, 1)),
+                                           static_cast<float>(r(axis, 2)));
+             }
              validate(l);
              return l;
            }),
@@ -252,8 +261,12 @@ PYBIND11_MODULE(vct_native, m) {
            py::arg("cone_cos") = -2.0f, py::arg("cone_smooth") = 0.0f,
            py::arg("profile_axis") = py::none(), py::arg("profile_power") = 0.0f,
            py::arg("radius") = 0.0f, py::arg("distant") = false, py::arg("ortho_extent") = 1.0f,
-           py::arg("cast_shadow") = true)
+           py::arg("cast_shadow") = true, py::arg("frame") = py::none())
       .def_property_readonly("position", [](const Light& l) { return from_vec3(l.position); })
+      .def_property_readonly("frame", [](const Light& l) -> py::object {
+        if (l.frame == glm::mat3(0.0f)) return py::none();
+        return py::make_tuple(from_vec3(l.frame[0]), from_vec3(l.frame[1]), from_vec3(l.frame[2]));
+      })
       .def_property_readonly("direction", [](const Light& l) { return from_vec3(l.direction); })
       .def_property_readonly("intensity", [](const Light& l) { return from_vec3(l.intensity); })
       .def_property_readonly("profile_axis", [](const Light& l) { return from_vec3(l.profile_axis); })

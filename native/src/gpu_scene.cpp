@@ -259,7 +259,12 @@ void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
     g.profile_axis = glm::vec4(axis_len > 0 ? l.profile_axis / axis_len : glm::vec3(0, 0, -1), 0.0f);
     g.shadow = glm::vec4(shadowed ? static_cast<float>(layer) : -1.0f, settings.shadow_bias_constant,
                          settings.shadow_bias_normal, 1.0f / static_cast<float>(settings.shadow_map_size));
-    g.clip = glm::vec4(fr.near_plane, fr.far_plane, 0.0f, 0.0f);
+    glm::mat3 frame;
+    const int face = light_face(l, frame);
+    g.clip = glm::vec4(fr.near_plane, fr.far_plane, static_cast<float>(face), 0.0f);
+    g.frame_x = glm::vec4(frame[0], 0.0f);
+    g.frame_y = glm::vec4(frame[1], 0.0f);
+    g.frame_z = glm::vec4(frame[2], 0.0f);
     if (shadowed) ++layer;
     lights.push_back(g);
   }

@@ -73,6 +73,36 @@ void validate(const Light& l) {
     throw std::invalid_argument("light: radius must be >= 0");
   if (l.distant && !(l.ortho_extent > 0.0f && std::isfinite(l.ortho_extent)))
     throw std::invalid_argument("light: a distant light needs ortho_extent > 0");
+  if (l.frame != glm::mat3(0.0f)) {
+    for (int i = 0; i < 3; ++i) {
+      if (!finite(l.frame[i])) throw std::invalid_argument("light: frame must be finite");
+      for (int j = 0; j < 3; ++j)
+        if (std::abs(glm::dot(l.frame[i], l.frame[j]) - (i == j ? 1.0f : 0.0f)) > 1e-3f)
+          throw std::invalid_argument("light: frame must be orthonormal (rows: its x, y, z axes)");
+    }
+    if (l.distant || std::abs(l.fov - 1.5707964f) > 1e-4f)
+      throw std::invalid_argument("light: a frame is for the 90-degree faces of a point, area or wide spot light");
+    glm::mat3 f;
+    if (light_face(l, f) == 0)
+      throw std::invalid_argument("light: direction must be one of the frame's six axes");
+  }
+}
+
+int light_face(const Light& l, glm::mat3& frame) {
+  frame = l.frame;
+  if (l.distant || std::abs(l.fov - 1.5707964f) > 1e-4f) return 0;
+  const glm::vec3 d = glm::normalize(l.direction);
+  if (frame == glm::mat3(0.0f)) {
+    // No frame given: a frustum along a world axis is a face of the world's cube.
+    int zeros = (d.x == 0.0f) + (d.y == 0.0f) + (d.z == 0.0f);
+    if (zeros != 2) return 0;
+    frame = glm::mat3(1.0f);
+  }
+  for (int k = 0; k < 3; ++k) {
+    float c = glm::dot(d, frame[k]);
+    if (std::abs(c) > 1.0f - 1e-4f) return c > 0.0f ? k + 1 : -(k + 1);
+  }
+  return 0;
 }
 
 void validate(const Camera& c) {
@@ -142,6 +172,14 @@ LightFrustum light_frustum(const Light& l, const glm::vec3& lo, const glm::vec3&
   LightFrustum out;
   glm::vec3 fwd = glm::normalize(l.direction);
   glm::vec3 up = std::abs(fwd.z) < 0.99f ? glm::vec3(0, 0, 1) : glm::vec3(0, 1, 0);
+  glm::mat3 frame;
+  if (int face = light_face(l, frame)) {
+    // A face of a cube or hemicube: its square is the frame's, so that the region the face owns
+    // (lighting.glsl) is what its shadow map sees.
+    const int k = std::abs(face) - 1;
+    fwd = face > 0 ? frame[k] : -frame[k];
+    up = frame[(k + 1) % 3];
+  }
   glm::vec3 corners[8];
   for (int i = 0; i < 8; ++i)
     corners[i] = glm::vec3(i & 1 ? hi.x : lo.x, i & 2 ? hi.y : lo.y, i & 4 ? hi.z : lo.z);

@@ -53,7 +53,18 @@ struct Light {
   bool distant = false;
   float ortho_extent = 1.0f;
   bool cast_shadow = true;
+  // The faces of a light that emits into several 90-degree frusta (point: a cube, area and wide
+  // spot: a hemicube around the light's frame; addon/export/light.py) share one orthonormal
+  // frame (columns: its x, y, z axes), and each face's direction is one of its six axes. A
+  // direction belongs to the face of its dominant axis, ties to the lower axis, so the faces tile
+  // the sphere without overlap or gap, also exactly on their seams. Zero: none given (a 90-degree
+  // frustum along a world axis gets the world frame; any other frustum its own square).
+  glm::mat3 frame{0.0f};
 };
+
+// The face of a multi-frustum light: +-(k + 1) for the direction +-frame axis k, 0 for a frustum
+// bounded by its own square. `frame` gets the frame used (the world's when none is given).
+int light_face(const Light& light, glm::mat3& frame);
 
 struct Camera {
   glm::mat4 view{1.0f};

@@ -9,9 +9,12 @@
 
 namespace vct {
 namespace {
-// 04: the world's environment image after the lights. 03: textures hold bytes or floats (a
-// format byte before the texels); 02 (floats only) and 03 still read.
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
+// 05: lights carry the frame shared by the faces of one light (Light::frame; the struct grew, so
+// kLayout refuses older snapshots' lights). 04: the world's environment image after the lights.
+// 03: textures hold bytes or floats (a format byte before the texels); 02 (floats only) and 03
+// still read where their struct layouts match.
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '5'};
+constexpr char kMagic04[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
 constexpr char kMagic03[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
 constexpr char kMagic02[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
 // Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
@@ -77,7 +80,7 @@ struct Reader {
     if (!in) throw std::runtime_error(path + ": truncated scene file");
     remaining -= std::min<uint64_t>(remaining, n * sizeof(T));
   }
-  int version = 4;
+  int version = 5;
   void texture(Texture& t) {
     t.width = pod<int>();
     t.height = pod<int>();
@@ -151,6 +154,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.version = 2;
   else if (r.in && std::memcmp(magic, kMagic03, sizeof(magic)) == 0)
     r.version = 3;
+  else if (r.in && std::memcmp(magic, kMagic04, sizeof(magic)) == 0)
+    r.version = 4;
   else if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
   if (r.pod<uint32_t>() != kLayout)

@@ -223,3 +223,82 @@ def test_only_shadowed_lights_get_shadow_maps(renderer):
     _, stats = render(renderer, scene, size=16, shadow_map_size=256)
     assert stats["shadow_maps"] == 1
     assert stats["memory_bytes"]["shadow_maps"] == 256 * 256 * 4
+
+
+def cube_face_floor(renderer, light, frame_lights, size=64, view_half=2.0, **settings):
+    """A floor seen from above at `size` pixels over 2 view_half, lit by `frame_lights` (the
+    faces of one light); returns (image, x, y) of the pixel centres."""
+    scene, _ = plane_scene(4.0)
+    for l in frame_lights:
+        scene.add_light(l)
+    scene.camera = ortho_top_camera(view_half)
+    img, _ = render(renderer, scene, size=size, **settings)
+    rows, cols = np.mgrid[0:size, 0:size]
+    x, y = world_of(rows, cols, view_half, size)
+    return img, x, y
+
+
+@pytest.mark.parametrize("light_xy", [(0.0, 0.0), (0.25, -0.5)])
+@pytest.mark.parametrize("shadow_filter", ["none", "pcf"])
+def test_point_light_cube_seams_light_each_point_once(renderer, light_xy, shadow_filter):
+    """A point light is six 90-degree frusta (addon/export/light.py). A floor point on the seam of
+    two faces (|dx| = |dy| exactly: pixel centres on a binary grid, the light at a grid offset)
+    must be lit by exactly one of them: every floor pixel within 1 % of I cos / d^2. Before the
+    tie-break both faces' inclusive frustum tests passed there: a one-pixel 2x diagonal."""
+    intensity = 30.0
+    light = (light_xy[0], light_xy[1], 1.0)
+    lights = [vn.Light(position=light, direction=a, intensity=(intensity,) * 3, fov=math.pi / 2,
+                       profile_axis=a, radius=0.0)
+              for a in [(1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1)]]
+    img, x, y = cube_face_floor(renderer, light, lights, shadow_filter=shadow_filter)
+    dx, dy = x - light[0], y - light[1]
+    assert (np.abs(dx) == np.abs(dy)).sum() >= 64, "the scene must put pixel centres on the seams"
+    d2 = dx ** 2 + dy ** 2 + light[2] ** 2
+    expected = 0.8 / math.pi * intensity * light[2] / d2 ** 1.5
+    rel = np.abs(img[..., 0] / expected - 1.0)
+    worst = np.unravel_index(np.argmax(rel), rel.shape)
+    assert rel.max() < 0.01, (
+        "worst %.3f at (%.4f, %.4f), %d pixels off by > 1 %%, %d of them on a seam"
+        % (rel.max(), x[worst], y[worst], (rel > 0.01).sum(),
+           ((rel > 0.01) & (np.abs(dx) == np.abs(dy))).sum()))
+
+
+@pytest.mark.parametrize("turn_deg", [0.0, 30.0, 45.0])
+@pytest.mark.parametrize("shadow_filter", ["none", "pcf"])
+def test_area_light_hemicube_turned_about_its_axis_tiles_without_overlap(renderer, turn_deg,
+                                                                          shadow_filter):
+    """An area light is a hemicube around its frame (x, y, front) (addon/export/light.py); turned
+    about its axis, its faces' frusta were squares around their own axes (lookAt with a world up):
+    the front face's square no longer met the side faces', and 317 of 9216 floor pixels were lit
+    twice or not at all at 30 degrees. With the shared frame every pixel is within 1 % of the
+    Lambertian emitter's I cos(axis) cos / d^2."""
+    t = math.radians(turn_deg)
+    x = (math.cos(t), math.sin(t), 0.0)
+    y = (-math.sin(t), math.cos(t), 0.0)
+    front = (0.0, 0.0, -1.0)
+    frame = (x, (-y[0], -y[1], -y[2]), front)  # (x, front x x, front): as the add-on builds it
+    light = (0.1, 0.0, 1.0)
+    intensity = 30.0
+    neg = lambda v: tuple(-c for c in v)  # noqa: E731
+    lights = [vn.Light(position=light, direction=a, intensity=(intensity,) * 3, fov=math.pi / 2,
+                       profile_axis=front, profile_power=1.0, radius=0.0, frame=frame)
+              for a in (front, x, neg(x), y, neg(y))]
+    img, px, py = cube_face_floor(renderer, light, lights, size=96, view_half=3.0,
+                                  shadow_filter=shadow_filter)
+    d2 = (px - light[0]) ** 2 + (py - light[1]) ** 2 + light[2] ** 2
+    cos = light[2] / np.sqrt(d2)
+    expected = 0.8 / math.pi * intensity * cos * cos / d2
+    rel = np.abs(img[..., 0] / expected - 1.0)
+    assert rel.max() < 0.01, "worst %.3f, %d pixels off by > 1 %%" % (rel.max(), (rel > 0.01).sum())
+
+
+def test_a_light_frame_must_hold_its_direction_and_be_orthonormal():
+    with pytest.raises(ValueError, match="one of the frame's six axes"):
+        vn.Light(direction=(1, 1, 0), fov=math.pi / 2, frame=np.eye(3))
+    with pytest.raises(ValueError, match="orthonormal"):
+        vn.Light(direction=(1, 0, 0), fov=math.pi / 2, frame=2 * np.eye(3))
+    with pytest.raises(ValueError, match="90-degree"):
+        vn.Light(direction=(1, 0, 0), fov=1.0, frame=np.eye(3))
+    with pytest.raises(ValueError, match="3x3"):
+        vn.Light(direction=(1, 0, 0), fov=math.pi / 2, frame=np.eye(4))
+    assert vn.Light(direction=(0, -1, 0), fov=math.pi / 2, frame=np.eye(3)).frame[1] == (0, 1, 0)

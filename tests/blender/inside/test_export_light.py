@@ -156,3 +156,25 @@ def test_light_descs_are_accepted_by_the_native_module(empty_scene, vn):
     for d in descs:
         scene.add_light(d.to_native(vn))
     assert scene.light_count == len(descs)
+
+
+@pytest.mark.parametrize("kind", ['POINT', 'AREA', 'SPOT'])
+def test_the_faces_of_one_light_share_an_orthonormal_frame_holding_their_axes(empty_scene, kind):
+    """lighting.glsl gives a direction to the face of its dominant axis in this shared frame: the
+    faces tile the sphere without overlap also on their seams and when the light is turned."""
+    extra = {'spot_size': rad(170)} if kind == 'SPOT' else {}
+    add_light(empty_scene, kind, energy=100.0, rotation=(rad(20), rad(-35), rad(30)), **extra)
+    descs = export()
+    assert len(descs) == (6 if kind == 'POINT' else 5)
+    frame = np.array(descs[0].frame)
+    assert all(d.frame == descs[0].frame for d in descs)
+    assert np.allclose(frame @ frame.T, np.eye(3), atol=1e-9)
+    for d in descs:
+        assert np.abs(frame @ np.array(d.direction)).max() == pytest.approx(1.0, abs=1e-9)
+    if kind == 'POINT':
+        assert np.array_equal(frame, np.eye(3))
+    else:
+        assert np.allclose(frame[2], descs[0].profile_axis, atol=1e-9)
+    vn = pytest.importorskip("vct_native")
+    for d in descs:
+        d.to_native(vn)  # the renderer accepts the frame
