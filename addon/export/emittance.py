@@ -1,9 +1,9 @@
-"""Whether the exported scene's light fits the LDR emittance mode (docs/mapping.md, "LDR").
+"""Whether the exported scene's light fits the LDR or CHDR emittance mode (docs/mapping.md, "LDR").
 
 LDR stores each voxel's outgoing radiance as RGBA8 (shaders/voxelize.frag, Listing 7): the
 injected value ``albedo / pi * E + emission`` is clamped to 1, so anything brighter is lost
-without a trace (an emitter of strength 50 lights the scene 50 times too dark). CHDR and HDR
-keep it. The estimate below uses only the export:
+without a trace (an emitter of strength 50 lights the scene 50 times too dark). CHDR keeps it
+up to 127 (8-bit colour times an integer scale, Listing 9), HDR up to 65504. The estimate below uses only the export:
 
   emitters   the emission (colour x strength) of every exported material, as stored;
   lights     the irradiance E at a typical receiver: the centre of the scene's bounding box, at
@@ -51,12 +51,27 @@ def strongest_radiance(materials, material_names, lights, bounds):
     return best
 
 
-def ldr_clipping(settings, materials, material_names, lights, bounds):
-    """(strongest radiance, what it is) when LDR emittance would clip this scene's light,
-    else None. ``settings``: the export's settings dict."""
-    if settings.get("emittance_mode") != "ldr" or not settings.get("gi"):
+# The largest voxel radiance each emittance mode stores (shaders/voxel_light.glsl): LDR's RGBA8
+# clamps at 1, CHDR's 8-bit colour times an integer scale at 127; HDR's RGBA16F at 65504 (the
+# image clamps there too, so HDR is not warned about).
+CLIP_LIMIT = {"ldr": 1.0, "chdr": 127.0}
+
+
+def emittance_clipping(settings, materials, material_names, lights, bounds):
+    """(mode, strongest radiance, the mode's limit, what it is) when the emittance mode would clip
+    this scene's light, else None. ``settings``: the export's settings dict."""
+    mode = settings.get("emittance_mode")
+    if mode not in CLIP_LIMIT or not settings.get("gi"):
         return None
     if not (settings.get("indirect_diffuse") or settings.get("indirect_specular")):
         return None   # no radiance is voxelized
     radiance, what = strongest_radiance(materials, material_names, lights, bounds)
-    return (radiance, what) if radiance > 1.0 else None
+    return (mode, radiance, CLIP_LIMIT[mode], what) if radiance > CLIP_LIMIT[mode] else None
+
+
+def ldr_clipping(settings, materials, material_names, lights, bounds):
+    """(strongest radiance, what it is) when LDR emittance would clip this scene's light, else None."""
+    if settings.get("emittance_mode") != "ldr":
+        return None
+    found = emittance_clipping(settings, materials, material_names, lights, bounds)
+    return (found[1], found[3]) if found else None

@@ -23,6 +23,7 @@ class Issues:
         "light": "Lights ignored",
         "feature": "Not supported, rendered without",
         "emittance": "Emittance LDR clips radiance above 1",
+        "emittance_chdr": "Emittance Compressed HDR clips radiance above 127",
         "texture": "Textures downscaled to Max Texture Size",
     }
 
@@ -106,12 +107,13 @@ def export_scene(depsgraph, check_break=None):
         issues.add("world", scene.world.name, p)
 
     settings = settings_export.export_settings(scene)
-    clipping = emittance.ldr_clipping(settings, materials.descs, materials.names, lights, bounds)
+    clipping = emittance.emittance_clipping(settings, materials.descs, materials.names, lights, bounds)
     if clipping:
-        radiance, what = clipping
-        issues.add("emittance", "strongest %s at %.3g" % (what, radiance),
-                   "indirect light up to %.3g times too dark; use Compressed HDR or HDR"
-                   % radiance)
+        mode, radiance, limit, what = clipping
+        issues.add("emittance" if mode == "ldr" else "emittance_chdr",
+                   "strongest %s at %.3g" % (what, radiance),
+                   "indirect light up to %.3g times too dark; use %s"
+                   % (radiance / limit, "Compressed HDR or HDR" if mode == "ldr" else "HDR"))
 
     return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
                        materials=materials.descs, lights=lights, world_color=world.color,

@@ -99,10 +99,27 @@ void robust_grid_bounds(const std::vector<float>& area, const std::vector<glm::v
         }
         run_hi = std::max(run_hi, tri_hi[order[j]][k]);
       }
-      const float left = cut_lo - first, right = last - cut_hi;
-      if (!(best_gap > 4.0f * std::max(left, right))) continue;
+      if (!(best_gap > 0.0f)) continue;
+      // The gap must dwarf both sides in every direction, not only along this axis: flat parts
+      // (a floor and a table top, a floor and a ceiling) have no extent across their plane, so
+      // any gap between them was 'far' and the floor was dropped (its shadows and GI with it).
+      glm::vec3 lo_l(INFINITY), hi_l(-INFINITY), lo_r(INFINITY), hi_r(-INFINITY);
       double area_left = 0.0, area_right = 0.0;
-      for (uint32_t i : order) (tri_hi[i][k] <= cut_lo ? area_left : area_right) += area[i];
+      for (uint32_t i : order) {
+        if (tri_hi[i][k] <= cut_lo) {
+          area_left += area[i];
+          lo_l = glm::min(lo_l, tri_lo[i]);
+          hi_l = glm::max(hi_l, tri_hi[i]);
+        } else {
+          area_right += area[i];
+          lo_r = glm::min(lo_r, tri_lo[i]);
+          hi_r = glm::max(hi_r, tri_hi[i]);
+        }
+      }
+      const glm::vec3 ext_l = hi_l - lo_l, ext_r = hi_r - lo_r;
+      const float left = std::max(ext_l.x, std::max(ext_l.y, ext_l.z));
+      const float right = std::max(ext_r.x, std::max(ext_r.y, ext_r.z));
+      if (!(best_gap > 4.0f * std::max(left, right))) continue;
       const float c = camera[k];
       const float d_left = c <= cut_lo ? std::max(first - c, 0.0f) : c - cut_lo;
       const float d_right = c >= cut_hi ? std::max(c - last, 0.0f) : cut_hi - c;

@@ -288,6 +288,24 @@ def test_close_point_light_in_ldr_is_warned(default_scene):
     assert "light 'Light' at 20.1" in line, line
 
 
+def test_emitter_over_127_in_chdr_is_warned_with_its_name(default_scene):
+    # CHDR packs 8-bit colour times an integer scale of at most 127 (voxel_light.glsl, Listing 9)
+    bpy.data.objects.remove(bpy.data.objects["Light"])
+    emissive_sphere(default_scene, 500.0)
+    default_scene.vct.emittance_mode = 'CHDR'
+    exported = export_scene(depsgraph())
+    line, = [l for l in exported.issues.messages() if l.startswith("Emittance Compressed HDR")]
+    assert "emitter 'Lamp' at 500" in line and "3.94 times too dark; use HDR" in line, line
+    assert emittance_lines(default_scene, 'HDR') == []
+
+
+def test_emitter_within_chdr_is_not_warned(default_scene):
+    emissive_sphere(default_scene, 100.0)
+    default_scene.vct.emittance_mode = 'CHDR'
+    exported = export_scene(depsgraph())
+    assert not [l for l in exported.issues.messages() if l.startswith("Emittance")]
+
+
 def test_ldr_warning_only_when_radiance_is_voxelized(default_scene):
     emissive_sphere(default_scene, 50.0)
     default_scene.vct.gi = False
