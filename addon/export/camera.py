@@ -53,6 +53,24 @@ def view_matrix(matrix_world, name="camera"):
     return inv
 
 
+def ortho_depth_problem(desc, bounds):
+    """A message when an orthographic camera's clip range is so long that its depth steps (linear
+    depth in a 32-bit float: (far - near) * 2^-24 at clip start) exceed 1e-4 of the scene's size:
+    surfaces closer together than a step show through each other (a 1e9 m range: 60 m steps; a
+    board 1 m over a floor flickered through, docs/reliability.md). Perspective depth is reversed-Z
+    float, fine to 1e-6 ... 1e9 m. None when fine."""
+    if not desc.ortho or bounds is None:
+        return None
+    lo, hi = (np.asarray(b, dtype=np.float64) for b in bounds)
+    size = float(np.linalg.norm(hi - lo))
+    step = (desc.far - desc.near) * 2.0 ** -24
+    if not (size > 0.0) or step <= 1e-4 * size:
+        return None
+    return ("orthographic clip range %.3g m gives depth steps of %.3g m, %.2g of the scene's size: "
+            "surfaces closer than that may show through each other; shorten Clip Start/End"
+            % (desc.far - desc.near, step, step / size))
+
+
 def export_camera(camera_object, depsgraph, render):
     """(CameraDesc, problems) of an evaluated camera object for the render settings ``render``."""
     problems = []

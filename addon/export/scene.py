@@ -95,6 +95,9 @@ def export_scene(depsgraph, check_break=None):
     materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
     meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
     bounds = mesh_export.bounds(meshes)
+    depth = camera_export.ortho_depth_problem(cam, bounds)
+    if depth:
+        issues.add("camera", camera_object.name, depth)
     lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
     features.check_scene(depsgraph, issues)
 

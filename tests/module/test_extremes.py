@@ -254,3 +254,18 @@ def test_clip_range_at_its_bounds_gives_the_sane_clip_image(renderer, kind, near
     assert np.isfinite(img).all()
     assert (ref[..., 0] < 1e-4).sum() > 20, "the blocker's shadow is in view"
     assert np.abs(img[..., :3] - ref[..., :3]).max() <= 1e-5 * ref[..., :3].max()
+
+
+@pytest.mark.parametrize("asked,used", [(17, 16), (100, 64), (48, 32)])
+def test_a_voxel_resolution_that_is_not_a_power_of_two_is_rounded_down_with_a_message(renderer, asked, used):
+    """Issue 10 item 11: the grid's axes are powers of two (its mips halve them). The render is
+    the one at the power of two below, pixel for pixel, and says so."""
+    scene = closed_box(0.1, 0.5)
+    st = dict(diffuse_cones=5, emittance_mode="hdr", bounces=1, indirect_specular=False)
+    img, stats = renderer.render(scene, settings(voxel_resolution=asked, **st), 16, 16)
+    assert max(renderer.voxel_grid()["dims"]) == used
+    assert any("voxel resolution %d is rounded down to %d" % (asked, used) in w for w in stats["warnings"]), \
+        stats["warnings"]
+    ref, ref_stats = renderer.render(scene, settings(voxel_resolution=used, **st), 16, 16)
+    assert not any("rounded down" in w for w in ref_stats["warnings"])
+    assert np.array_equal(img, ref)

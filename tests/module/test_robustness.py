@@ -19,7 +19,7 @@ def render(renderer, scene, size=48, **settings):
     return img, stats
 
 
-@pytest.mark.parametrize("scale", [1e-3, 1.0, 1e3, 1e4])
+@pytest.mark.parametrize("scale", [1e-4, 1e-3, 1.0, 1e3, 1e4, 1e5])
 def test_scene_scale_does_not_change_the_image(renderer, scale):
     """Same scene at mm and km scale, light intensity scaled by scale^2: identical radiance, shadows
     included (the bias is measured in shadow-map texels, so it scales with the scene)."""

@@ -310,3 +310,19 @@ def test_ldr_warning_only_when_radiance_is_voxelized(default_scene):
     emissive_sphere(default_scene, 50.0)
     default_scene.vct.gi = False
     assert emittance_lines(default_scene) == []
+
+
+# --- orthographic depth range (docs/reliability.md) -----------------------------------------------
+
+@pytest.mark.parametrize("clip_end, warned", [(1e9, True), (1000.0, False)])
+def test_ortho_camera_with_a_huge_clip_range_is_warned(default_scene, clip_end, warned):
+    """Linear float depth over 1e9 m steps 60 m: the default cube's faces would fight; 1 km: 60 um."""
+    cam = bpy.data.objects["Camera"].data
+    cam.type = 'ORTHO'
+    cam.clip_end = clip_end
+    exported = export_scene(depsgraph())
+    lines = [l for l in exported.issues.messages() if "depth steps" in l]
+    assert bool(lines) == warned, exported.issues.messages()
+    if warned:
+        assert lines[0].startswith("Camera: Camera (orthographic clip range 1e+09 m gives depth steps of 59.6 m")
+        assert "shorten Clip Start/End" in lines[0]
