@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import ROOT, box, ortho_top_camera, plane_scene, quad, settings, vn, world_of
+from native_scene import ROOT, add_point_light, box, ortho_top_camera, plane_scene, quad, settings, vn, world_of
 from test_furnace import L, closed_box, interior_probes
 
 HALF_MAX = 65504.0   # the largest RGBA16F value: lighting and voxel textures clamp there
@@ -29,13 +29,18 @@ def pixel_grid(width, height, half):
     return x, y
 
 
-def spot_over_floor(power, height=1.0, at=(0.3, -0.2), view_half=0.8):
-    """A floor under a downward spot of `power` W (I = P / 4 pi, no cone: its 120 degree frustum)."""
+def spot_over_floor(power, height=1.0, at=(0.3, -0.2), view_half=0.8, kind="spot"):
+    """A floor under a downward spot of `power` W (I = P / 4 pi, no cone: its 120 degree frustum),
+    or a point light (six 90-degree frusta, as the add-on exports it: the floor in view is lit by
+    the -Z face and, past 45 degrees, the side faces)."""
     scene, _ = plane_scene(2.0)
     intensity = power / (4.0 * math.pi)
     light = (at[0], at[1], height)
-    scene.add_light(vn.Light(position=light, direction=(0, 0, -1), intensity=(intensity,) * 3,
-                             fov=math.radians(120), radius=0.0))
+    if kind == "point":
+        add_point_light(scene, light, intensity)
+    else:
+        scene.add_light(vn.Light(position=light, direction=(0, 0, -1), intensity=(intensity,) * 3,
+                                 fov=math.radians(120), radius=0.0))
     scene.camera = ortho_top_camera(view_half, height=0.5)
     return scene, light, intensity
 
@@ -53,16 +58,17 @@ POWERS = [1e-4, 1e-2, 1.0, 1e2, 1e4, 1e6, 1e8]
 
 @pytest.mark.parametrize("power", POWERS)
 @pytest.mark.parametrize("mode", MODES)
-def test_direct_light_is_linear_in_power_and_analytic_until_half_float_max(renderer, mode, power):
+@pytest.mark.parametrize("kind", ["spot", "point"])
+def test_direct_light_is_linear_in_power_and_analytic_until_half_float_max(renderer, kind, mode, power):
     """GI on, a floor alone under a black sky (no indirect light): every pixel is the analytic
     I cos / d^2, exactly P times the 1 W image, up to RGBA16F's 65504 where it clamps (1e8 W:
     2e6 analytic at the brightest pixel)."""
     st = settings(gi=True, emittance_mode=mode, voxel_resolution=16, shadow_filter="pcf")
     size = 24
     x, y = pixel_grid(size, size, 0.8)
-    ref_scene, light, i1 = spot_over_floor(1.0)
+    ref_scene, light, i1 = spot_over_floor(1.0, kind=kind)
     ref, _ = renderer.render(ref_scene, st, size, size)
-    scene, _, intensity = spot_over_floor(power)
+    scene, _, intensity = spot_over_floor(power, kind=kind)
     img, _ = renderer.render(scene, st, size, size)
     assert np.isfinite(img).all() and img.min() >= 0.0
     expected = floor_irradiance(intensity, light, x, y)
