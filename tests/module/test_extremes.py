@@ -276,3 +276,26 @@ def test_a_voxel_resolution_that_is_not_a_power_of_two_is_rounded_down_with_a_me
     ref, ref_stats = renderer.render(scene, settings(voxel_resolution=used, **st), 16, 16)
     assert not any("rounded down" in w for w in ref_stats["warnings"])
     assert np.array_equal(img, ref)
+
+
+def test_hdr_past_the_storage_buffer_limit_falls_back_to_chdr_with_a_message(renderer):
+    """HDR's fixed-point sums are one storage buffer of 28 B per voxel face: a 128 x 128 x 64 grid
+    needs 168 MiB, past llvmpipe's GL_MAX_SHADER_STORAGE_BLOCK_SIZE (128 MiB), where shaders
+    cannot address it (llvmpipe crashed at 256^3). The render is the CHDR one and says so."""
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(0.5,) * 3, ks=(0, 0, 0), f0=0.0, emission=(0.1,) * 3))
+    box(s, (-1, -1, 0), (1, 1, 1), m, inward=True)
+    s.world_color = (0.0, 0.0, 0.0)
+    s.camera = ortho_top_camera(0.8, height=0.4)
+    st = dict(voxel_resolution=128, diffuse_cones=1, bounces=1, indirect_specular=False)
+    img, stats = renderer.render(s, settings(emittance_mode="hdr", **st), 8, 8)
+    need = 6 * 128 * 128 * 64 * 28
+    limit = int(renderer.info()["max_storage_block_size"])
+    assert max(renderer.voxel_grid()["dims"]) == 128
+    warned = [w for w in stats["warnings"] if "HDR emittance needs" in w]
+    if need <= limit:
+        assert not warned, stats["warnings"]
+        return
+    assert warned and "using CHDR" in warned[0] and "168 MiB" in warned[0], stats["warnings"]
+    ref, _ = renderer.render(s, settings(emittance_mode="chdr", **st), 8, 8)
+    assert np.array_equal(img, ref)
