@@ -2,8 +2,9 @@
 
 LDR stores each voxel's outgoing radiance as RGBA8 (shaders/voxelize.frag, Listing 7): the
 injected value ``albedo / pi * E + emission`` is clamped to 1, so anything brighter is lost
-without a trace (an emitter of strength 50 lights the scene 50 times too dark). CHDR keeps it
-up to 127 (8-bit colour times an integer scale, Listing 9), HDR up to 65504. The estimate below uses only the export:
+without a trace (an emitter of strength 50 lights the scene 50 times too dark). CHDR keeps
+it up to 127 (8-bit colour times an integer scale, Listing 9), HDR up to 65504. The estimate
+below uses only the export:
 
   emitters   the emission (colour x strength) of every exported material, as stored;
   lights     the irradiance E at a typical receiver: the centre of the scene's bounding box, at

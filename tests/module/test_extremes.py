@@ -10,10 +10,11 @@ lights (test_shadow_budget.py), outliers (test_grid_fit.py), cancel (test_cancel
 (test_shadow_leaks.py), grid 512 (test_gi.py), bad input (test_robustness.py, tests/blender)."""
 import importlib.util
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from native_scene import ROOT, add_point_light, box, ortho_top_camera, plane_scene, quad, settings, vn, world_of
+from native_scene import ROOT, add_point_light, box, ortho_top_camera, plane_scene, quad, settings, vn
 from test_furnace import L, closed_box, interior_probes
 
 HALF_MAX = 65504.0   # the largest RGBA16F value: lighting and voxel textures clamp there
@@ -132,11 +133,11 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
         ratio = img / (power * hdr_1w)
         # what the add-on would report for this scene (its estimate: the room's centre, >= a quarter
         # of the diagonal from the light)
-        desc = [type("D", (), dict(intensity=(power / (4 * math.pi),) * 3, position=(0, 0, 0.5), radius=0.0,
-                                   distant=False, name="Spot"))()]
-        mats = [type("M", (), dict(kd=(0.5,) * 3, emission=(0.0,) * 3))()]
+        spot = SimpleNamespace(intensity=(power / (4 * math.pi),) * 3, position=(0, 0, 0.5), radius=0.0,
+                               distant=False, name="Spot")
+        white = SimpleNamespace(kd=(0.5,) * 3, emission=(0.0,) * 3)
         warned = emittance.emittance_clipping({"emittance_mode": mode, "gi": True, "indirect_diffuse": True},
-                                              mats, ["White"], desc, ((-1, -1, 0), (1, 1, 1)))
+                                              [white], ["White"], [spot], ((-1, -1, 0), (1, 1, 1)))
         if mode == "hdr":
             if 1e-2 <= power <= 1e6:   # voxel radiance 5e-4 ... 5e4: in RGBA16F's normal range
                 assert np.abs(ratio - 1.0).max() < 0.005, (power, ratio.min(), ratio.max())
