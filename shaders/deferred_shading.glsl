@@ -12,6 +12,14 @@ layout(binding = VCT_TEX_GBUFFER_ALBEDO) uniform sampler2D gbuffer_albedo;
 layout(binding = VCT_TEX_GBUFFER_NORMAL) uniform sampler2D gbuffer_normal;
 layout(binding = VCT_TEX_GBUFFER_MATERIAL) uniform usampler2D gbuffer_material;
 layout(binding = VCT_TEX_GBUFFER_DEPTH) uniform sampler2D gbuffer_depth;
+layout(binding = VCT_TEX_GBUFFER_PARAMS) uniform sampler2D gbuffer_params;
+
+// A pixel's Phong exponent: its material's, or that of its roughness texel.
+float pixel_ns(ivec2 pixel, GpuMaterial m) {
+  if ((m.textures.w & VCT_PARAM_ROUGHNESS) != 0)
+    return phong_exponent_of_roughness(texelFetch(gbuffer_params, pixel, 0).r);
+  return m.ks_ns.a;
+}
 layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D voxel_radiance;
 layout(binding = VCT_TEX_VOXEL_OPACITY) uniform sampler3D voxel_opacity;
 
@@ -175,8 +183,16 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   GpuMaterial m = materials.items[material_index];
   vec3 kd = albedo_spec.rgb;
   vec3 ks = m.ks_ns.rgb * albedo_spec.a;
-  float ns = m.ks_ns.a;
+  float ns = pixel_ns(pixel, m);
   float f0 = m.emission_f0.a;
+  if ((m.textures.w & VCT_PARAM_METALLIC) != 0) {
+    // Metallic texel: kd holds the base colour, ks the dielectric specular colour, f0 the
+    // dielectric F0 (Principled: diffuse base (1 - metallic), specular mix(ks, base, metallic)).
+    float metallic = texelFetch(gbuffer_params, pixel, 0).g;
+    ks = mix(ks, kd, metallic);
+    f0 = mix(f0, 1.0, metallic);
+    kd *= 1.0 - metallic;
+  }
 
   int view = frame.counts.z;
   int flags = voxel.modes.z;

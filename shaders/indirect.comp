@@ -22,7 +22,7 @@ void main() {
     GpuMaterial m = materials.items[texelFetch(gbuffer_material, pixel, 0).r];
     bool want_diffuse, want_specular;
     indirect_wants(want_diffuse, want_specular);
-    if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, m.ks_ns.a, want_diffuse, want_specular);
+    if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, pixel_ns(pixel, m), want_diffuse, want_specular);
   }
   imageStore(out_diffuse_ao, lo, vec4(min(ind.diffuse, vec3(65504.0)), ind.ao));
   imageStore(out_specular, lo, vec4(min(ind.specular, vec3(65504.0)), 1.0));

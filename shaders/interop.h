@@ -48,6 +48,8 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_INDIRECT_LO 14       // sub-sampled gather: rgb diffuse, a AO
 #define VCT_TEX_INDIRECT_LO_SPEC 15  // sub-sampled gather: rgb specular
 #define VCT_TEX_ENVIRONMENT 16       // the world's image as a mip-mapped cube map (environment.glsl)
+#define VCT_TEX_PARAMS 17            // a material's roughness (R), metallic (G), alpha (A) texture
+#define VCT_TEX_GBUFFER_PARAMS 18    // G-buffer: per-pixel roughness (R), metallic (G)
 
 // (image units 0-7: GL guarantees 8, and NVIDIA exposes 8)
 #define VCT_IMG_COVERAGE 0           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1
@@ -92,6 +94,11 @@ using uvec4 = glm::uvec4;
 #define VCT_PASS_AO 10
 #define VCT_PASS_COUNT 11
 #define VCT_PASS_BACKGROUND_DEPTH 1e10  // Depth where no surface is (Cycles' value)
+
+// GpuMaterial.textures.w: the channels of the material's params texture (Material::kParam*)
+#define VCT_PARAM_ROUGHNESS 1
+#define VCT_PARAM_METALLIC 2
+#define VCT_PARAM_ALPHA 4
 
 #define VCT_EMITTANCE_LDR 0
 #define VCT_EMITTANCE_CHDR 1
@@ -139,8 +146,10 @@ struct GpuMaterial {
   vec4 kd;                 // rgb diffuse albedo, a: unused
   vec4 ks_ns;              // rgb specular colour, a: Phong exponent
   vec4 emission_f0;        // rgb emitted radiance, a: Schlick F0
-  ivec4 textures;          // x: base colour, y: specular, z: normal map present (0/1), w: unused
+  ivec4 textures;          // x: base colour, y: specular, z: normal map present (0/1), w: params channels (VCT_PARAM_*)
   vec4 normal_strength;    // x: normal map strength
+  vec4 uv_u;               // xyz: u' = dot(xyz, (u, v, 1)) for every texture (Mapping), w: constant alpha
+  vec4 uv_v;               // xyz: v' = dot(xyz, (u, v, 1)), w: alpha threshold (< 0: opaque)
 };
 
 VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
@@ -178,7 +187,7 @@ VCT_END_UBO(voxel)
 #ifdef __cplusplus
 static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
-static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
+static_assert(sizeof(GpuMaterial) == 7 * 16, "GpuMaterial layout");
 static_assert(sizeof(FrameUniforms) == 3 * 64 + 7 * 16, "FrameUniforms layout");
 }  // namespace vct::interop
 #else

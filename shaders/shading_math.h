@@ -89,6 +89,28 @@ VCT_FN vec3 phong_brdf(vec3 kd, vec3 ks, float ns, float f0, vec3 n, vec3 l, vec
   return kd / VCT_PI + ks * phong_glossy(ns, f0, n, l, v);
 }
 
+// Phong exponent of a Blender roughness (as addon/export/material.py's phong_exponent: the
+// Phong lobe as wide as the Beckmann lobe of slope alpha = roughness^2, ns = 2 / alpha^2 - 2,
+// Walter et al. 2007 eq. 30; alpha^2 floored at 1e-4, ns clamped to 1..10000), for roughness
+// textures.
+VCT_FN float phong_exponent_of_roughness(float roughness) {
+  float r = clamp(roughness, 0.0f, 1.0f);
+  float alpha2 = max(r * r * r * r, 1e-4f);
+  return clamp(2.0f / alpha2 - 2.0f, 1.0f, 10000.0f);
+}
+
+// A material's texture coordinates (its Mapping node as a 2D affine map: rows u_row, v_row),
+// and the map's linear part applied to a UV derivative. Shaders sample material textures with
+// textureGrad and the derivatives of the mesh UVs mapped by material_duv: implicit derivatives of
+// coordinates that depend on material data are wrong where a 2x2 quad's helper pixels read that
+// data as zero (llvmpipe), and the filter then picks the coarsest mip along triangle edges.
+VCT_FN vec2 material_uv(vec3 u_row, vec3 v_row, vec2 uv) {
+  return vec2(dot(u_row, vec3(uv, 1.0f)), dot(v_row, vec3(uv, 1.0f)));
+}
+VCT_FN vec2 material_duv(vec3 u_row, vec3 v_row, vec2 duv) {
+  return vec2(dot(vec2(u_row), duv), dot(vec2(v_row), duv));
+}
+
 // Interleaved gradient noise (Jimenez 2014), extended to 3D as in spec Listing 3.
 VCT_FN float interleaved_gradient_noise(vec2 uv) {
   return fract(52.9829189f * fract(dot(uv, vec2(0.06711056f, 0.00583715f))));

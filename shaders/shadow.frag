@@ -1,3 +1,20 @@
 #version 450 core
-// Depth only.
-void main() {}
+// Depth only; alpha-tested materials (Alpha Clip) are cut out as in the G-buffer (gbuffer.frag).
+#include "interop.h"
+#include "shading_math.h"
+
+in vec2 v_uv;
+layout(binding = VCT_TEX_PARAMS) uniform sampler2D params_tex;
+layout(location = 0) uniform uint material_index;
+
+void main() {
+  vec2 mesh_dx = dFdx(v_uv), mesh_dy = dFdy(v_uv);  // (see material_duv)
+  GpuMaterial m = materials.items[material_index];
+  if (m.uv_v.w < 0.0) return;
+  float alpha = m.uv_u.w;
+  if ((m.textures.w & VCT_PARAM_ALPHA) != 0)
+    alpha *= textureGrad(params_tex, material_uv(m.uv_u.xyz, m.uv_v.xyz, v_uv),
+                         material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dx),
+                         material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dy)).a;
+  if (alpha < m.uv_v.w || alpha <= 0.0) discard;
+}

@@ -15,10 +15,13 @@ const float SHADOW_SLOPE_MAX = 16.0;
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
+layout(location = 2) in vec2 in_uv;
 out float gl_ClipDistance[1];
+out vec2 v_uv;
 
 void main() {
   vec3 p = in_position;
+  v_uv = in_uv;
   bool distant = shadow_pass.position_distant.w > 0.5;
   vec3 forward = shadow_pass.direction_texel.xyz;
   vec3 to_light = distant ? -forward : normalize(shadow_pass.position_distant.xyz - p);

@@ -21,6 +21,7 @@ flat in vec3 gs_face_normal;
 flat in float gs_depth_slope;
 
 layout(binding = VCT_TEX_BASE_COLOR) uniform sampler2D base_color_tex;
+layout(binding = VCT_TEX_PARAMS) uniform sampler2D params_tex;
 layout(location = 0) uniform uint material_index;
 
 layout(binding = VCT_IMG_COVERAGE, r32ui) uniform coherent uimage3D coverage_img;
@@ -159,6 +160,7 @@ void write_side(ivec3 v, vec3 n, float coverage, vec3 radiance, vec3 albedo, int
 }
 
 void main() {
+  vec2 mesh_dx = dFdx(gs_uv), mesh_dy = dFdy(gs_uv);  // (see material_duv)
   // Software conservative rasterization, second half: clip to the grown bounding box.
   vec3 vdims = voxel_view_dims(gs_axis);
   if (voxel.modes.y == VCT_RASTER_SOFTWARE) {
@@ -176,6 +178,20 @@ void main() {
   int k_lo = int(floor(z0)), k_hi = min(int(floor(z1)), k_lo + 2);
   float coverage = pixel_coverage();
   if (coverage <= 0.0) return;
+  GpuMaterial m = materials.items[material_index];
+  vec2 uv = material_uv(m.uv_u.xyz, m.uv_v.xyz, gs_uv);
+  vec2 uv_dx = material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dx);
+  vec2 uv_dy = material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dy);
+  vec4 params = vec4(0.0, 0.0, 0.0, 1.0);
+  if (m.textures.w != 0) params = textureGrad(params_tex, uv, uv_dx, uv_dy);
+  if (m.uv_v.w >= 0.0) {
+    // Alpha-tested surfaces: a constant alpha below the threshold is no surface; a texture's
+    // alpha, filtered to the voxel's footprint by its mips, is the share of it that is there
+    // (exact for the 0/1 alpha of cut-outs; docs/mapping.md).
+    if (m.uv_u.w < m.uv_v.w || m.uv_u.w <= 0.0) return;
+    if ((m.textures.w & VCT_PARAM_ALPHA) != 0) coverage *= clamp(params.a, 0.0, 1.0);
+    if (coverage <= 0.0) return;
+  }
 
   vec3 n = gs_normal;
   float len = length(n);
@@ -183,9 +199,10 @@ void main() {
   int flags = voxel.modes.z;
   vec3 albedo = vec3(0.0), radiance = vec3(0.0);
   if ((flags & VCT_GI_RADIANCE) != 0) {
-    GpuMaterial m = materials.items[material_index];
     albedo = m.kd.rgb;
-    if (m.textures.x != 0) albedo *= texture(base_color_tex, gs_uv).rgb;
+    if (m.textures.x != 0) albedo *= textureGrad(base_color_tex, uv, uv_dx, uv_dy).rgb;
+    // a metallic texel's diffuse albedo is base (1 - metallic), as in the deferred pass
+    if ((m.textures.w & VCT_PARAM_METALLIC) != 0) albedo *= 1.0 - clamp(params.g, 0.0, 1.0);
     albedo = clamp(albedo, 0.0, 1.0);
     vec3 p = voxel.origin_voxel.xyz + gs_grid * voxel.origin_voxel.w;
     radiance = side_radiance(p, n, albedo, m);

@@ -196,7 +196,8 @@ PYBIND11_MODULE(vct_native, m) {
       .def(py::init([](py::object kd, py::object ks, float ns, float f0, py::object emission,
                        py::object base_color_texture, bool base_color_srgb,
                        py::object specular_texture, py::object normal_texture,
-                       float normal_strength) {
+                       float normal_strength, py::object params_texture, int params_channels,
+                       float alpha, float alpha_threshold, py::object uv_transform) {
              Material mat;
              mat.kd = to_vec3(kd, "kd");
              mat.ks = to_vec3(ks, "ks");
@@ -212,18 +213,50 @@ PYBIND11_MODULE(vct_native, m) {
              mat.specular = to_texture(specular_texture, false, "specular_texture");
              mat.normal_map = to_texture(normal_texture, false, "normal_texture");
              mat.normal_strength = normal_strength;
+             if (!std::isfinite(alpha) || !std::isfinite(alpha_threshold))
+               throw py::value_error("Material: alpha and alpha_threshold must be finite");
+             if (params_channels < 0 || params_channels > 7)
+               throw py::value_error("Material: params_channels must be a combination of "
+                                     "PARAM_ROUGHNESS, PARAM_METALLIC and PARAM_ALPHA (0..7)");
+             mat.params = to_texture(params_texture, false, "params_texture");
+             mat.params_channels = mat.params.empty() ? 0 : params_channels;
+             if (!mat.params.empty() && params_channels == 0)
+               throw py::value_error("Material: params_texture given without params_channels");
+             mat.alpha = alpha;
+             mat.alpha_threshold = alpha_threshold;
+             if (!uv_transform.is_none()) {
+               auto rows = uv_transform.cast<std::vector<std::vector<float>>>();
+               if (rows.size() != 2 || rows[0].size() != 3 || rows[1].size() != 3)
+                 throw py::value_error("Material: uv_transform must be ((a, b, tx), (c, d, ty))");
+               for (const auto& row : rows)
+                 for (float v : row)
+                   if (!std::isfinite(v)) throw py::value_error("Material: uv_transform must be finite");
+               mat.uv_u = glm::vec3(rows[0][0], rows[0][1], rows[0][2]);
+               mat.uv_v = glm::vec3(rows[1][0], rows[1][1], rows[1][2]);
+             }
              return mat;
            }),
            py::arg("kd") = py::make_tuple(0.8, 0.8, 0.8), py::arg("ks") = py::make_tuple(1, 1, 1),
            py::arg("ns") = 32.0f, py::arg("f0") = 0.04f,
            py::arg("emission") = py::make_tuple(0, 0, 0), py::arg("base_color_texture") = py::none(),
            py::arg("base_color_srgb") = false, py::arg("specular_texture") = py::none(),
-           py::arg("normal_texture") = py::none(), py::arg("normal_strength") = 1.0f)
+           py::arg("normal_texture") = py::none(), py::arg("normal_strength") = 1.0f,
+           py::arg("params_texture") = py::none(), py::arg("params_channels") = 0,
+           py::arg("alpha") = 1.0f, py::arg("alpha_threshold") = -1.0f, py::arg("uv_transform") = py::none())
       .def_property_readonly("kd", [](const Material& s) { return from_vec3(s.kd); })
       .def_property_readonly("ks", [](const Material& s) { return from_vec3(s.ks); })
       .def_readonly("ns", &Material::ns)
       .def_readonly("f0", &Material::f0)
-      .def_property_readonly("emission", [](const Material& s) { return from_vec3(s.emission); });
+      .def_property_readonly("emission", [](const Material& s) { return from_vec3(s.emission); })
+      .def_readonly("params_channels", &Material::params_channels)
+      .def_readonly("alpha", &Material::alpha)
+      .def_readonly("alpha_threshold", &Material::alpha_threshold)
+      .def_property_readonly("uv_transform", [](const Material& s) {
+        return py::make_tuple(py::make_tuple(s.uv_u.x, s.uv_u.y, s.uv_u.z), py::make_tuple(s.uv_v.x, s.uv_v.y, s.uv_v.z));
+      });
+  m.attr("PARAM_ROUGHNESS") = Material::kParamRoughness;
+  m.attr("PARAM_METALLIC") = Material::kParamMetallic;
+  m.attr("PARAM_ALPHA") = Material::kParamAlpha;
 
   py::class_<Light>(m, "Light")
       .def(py::init([](py::object position, py::object direction, py::object intensity, float fov,

@@ -22,8 +22,9 @@ void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const Sh
   glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_MATERIAL, g.material.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_DEPTH, g.depth.get());
+  glBindTextureUnit(VCT_TEX_GBUFFER_PARAMS, g.params.get());
   for (GLuint unit : {VCT_TEX_GBUFFER_ALBEDO, VCT_TEX_GBUFFER_NORMAL, VCT_TEX_GBUFFER_MATERIAL,
-                      VCT_TEX_GBUFFER_DEPTH})
+                      VCT_TEX_GBUFFER_DEPTH, VCT_TEX_GBUFFER_PARAMS})
     glBindSampler(unit, point_sampler_.get());
   shadows.bind_for_sampling();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());

@@ -19,17 +19,19 @@ void GBuffer::resize(int w, int h) {
   albedo = make(GL_SRGB8_ALPHA8);
   normal = make(GL_RG16_SNORM);
   material = make(GL_R16UI);
+  params = make(GL_RG8);  // roughness, metallic of textured materials
   depth = make(GL_DEPTH_COMPONENT32F);
   fbo = make_framebuffer();
   glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT0, albedo.get(), 0);
   glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT1, normal.get(), 0);
   glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT2, material.get(), 0);
+  glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT3, params.get(), 0);
   glNamedFramebufferTexture(fbo.get(), GL_DEPTH_ATTACHMENT, depth.get(), 0);
-  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-  glNamedFramebufferDrawBuffers(fbo.get(), 3, bufs);
+  const GLenum bufs[] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2, GL_COLOR_ATTACHMENT3};
+  glNamedFramebufferDrawBuffers(fbo.get(), 4, bufs);
   if (glCheckNamedFramebufferStatus(fbo.get(), GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
     throw std::runtime_error("G-buffer framebuffer incomplete");
-  bytes = static_cast<size_t>(w) * h * (4 + 4 + 2 + 4);
+  bytes = static_cast<size_t>(w) * h * (4 + 4 + 2 + 2 + 4);
   ++generation;
   check_gl("G-buffer allocation");
 }
@@ -55,6 +57,7 @@ bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key
   glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 0, zero);
   glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 1, zero);
   glClearNamedFramebufferuiv(g.fbo.get(), GL_COLOR, 2, zero_u);
+  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 3, zero);
   const float far_depth = 0.0f;  // reversed Z
   glClearNamedFramebufferfv(g.fbo.get(), GL_DEPTH, 0, &far_depth);
   glEnable(GL_DEPTH_TEST);

@@ -16,6 +16,18 @@ struct Vertex {
   float uv[2];
 };
 
+// 8x anisotropic filtering, but none on Mesa's llvmpipe: its anisotropic filter misfilters
+// magnified textures (a texture of two flat halves seen at 8 pixels per texel came out up to 0.6
+// off along the diagonal of the quad it was on and banded near the halves' seam; with none, the
+// exact bilinear values: tests/module/test_textured_inputs.py).
+float max_anisotropy() {
+  static const float value = [] {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    return renderer != nullptr && std::strstr(renderer, "llvmpipe") != nullptr ? 1.0f : 8.0f;
+  }();
+  return value;
+}
+
 // Uploads a texture with a full mip chain (glGenerateTextureMipmap); 8-bit sources as RGBA8, or
 // sRGB8_A8 when sRGB-encoded so that the sampler decodes them; float ones to RGBA16F (clamped to
 // its range).
@@ -49,7 +61,7 @@ GlTexture upload_texture(const Texture& t, size_t* bytes) {
   glTextureParameteri(tex.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_S, GL_REPEAT);
   glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_T, GL_REPEAT);
-  glTextureParameterf(tex.get(), GL_TEXTURE_MAX_ANISOTROPY, 8.0f);
+  glTextureParameterf(tex.get(), GL_TEXTURE_MAX_ANISOTROPY, max_anisotropy());
   return tex;
 }
 
@@ -58,8 +70,11 @@ interop::GpuMaterial to_gpu(const Material& m) {
   g.kd = glm::vec4(glm::clamp(m.kd, 0.0f, 1.0f), 0.0f);
   g.ks_ns = glm::vec4(glm::clamp(m.ks, 0.0f, 1.0f), std::clamp(m.ns, 1.0f, 1.0e5f));
   g.emission_f0 = glm::vec4(glm::clamp(m.emission, 0.0f, 65504.0f), std::clamp(m.f0, 0.0f, 1.0f));
-  g.textures = glm::ivec4(!m.base_color.empty(), !m.specular.empty(), !m.normal_map.empty(), 0);
+  const int params = m.params.empty() ? 0 : (m.params_channels & 7);
+  g.textures = glm::ivec4(!m.base_color.empty(), !m.specular.empty(), !m.normal_map.empty(), params);
   g.normal_strength = glm::vec4(m.normal_strength, 0.0f, 0.0f, 0.0f);
+  g.uv_u = glm::vec4(m.uv_u, std::clamp(m.alpha, 0.0f, 1.0f));
+  g.uv_v = glm::vec4(m.uv_v, m.alpha_threshold >= 0.0f ? std::min(m.alpha_threshold, 1.0f) : -1.0f);
   return g;
 }
 
@@ -151,6 +166,7 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
     if (!m.base_color.empty()) t.base_color = upload_texture(m.base_color, &texture_bytes);
     if (!m.specular.empty()) t.specular = upload_texture(m.specular, &texture_bytes);
     if (!m.normal_map.empty()) t.normal_map = upload_texture(m.normal_map, &texture_bytes);
+    if (!m.params.empty() && (m.params_channels & 7) != 0) t.params = upload_texture(m.params, &texture_bytes);
     textures.push_back(std::move(t));
   }
   upload_buffer(material_buffer, material_capacity, materials.data(),
@@ -358,6 +374,7 @@ void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, boo
       glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
       glBindTextureUnit(VCT_TEX_SPECULAR, t.specular.get());
       glBindTextureUnit(VCT_TEX_NORMAL_MAP, t.normal_map.get());
+      glBindTextureUnit(VCT_TEX_PARAMS, t.params.get());
     }
     if (material_uniform >= 0) glUniform1ui(material_uniform, d.material);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,

@@ -22,7 +22,7 @@ struct GpuScene {
     uint32_t index_count = 0;
   };
   struct MaterialTextures {
-    GlTexture base_color, specular, normal_map;
+    GlTexture base_color, specular, normal_map, params;
   };
   GlVertexArray vao;
   GlBuffer vertices, indices;
@@ -129,7 +129,7 @@ class ShadowPass {
 };
 
 struct GBuffer {
-  GlTexture albedo, normal, material, depth;
+  GlTexture albedo, normal, material, params, depth;
   GlFramebuffer fbo;
   int width = 0, height = 0;
   size_t bytes = 0;

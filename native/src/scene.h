@@ -29,6 +29,19 @@ struct Material {
   Texture specular;
   Texture normal_map;
   float normal_strength = 1.0f;
+  // Per-texel roughness, metallic and alpha (docs/mapping.md "Textured inputs"): R roughness
+  // (replaces ns: Phong exponent of that roughness), G metallic (kd is then the base colour and ks
+  // the dielectric specular colour, mixed per texel; f0 the dielectric F0), A alpha (times
+  // `alpha`). `params_channels` tells which channels the texture holds (kParam* bits).
+  Texture params;
+  int params_channels = 0;
+  float alpha = 1.0f;             // constant alpha (times the texture's A where it holds alpha)
+  float alpha_threshold = -1.0f;  // < 0: opaque; else what has alpha below it is cut out
+  // UV transform of every texture of the material (Mapping node): uv' = (dot(uv_u, (u, v, 1)),
+  // dot(uv_v, (u, v, 1))).
+  glm::vec3 uv_u{1.0f, 0.0f, 0.0f};
+  glm::vec3 uv_v{0.0f, 1.0f, 0.0f};
+  static constexpr int kParamRoughness = 1, kParamMetallic = 2, kParamAlpha = 4;
 };
 
 struct Mesh {

@@ -9,9 +9,12 @@
 
 namespace vct {
 namespace {
-// 04: the world's environment image after the lights. 03: textures hold bytes or floats (a
-// format byte before the texels); 02 (floats only) and 03 still read.
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
+// 05: each material's params texture (roughness, metallic, alpha), its channels, alpha,
+// alpha threshold and UV transform after its normal map. 04: the world's environment image after
+// the lights. 03: textures hold bytes or floats (a format byte before the texels); 02 (floats
+// only), 03 and 04 still read.
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '5'};
+constexpr char kMagic04[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
 constexpr char kMagic03[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
 constexpr char kMagic02[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
 // Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
@@ -77,7 +80,7 @@ struct Reader {
     if (!in) throw std::runtime_error(path + ": truncated scene file");
     remaining -= std::min<uint64_t>(remaining, n * sizeof(T));
   }
-  int version = 4;
+  int version = 5;
   void texture(Texture& t) {
     t.width = pod<int>();
     t.height = pod<int>();
@@ -114,6 +117,12 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
     w.texture(m.base_color);
     w.texture(m.specular);
     w.texture(m.normal_map);
+    w.texture(m.params);
+    w.pod(m.params_channels);
+    w.pod(m.alpha);
+    w.pod(m.alpha_threshold);
+    w.pod(m.uv_u);
+    w.pod(m.uv_v);
   }
   w.pod<uint64_t>(s.meshes.size());
   for (const Mesh& m : s.meshes) {
@@ -151,6 +160,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.version = 2;
   else if (r.in && std::memcmp(magic, kMagic03, sizeof(magic)) == 0)
     r.version = 3;
+  else if (r.in && std::memcmp(magic, kMagic04, sizeof(magic)) == 0)
+    r.version = 4;
   else if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
   if (r.pod<uint32_t>() != kLayout)
@@ -179,6 +190,18 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.texture(m.base_color);
     r.texture(m.specular);
     r.texture(m.normal_map);
+    if (r.version >= 5) {
+      r.texture(m.params);
+      m.params_channels = r.pod<int>();
+      m.alpha = r.pod<float>();
+      m.alpha_threshold = r.pod<float>();
+      m.uv_u = r.pod<glm::vec3>();
+      m.uv_v = r.pod<glm::vec3>();
+      const float f[8] = {m.alpha, m.alpha_threshold, m.uv_u.x, m.uv_u.y, m.uv_u.z, m.uv_v.x, m.uv_v.y, m.uv_v.z};
+      if (m.params_channels < 0 || m.params_channels > 7 ||
+          !std::all_of(f, f + 8, [](float v) { return std::isfinite(v); }))
+        throw std::runtime_error(path + ": corrupt material");
+    }
   }
   s.meshes.resize(r.count(5 * 8));  // five array counts
   for (Mesh& m : s.meshes) {

@@ -121,7 +121,7 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
       u.clip_plane = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
     }
     glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
-    scene.draw_all(false, -1);
+    scene.draw_all(true, 0);  // (alpha-tested materials sample their params texture)
   }
   glDisable(GL_CLIP_DISTANCE0);
   check_gl("shadow pass");
