@@ -78,6 +78,30 @@ def f0_per_specular(ior=1.5, version=None):
     return 0.08
 
 
+# --- alpha ---------------------------------------------------------------------------------------
+# Cycles honours alpha whatever the blend mode (stochastic transparency); VCT alpha-tests it
+# (docs/mapping.md, "Alpha"). Up to 4.1 a material's Blend Mode (blend_method) 'CLIP' has its own
+# threshold (alpha_threshold), the others are approximated by a test at 0.5. EEVEE Next (4.2)
+# replaced the blend modes by the Render Method ('DITHERED', 'BLENDED'; blend_method is kept but
+# deprecated): both approximated at 0.5.
+
+_BLEND_NAMES = {'OPAQUE': 'Blend Mode Opaque', 'HASHED': 'Blend Mode Alpha Hashed',
+                'BLEND': 'Blend Mode Alpha Blend'}
+_RENDER_METHOD_NAMES = {'DITHERED': 'Render Method Dithered', 'BLENDED': 'Render Method Blended'}
+
+
+def alpha_mode(material, version=None):
+    """(alpha-test threshold, None if the test is what Blender does, else the name of the mode
+    it approximates) for a material with alpha below 1."""
+    if _v(version) >= (4, 2, 0):
+        method = getattr(material, 'surface_render_method', 'DITHERED')
+        return 0.5, _RENDER_METHOD_NAMES.get(method, str(method))
+    method = getattr(material, 'blend_method', 'OPAQUE')
+    if method == 'CLIP':
+        return min(max(float(material.alpha_threshold), 0.0), 1.0), None
+    return 0.5, _BLEND_NAMES.get(method, str(method))
+
+
 # --- node trees ----------------------------------------------------------------------------------
 
 def uses_nodes(idblock, version=None):

@@ -136,7 +136,8 @@ class ViewportSync:
                 local = None
                 if tmp is not None:
                     try:
-                        local = mesh_export.local_mesh(tmp)
+                        layer, _others = materials.uv_layer(materials.slot_lut(obj))
+                        local = mesh_export.local_mesh(tmp, layer)
                     finally:
                         obj.to_mesh_clear()
                 self.local_meshes[key] = local

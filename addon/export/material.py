@@ -3,7 +3,9 @@
 Supported surface shaders (linked to the material output's Surface socket, reroutes followed):
 Principled BSDF, Diffuse BSDF, Emission. Materials without nodes use their viewport colours.
 Any other shader falls back to ``DEFAULT_MATERIAL``; parts of a supported shader that VCT cannot
-reproduce (a texture on Roughness, a Bump node, ...) are ignored. Both are reported back as
+reproduce (a Math node on Roughness, a Bump node, ...) are ignored. Roughness, Metallic, Specular
+and Alpha may come from Image Textures (their Color, Alpha or a Separate RGB/XYZ/Color channel),
+through a Mapping and a UV Map node (docs/mapping.md, "Textured inputs"). Both are reported back as
 issues so that the engine warns once per render.
 """
 
@@ -50,9 +52,20 @@ class MaterialDesc:
     specular_texture: np.ndarray = None
     normal_texture: np.ndarray = None
     normal_strength: float = 1.0
+    # uint8 [H, W, 4]: R roughness, G metallic, A alpha, the channels in params_channels
+    # (PARAM_*). With a metallic texture kd is the base colour, ks the dielectric specular colour
+    # and f0 the dielectric F0: the renderer mixes them per texel.
+    params_texture: np.ndarray = None
+    params_channels: int = 0
+    alpha: float = 1.0
+    alpha_threshold: float = -1.0     # < 0: opaque; else alpha below it is cut out
+    uv_transform: tuple = None        # ((a, b, tx), (c, d, ty)): every texture's Mapping
+    uv_layer: str = None              # the UV Map node's layer (None: the active one); not native
+
+    NOT_NATIVE = ("uv_layer",)
 
     def kwargs(self):
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in self.NOT_NATIVE}
 
     def to_native(self, vn):
         return vn.Material(**self.kwargs())
@@ -276,6 +289,81 @@ class TextureCache:
         return self._pixels[key]
 
 
+# --- textured scalar inputs (docs/mapping.md, "Textured inputs") --------------------------------
+
+PARAM_ROUGHNESS, PARAM_METALLIC, PARAM_ALPHA = 1, 2, 4
+
+# Colour -> float socket conversion (Cycles' linear_rgb_to_gray, the scene-linear luminance of
+# Blender's OpenColorIO configuration: Rec.709).
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722], dtype=np.float32)
+
+_CHANNEL_INDEX = {'R': 0, 'G': 1, 'B': 2, 'A': 3, 'Red': 0, 'Green': 1, 'Blue': 2,
+                  'X': 0, 'Y': 1, 'Z': 2}
+
+
+def channel_values(pixels, channel):
+    """float32 [H, W] of one channel of image pixels ([H, W, 4] uint8 or float): 'R', 'G', 'B',
+    'A' or 'L' (the luminance: what a Color output gives a float socket)."""
+    px = pixels.astype(np.float32) / np.float32(255.0) if pixels.dtype == np.uint8 else pixels
+    if channel == 'L':
+        return px[..., :3] @ LUMINANCE
+    return np.ascontiguousarray(px[..., _CHANNEL_INDEX[channel]])
+
+
+def _resample_nearest(values, height, width):
+    h, w = values.shape
+    if (h, w) == (height, width):
+        return values
+    rows = (np.arange(height) * h) // height
+    cols = (np.arange(width) * w) // width
+    return values[rows][:, cols]
+
+
+def pack_channels(sources):
+    """uint8 [H, W, 4] of {channel index: float [h, w] values in 0..1}, each resampled (nearest)
+    to the largest size; missing colour channels 0, missing alpha 1."""
+    height = max(v.shape[0] for v in sources.values())
+    width = max(v.shape[1] for v in sources.values())
+    out = np.zeros((height, width, 4), dtype=np.uint8)
+    out[..., 3] = 255
+    for index, values in sources.items():
+        out[..., index] = _to_bytes(np.clip(_resample_nearest(values, height, width), 0.0, 1.0))
+    return out
+
+
+def _euler_xyz(rx, ry, rz):
+    """Blender's XYZ Euler rotation matrix (Rz Ry Rx)."""
+    cx, sx, cy, sy, cz, sz = (math.cos(rx), math.sin(rx), math.cos(ry), math.sin(ry),
+                              math.cos(rz), math.sin(rz))
+    x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return z @ y @ x
+
+
+IDENTITY_UV = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+
+
+def mapping_uv_transform(vector_type, location, rotation, scale):
+    """The Mapping node as a 2D affine map of UV coordinates (u, v, 0): ((a, b, tx), (c, d, ty)),
+    or None for the Normal type (not affine). Blender: Point R (S v) + L; Texture
+    R^T (v - L) / S (0 where S is 0); Vector R (S v)."""
+    r = _euler_xyz(*(float(c) for c in rotation))
+    s = np.array([float(c) for c in scale])
+    loc = np.array([float(c) for c in location])
+    if vector_type == 'POINT':
+        m, t = r @ np.diag(s), loc
+    elif vector_type == 'VECTOR':
+        m, t = r @ np.diag(s), np.zeros(3)
+    elif vector_type == 'TEXTURE':
+        inv_s = np.where(s != 0.0, 1.0 / np.where(s != 0.0, s, 1.0), 0.0)
+        m = np.diag(inv_s) @ r.T
+        t = -(m @ loc)
+    else:
+        return None
+    return ((float(m[0, 0]), float(m[0, 1]), float(t[0])), (float(m[1, 0]), float(m[1, 1]), float(t[1])))
+
+
 # --- node graph helpers -------------------------------------------------------------------------
 
 def _linked_from(socket):
@@ -300,6 +388,44 @@ class _Inputs:
     def __init__(self, textures, problems):
         self.textures = textures
         self.problems = problems
+        self.material = None
+        self.coords = []   # (uv transform, uv layer or None, label) of every texture used
+
+    def texture_coords(self, node, label):
+        """Records the UV transform and UV layer of Image Texture ``node``: its Vector input
+        unlinked (the active UV map), from a UV Map node or a Texture Coordinate's UV, possibly
+        through a Mapping node; what is not expressible is reported (plain UVs used)."""
+        transform, layer = IDENTITY_UV, None
+        if getattr(node, 'projection', 'FLAT') != 'FLAT':
+            self.problems.append("%s: Image Texture projection %s not supported: flat" %
+                                 (label, node.projection.title()))
+        vector = node.inputs.get('Vector')
+        src, out = _linked_from(vector) if vector is not None else (None, None)
+        if src is not None and src.type == 'MAPPING':
+            mapping = src
+            linked = [n for n in ('Location', 'Rotation', 'Scale')
+                      if n in mapping.inputs and mapping.inputs[n].is_linked]
+            affine = None
+            if linked:
+                self.problems.append("Mapping: linked %s not supported: ignored" % ", ".join(linked))
+            else:
+                affine = mapping_uv_transform(
+                    mapping.vector_type, mapping.inputs['Location'].default_value if 'Location' in mapping.inputs else (0, 0, 0),
+                    mapping.inputs['Rotation'].default_value, mapping.inputs['Scale'].default_value)
+                if affine is None:
+                    self.problems.append("Mapping: type %s not supported: ignored" %
+                                         mapping.vector_type.title())
+            transform = affine or IDENTITY_UV
+            src, out = _linked_from(mapping.inputs['Vector'])
+            if src is None:
+                self.problems.append("Mapping: unlinked Vector not supported: UV used")
+        if src is not None:
+            if src.type == 'UVMAP':
+                layer = src.uv_map or None
+            elif not (src.type == 'TEX_COORD' and out.name == 'UV'):
+                self.problems.append("%s: '%s' texture coordinates not supported: UV used" %
+                                     (label, src.bl_label if out is None else "%s %s" % (src.bl_label, out.name)))
+        self.coords.append((transform, layer, label))
 
     def image(self, socket, keep_srgb=False):
         """(pixels, srgb) of an Image Texture whose Color output feeds ``socket``, else
@@ -307,13 +433,67 @@ class _Inputs:
         node, out = _linked_from(socket)
         if node is None or node.type != 'TEX_IMAGE' or out.name != 'Color':
             return None, False
+        return self.node_image(node, socket.name, keep_srgb)
+
+    def node_image(self, node, label, keep_srgb=False):
+        """(pixels, srgb) of Image Texture ``node`` (its coordinates recorded), or (None, False)."""
         if node.image is None:
-            self.problems.append("%s: Image Texture without an image" % socket.name)
+            self.problems.append("%s: Image Texture without an image" % label)
             return None, False
         pixels, srgb = self.textures.pixels(node.image, keep_srgb)
         if pixels is None:
-            self.problems.append("%s: image '%s' has no pixels" % (socket.name, node.image.name))
+            self.problems.append("%s: image '%s' has no pixels" % (label, node.image.name))
+            return None, False
+        self.texture_coords(node, label)
         return pixels, srgb
+
+    def scalar(self, socket):
+        """(constant, float [H, W] texture values or None) of a float input: a constant, a Value
+        node, an Image Texture's Color (luminance) or Alpha, or one channel of an Image Texture
+        through Separate RGB / Separate XYZ / Separate Color (RGB mode). Anything else is
+        reported and the socket's own value used."""
+        default = float(socket.default_value)
+        if not socket.is_linked:
+            return default, None
+        node, out = _linked_from(socket)
+        if node is None:
+            return default, None
+        if node.type == 'VALUE':
+            return float(out.default_value), None
+        if node.type == 'TEX_IMAGE':
+            pixels, _srgb = self.node_image(node, socket.name)
+            if pixels is None:
+                return default, None
+            return default, channel_values(pixels, 'A' if out.name == 'Alpha' else 'L')
+        if node.type in ('SEPRGB', 'SEPARATE_COLOR', 'SEPXYZ'):
+            if node.type == 'SEPARATE_COLOR' and getattr(node, 'mode', 'RGB') != 'RGB':
+                self.problems.append("%s: Separate Color in %s mode not supported: ignored" %
+                                     (socket.name, node.mode))
+                return default, None
+            index = _CHANNEL_INDEX.get(out.name)
+            src, src_out = _linked_from(node.inputs[0])
+            if src is None and index is not None:
+                return float(node.inputs[0].default_value[index]), None
+            if src is not None and src.type == 'TEX_IMAGE' and src_out.name == 'Color' and index is not None:
+                pixels, _srgb = self.node_image(src, socket.name)
+                if pixels is None:
+                    return default, None
+                return default, channel_values(pixels, 'RGB'[index])
+            self.problems.append("%s: '%s' node ignored" % (socket.name, (src or node).bl_label))
+            return default, None
+        self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
+        return default, None
+
+    def shared_coords(self):
+        """(uv_transform or None, uv layer or None) shared by the material's textures; the
+        first texture's where they differ (reported)."""
+        if not self.coords:
+            return None, None
+        transform, layer, label = self.coords[0]
+        if any((t, l) != (transform, layer) for t, l, _ in self.coords[1:]):
+            self.problems.append("textures with different Mappings or UV Maps not supported: "
+                                 "all use those of %s" % label)
+        return (None if transform == IDENTITY_UV else transform), layer
 
     def color(self, socket, keep_srgb=False):
         """(rgb, texture or None, srgb). With a texture, rgb is white: the texture is the colour."""
@@ -371,9 +551,9 @@ class _Inputs:
 def principled(node, inputs):
     sock = compat.principled_socket
     base, base_tex, base_srgb = inputs.color(node.inputs['Base Color'], keep_srgb=True)
-    metallic, _ = inputs.value(node.inputs['Metallic'])
-    specular, spec_tex = inputs.value(node.inputs[sock('specular')], texture_ok=True)
-    roughness, _ = inputs.value(node.inputs['Roughness'])
+    metallic, metallic_tex = inputs.scalar(node.inputs['Metallic'])
+    specular, spec_values = inputs.scalar(node.inputs[sock('specular')])
+    roughness, rough_tex = inputs.scalar(node.inputs['Roughness'])
     emission, _, _ = inputs.color(node.inputs[sock('emission')])
     strength, _ = inputs.value(node.inputs['Emission Strength'])
     normal_tex, normal_strength = inputs.normal_map(node.inputs['Normal'])
@@ -386,32 +566,67 @@ def principled(node, inputs):
         socket = node.inputs.get(socket_name)
         if socket is not None and (socket.is_linked or float(socket.default_value) != 0.0):
             inputs.problems.append("%s not supported: %s" % (label, consequence))
-    alpha = node.inputs.get('Alpha')   # same name in 3.x and 4.x
-    if alpha is not None and (alpha.is_linked or float(alpha.default_value) < 1.0):
-        inputs.problems.append("Alpha not supported: renders opaque")
+    alpha_socket = node.inputs.get('Alpha')   # same name in 3.x and 4.x
+    alpha, alpha_tex = (1.0, None) if alpha_socket is None else inputs.scalar(alpha_socket)
+    alpha = min(max(alpha, 0.0), 1.0) if math.isfinite(alpha) else 1.0
 
     metallic = min(max(metallic, 0.0), 1.0)
     specular = max(specular, 0.0)
+    spec_tex = None
+    if spec_values is not None:
+        # the texture scales ks (its R), so F0 is that of Specular = 1
+        spec_tex = pack_channels({0: spec_values})
+        specular = 1.0
+    f0_dielectric = compat.f0_per_specular(ior) * specular
+    channels, sources = 0, {}
+    if rough_tex is not None:
+        channels, sources[0] = channels | PARAM_ROUGHNESS, rough_tex
+    if metallic_tex is not None:
+        channels, sources[1] = channels | PARAM_METALLIC, metallic_tex
+    threshold = -1.0
+    if alpha_tex is not None or alpha < 1.0:
+        threshold, approximated = compat.alpha_mode(inputs.material)
+        values = alpha_tex if alpha_tex is not None else np.float32(alpha)
+        fractional = bool(np.any((values > 1.0 / 255.0) & (values < 254.0 / 255.0)))
+        if approximated and fractional:
+            inputs.problems.append("Alpha: %s approximated: alpha-tested at %.2f" % (approximated, threshold))
+        if alpha_tex is not None:
+            channels, sources[3] = channels | PARAM_ALPHA, alpha_tex
+    uv_transform, uv_layer = inputs.shared_coords()
+    if metallic_tex is not None:
+        # per texel: kd = base (1 - m), ks = mix(ks, base, m), f0 = mix(f0, 1, m) (renderer)
+        kd, ks, f0 = base, tint, f0_dielectric
+    else:
+        kd = tuple(c * (1.0 - metallic) for c in base)
+        ks = _mix(tint, base, metallic)
+        f0 = f0_dielectric * (1.0 - metallic) + metallic
     return MaterialDesc(
-        kd=tuple(c * (1.0 - metallic) for c in base),
-        ks=_mix(tint, base, metallic),
+        kd=kd,
+        ks=ks,
         ns=phong_exponent(roughness),
-        # With a Specular texture the texture's R scales ks, so F0 is that of Specular = 1.
-        f0=compat.f0_per_specular(ior) * specular * (1.0 - metallic) + metallic,
+        f0=f0,
         emission=_clamp_radiance(tuple(c * strength for c in emission)),
         base_color_texture=base_tex,
         base_color_srgb=base_srgb,
         specular_texture=spec_tex,
         normal_texture=normal_tex,
         normal_strength=float(normal_strength),
+        params_texture=pack_channels(sources) if sources else None,
+        params_channels=channels,
+        alpha=alpha,
+        alpha_threshold=threshold,
+        uv_transform=uv_transform,
+        uv_layer=uv_layer,
     )
 
 
 def diffuse(node, inputs):
     color, tex, srgb = inputs.color(node.inputs['Color'], keep_srgb=True)
     normal_tex, normal_strength = inputs.normal_map(node.inputs['Normal'])
+    uv_transform, uv_layer = inputs.shared_coords()
     return MaterialDesc(kd=color, ks=(0.0, 0.0, 0.0), ns=1.0, f0=0.0, base_color_texture=tex,
-                        base_color_srgb=srgb, normal_texture=normal_tex, normal_strength=float(normal_strength))
+                        base_color_srgb=srgb, normal_texture=normal_tex, normal_strength=float(normal_strength),
+                        uv_transform=uv_transform, uv_layer=uv_layer)
 
 
 def emission(node, inputs):
@@ -475,7 +690,9 @@ def export_material(material, textures=None):
     if shader is None:
         problems.append("'%s' shader not supported: default grey" % node.bl_label)
         return DEFAULT_MATERIAL, problems
-    return shader(node, _Inputs(textures, problems)), problems
+    inputs = _Inputs(textures, problems)
+    inputs.material = material
+    return shader(node, inputs), problems
 
 
 class MaterialTable:
@@ -504,6 +721,16 @@ class MaterialTable:
             self.descs.append(desc)
             self.names.append(material.name)
         return self._index[key]
+
+    def uv_layer(self, lut):
+        """The UV layer named by the materials of scene indices ``lut`` (a UV Map node), or None
+        (the active one); (name, other names) where they name several."""
+        names = []
+        for i in lut:
+            name = self.descs[i].uv_layer if 0 <= i < len(self.descs) else None
+            if name and name not in names:
+                names.append(name)
+        return (names[0] if names else None), names[1:]
 
     def slot_lut(self, obj):
         """Scene material index of each of ``obj``'s material slots (an object without slots

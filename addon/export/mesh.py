@@ -41,8 +41,9 @@ class LocalMesh:
     material_index: np.ndarray   # int32   [T], Blender material slot of each triangle
 
 
-def local_mesh(mesh):
+def local_mesh(mesh, uv_layer=None):
     """Triangulated arrays of a ``bpy.types.Mesh`` (object space), or None if it has no faces.
+    UVs of the layer named ``uv_layer`` (the materials' UV Map node), else of the active one.
 
     Calls ``calc_loop_triangles`` (and on 3.x ``calc_normals_split``) on ``mesh``: pass a temporary mesh
     (``Object.to_mesh()``), never user data.
@@ -63,7 +64,7 @@ def local_mesh(mesh):
 
     normals = compat.corner_normals(mesh)  # honours flat/smooth, sharp edges, custom normals
 
-    uv_layer = mesh.uv_layers.active
+    uv_layer = (mesh.uv_layers.get(uv_layer) if uv_layer else None) or mesh.uv_layers.active
     if uv_layer is not None and len(uv_layer.data) == num_loops:
         uvs = np.empty(num_loops * 2, dtype=np.float32)
         uv_layer.data.foreach_get("uv", uvs)
@@ -185,11 +186,12 @@ def _cache_key(obj):
             tuple(m.name_full if m else "" for m in slot_materials(obj)))
 
 
-def export_meshes(depsgraph, material_lut, issues, check_break=None):
+def export_meshes(depsgraph, material_lut, issues, check_break=None, uv_layer_of=None):
     """World-space ``MeshData`` of every visible geometry instance in ``depsgraph``.
 
-    ``material_lut(obj) -> list[int]`` maps the object's slots to scene material indices.
-    Problems (non-finite vertices) are recorded in ``issues``.
+    ``material_lut(obj) -> list[int]`` maps the object's slots to scene material indices;
+    ``uv_layer_of(lut) -> (name or None, [other names])`` the UV layer their UV Map nodes name.
+    Problems (non-finite vertices, UV layers) are recorded in ``issues``.
     """
     meshes = []
     cache = {}
@@ -204,14 +206,26 @@ def export_meshes(depsgraph, material_lut, issues, check_break=None):
                 mesh = obj.to_mesh()
             except RuntimeError:
                 mesh = None
+            lut = []
             if mesh is None:
                 local = None
             else:
                 try:
-                    local = local_mesh(mesh)
+                    layer = None
+                    if len(mesh.polygons):
+                        lut = material_lut(obj)
+                        if uv_layer_of is not None:
+                            layer, others = uv_layer_of(lut)
+                            if others:
+                                issues.add("uv", obj.name, "materials name UV Maps %s: '%s' used"
+                                           % (", ".join("'%s'" % n for n in [layer] + others), layer))
+                            if layer and mesh.uv_layers.get(layer) is None:
+                                issues.add("uv", obj.name, "no UV Map '%s': the active one used" % layer)
+                    local = local_mesh(mesh, layer)
                 finally:
                     obj.to_mesh_clear()
-            lut = material_lut(obj) if local is not None else []
+            if local is None:
+                lut = []
             if key is not None:
                 cache[key] = (local, lut)
         if local is None:

@@ -24,6 +24,7 @@ class Issues:
         "feature": "Not supported, rendered without",
         "emittance": "Emittance LDR clips radiance above 1",
         "texture": "Textures downscaled to Max Texture Size",
+        "uv": "UV Maps",
     }
 
     def __init__(self):
@@ -92,7 +93,8 @@ def export_scene(depsgraph, check_break=None):
     width, height = camera_export.resolution(scene.render)
 
     materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
-    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
+    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break,
+                                       uv_layer_of=materials.uv_layer)
     bounds = mesh_export.bounds(meshes)
     lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
     features.check_scene(depsgraph, issues)

@@ -4,7 +4,7 @@ import bpy
 import numpy as np
 import pytest
 
-from conftest import (add_cube, depsgraph, image, image_node, principled_input, principled_material,
+from conftest import (add_cube, depsgraph, image, image_node, principled_input, principled_material, rad,
                       shader_material)
 from vct.export import material as material_export
 from vct.export.material import DEFAULT_MATERIAL, export_material, phong_exponent
@@ -116,7 +116,8 @@ def test_specular_texture(empty_scene):
 
 def test_unsupported_inputs_are_reported_and_ignored(empty_scene):
     mat, node = principled_material(Roughness=0.2)
-    image_node(mat, image("rough", 2, 2, (1, 1, 1, 1)), node.inputs["Roughness"])
+    noise = mat.node_tree.nodes.new("ShaderNodeTexNoise")
+    mat.node_tree.links.new(noise.outputs["Fac"], node.inputs["Roughness"])
     bump = mat.node_tree.nodes.new("ShaderNodeBump")
     mat.node_tree.links.new(bump.outputs["Normal"], node.inputs["Normal"])
     desc, problems = export_material(mat)
@@ -272,15 +273,11 @@ def test_use_nodes_off_still_renders_the_node_tree_on_5_0(empty_scene):
     assert export_material(mat)[0].kd == pytest.approx((0.1, 0.2, 0.3))
 
 
-def test_transmission_and_alpha_are_reported_as_rendering_opaque(empty_scene):
+def test_transmission_is_reported_as_rendering_opaque(empty_scene):
     transmission = "Transmission Weight" if V2 else "Transmission"
-    mat, _ = principled_material(**{transmission: 1.0, "Alpha": 0.3})
+    mat, _ = principled_material(**{transmission: 1.0})
     _desc, problems = export_material(mat)
     assert "Transmission not supported: renders opaque" in problems, problems
-    assert "Alpha not supported: renders opaque" in problems, problems
-    mat, node = principled_material()
-    image_node(mat, image("mask", 2, 2, (1, 1, 1, 1)), node.inputs["Alpha"])
-    assert any(p.startswith("Alpha not supported") for p in export_material(mat)[1])
 
 
 def test_opaque_principled_reports_nothing(empty_scene):
@@ -434,3 +431,245 @@ def test_textured_plane_renders_the_texture_colour(empty_scene, tmp_path, vn):
     # away from the seam and the border (bilinear filtering, mip blending)
     assert image[4:28, 4:12, :3].mean(axis=(0, 1)) == pytest.approx(expected[0], abs=0.01)
     assert image[4:28, 20:28, :3].mean(axis=(0, 1)) == pytest.approx(expected[1], abs=0.01)
+
+
+# --- textured inputs (docs/mapping.md, "Textured inputs") ----------------------------------------
+
+def orm_image(name="ORM"):
+    """4 x 2 Non-Color image: R = 0.2 (occlusion, unused), G = roughness (0.4 left, 0.8 right),
+    B = metallic (1 left, 0 right), A = 1."""
+    img = bpy.data.images.new(name, 4, 2, alpha=True)
+    img.colorspace_settings.name = "Non-Color"
+    px = np.ones((2, 4, 4), np.float32)
+    px[..., 0] = 0.2
+    px[:, :2, 1], px[:, 2:, 1] = 0.4, 0.8
+    px[:, :2, 2], px[:, 2:, 2] = 1.0, 0.0
+    img.pixels.foreach_set(px.ravel())
+    return img
+
+
+def separate(mat, tex, idname):
+    tree = mat.node_tree
+    sep = tree.nodes.new(idname)
+    tree.links.new(tex.outputs["Color"], sep.inputs[0])
+    return sep
+
+
+@pytest.mark.parametrize("idname, outputs", [
+    ("ShaderNodeSeparateColor", ("Green", "Blue")),
+    ("ShaderNodeSeparateXYZ", ("Y", "Z")),
+] + ([("ShaderNodeSeparateRGB", ("G", "B"))] if bpy.app.version < (4, 0, 0) else []))
+def test_packed_orm_texture_gives_roughness_and_metallic_channels(empty_scene, idname, outputs):
+    mat, node = principled_material(**{"Base Color": (0.8, 0.5, 0.2, 1.0), "Roughness": 0.1})
+    tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = orm_image()
+    sep = separate(mat, tex, idname)
+    mat.node_tree.links.new(sep.outputs[outputs[0]], node.inputs["Roughness"])
+    mat.node_tree.links.new(sep.outputs[outputs[1]], node.inputs["Metallic"])
+    desc, problems = export_material(mat)
+    assert problems == [], problems
+    assert desc.params_channels == material_export.PARAM_ROUGHNESS | material_export.PARAM_METALLIC
+    px = desc.params_texture
+    assert px.dtype == np.uint8 and px.shape == (2, 4, 4)
+    assert px[0, 0, :2].tolist() == [102, 255] and px[0, 3, :2].tolist() == [204, 0]
+    # a metallic texture: kd is the base colour, ks the dielectric specular (mixed per texel)
+    assert desc.kd == pytest.approx((0.8, 0.5, 0.2))
+    assert desc.ks == pytest.approx((1.0, 1.0, 1.0))
+    assert desc.f0 == pytest.approx(0.04)
+
+
+def test_image_colour_on_roughness_is_its_luminance_and_alpha_its_alpha(empty_scene):
+    mat, node = principled_material()
+    img = image("mask", 2, 2, (0.5, 0.25, 1.0, 0.0), colorspace="Non-Color")
+    tex = image_node(mat, img, node.inputs["Roughness"])
+    mat.node_tree.links.new(tex.outputs["Alpha"], node.inputs["Alpha"])
+    mat.blend_method = 'CLIP'
+    mat.alpha_threshold = 0.3
+    desc, problems = export_material(mat)
+    lum = 0.2126 * 0.5 + 0.7152 * 0.25 + 0.0722 * 1.0
+    assert desc.params_texture[0, 0, 0] == round(lum * 255)
+    assert desc.params_texture[0, 0, 3] == 0
+    assert desc.params_channels == material_export.PARAM_ROUGHNESS | material_export.PARAM_ALPHA
+    if bpy.app.version < (4, 2, 0):
+        assert desc.alpha_threshold == pytest.approx(0.3) and problems == [], problems
+    else:   # EEVEE Next: no clip mode, a 0.5 test for Dithered; 0/1 alpha is exact: no warning
+        assert desc.alpha_threshold == pytest.approx(0.5) and problems == [], problems
+
+
+def test_srgb_roughness_image_is_decoded_as_blender_reads_it(empty_scene):
+    mat, node = principled_material()
+    image_node(mat, image("rough_srgb", 2, 2, (0.5, 0.5, 0.5, 1.0)), node.inputs["Roughness"])
+    desc, problems = export_material(mat)
+    assert problems == []
+    # Blender keeps byte pixels sRGB-encoded and decodes them when shading
+    assert desc.params_texture[0, 0, 0] == pytest.approx(255 * material_export.srgb_to_linear(0.5), abs=1.0)
+
+
+def test_specular_from_a_separated_channel(empty_scene):
+    mat, node = principled_material()
+    tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = orm_image()
+    sep = separate(mat, tex, "ShaderNodeSeparateColor")
+    mat.node_tree.links.new(sep.outputs["Red"], principled_input(node, "Specular"))
+    desc, problems = export_material(mat)
+    assert problems == []
+    assert desc.specular_texture[0, 0, 0] == 51   # 0.2
+    assert desc.f0 == pytest.approx(material_export.compat.f0_per_specular(1.5))
+
+
+def test_fractional_alpha_names_the_approximated_mode(empty_scene):
+    mat, node = principled_material(Alpha=0.3)
+    mat.blend_method = 'BLEND'
+    desc, problems = export_material(mat)
+    assert desc.alpha == pytest.approx(0.3) and desc.alpha_threshold == pytest.approx(0.5)
+    # (4.2+ maps the deprecated blend_method 'BLEND' onto surface_render_method 'BLENDED')
+    mode = "Blend Mode Alpha Blend" if bpy.app.version < (4, 2, 0) else "Render Method Blended"
+    assert problems == ["Alpha: %s approximated: alpha-tested at 0.50" % mode], problems
+
+
+def test_alpha_one_is_opaque_and_quiet(empty_scene):
+    mat, _ = principled_material()
+    mat.blend_method = 'CLIP'
+    desc, problems = export_material(mat)
+    assert desc.alpha_threshold < 0 and problems == []
+
+
+def test_math_node_on_alpha_is_reported(empty_scene):
+    mat, node = principled_material()
+    math_node = mat.node_tree.nodes.new("ShaderNodeMath")
+    mat.node_tree.links.new(math_node.outputs[0], node.inputs["Alpha"])
+    desc, problems = export_material(mat)
+    assert "Alpha: 'Math' node ignored" in problems, problems
+
+
+def mapped_texture(mat, to_socket, vector_type='POINT', location=(0, 0, 0), rotation=(0, 0, 0),
+                   scale=(1, 1, 1), uv_map=None):
+    tree = mat.node_tree
+    tex = image_node(mat, image("tex_%s" % to_socket.name, 2, 2, (0.5, 0.5, 0.5, 1.0)), to_socket)
+    mapping = tree.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Location"].default_value = location
+    mapping.inputs["Rotation"].default_value = rotation
+    mapping.inputs["Scale"].default_value = scale
+    mapping.vector_type = vector_type   # (4.x drops Location from the Vector and Normal types)
+    tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    if uv_map is not None:
+        uv = tree.nodes.new("ShaderNodeUVMap")
+        uv.uv_map = uv_map
+        tree.links.new(uv.outputs["UV"], mapping.inputs["Vector"])
+    else:
+        coords = tree.nodes.new("ShaderNodeTexCoord")
+        tree.links.new(coords.outputs["UV"], mapping.inputs["Vector"])
+    return tex, mapping
+
+
+def apply_uv(transform, u, v):
+    (a, b, tx), (c, d, ty) = transform
+    return a * u + b * v + tx, c * u + d * v + ty
+
+
+@pytest.mark.parametrize("vector_type, expected", [
+    # Blender's Mapping node on (u, v, 0), worked out by hand for L = (0.1, 0.2, 0.3),
+    # R = 90 deg about Z, S = (2, 4, 1): Point: R (S p) + L; Texture: R^T (p - L) / S;
+    # Vector: R (S p)
+    ('POINT', lambda u, v: (-4 * v + 0.1, 2 * u + 0.2)),
+    ('TEXTURE', lambda u, v: ((v - 0.2) / 2, -(u - 0.1) / 4)),
+    ('VECTOR', lambda u, v: (-4 * v, 2 * u)),
+])
+def test_mapping_node_is_an_affine_uv_transform(empty_scene, vector_type, expected):
+    mat, node = principled_material()
+    mapped_texture(mat, node.inputs["Base Color"], vector_type, (0.1, 0.2, 0.3), (0, 0, rad(90)), (2, 4, 1))
+    desc, problems = export_material(mat)
+    assert problems == []
+    for u, v in [(0, 0), (1, 0), (0, 1), (0.3, 0.7)]:
+        assert apply_uv(desc.uv_transform, u, v) == pytest.approx(expected(u, v), abs=1e-6)
+
+
+def test_mapping_normal_type_and_linked_inputs_are_reported(empty_scene):
+    mat, node = principled_material()
+    _tex, mapping = mapped_texture(mat, node.inputs["Base Color"], 'NORMAL')
+    desc, problems = export_material(mat)
+    assert desc.uv_transform is None and "Mapping: type Normal not supported: ignored" in problems
+    mat, node = principled_material()
+    _tex, mapping = mapped_texture(mat, node.inputs["Base Color"])
+    value = mat.node_tree.nodes.new("ShaderNodeValue")
+    mat.node_tree.links.new(value.outputs[0], mapping.inputs["Scale"])
+    assert "Mapping: linked Scale not supported: ignored" in export_material(mat)[1]
+
+
+def test_generated_coordinates_are_reported(empty_scene):
+    mat, node = principled_material()
+    tex = image_node(mat, image("gen", 2, 2, (1, 1, 1, 1)), node.inputs["Base Color"])
+    coords = mat.node_tree.nodes.new("ShaderNodeTexCoord")
+    mat.node_tree.links.new(coords.outputs["Generated"], tex.inputs["Vector"])
+    problems = export_material(mat)[1]
+    assert any("Texture Coordinate Generated" in p and "UV used" in p for p in problems), problems
+
+
+def test_textures_with_different_mappings_use_the_first_and_warn(empty_scene):
+    mat, node = principled_material()
+    mapped_texture(mat, node.inputs["Base Color"], scale=(2, 2, 1))
+    mapped_texture(mat, node.inputs["Roughness"], scale=(3, 3, 1))
+    desc, problems = export_material(mat)
+    assert apply_uv(desc.uv_transform, 1, 1) == pytest.approx((2, 2))
+    assert any("different Mappings or UV Maps" in p for p in problems), problems
+
+
+def plane_with_two_uv_layers(scene, mat):
+    bpy.ops.mesh.primitive_plane_add(size=2.0)
+    obj = bpy.context.active_object
+    obj.data.materials.append(mat)
+    second = obj.data.uv_layers.new(name="Second")
+    for loop_uv in second.data:
+        loop_uv.uv = (0.25, 0.75)
+    obj.data.uv_layers.active_index = 0
+    return obj
+
+
+def test_uv_map_node_exports_the_named_uv_layer(empty_scene):
+    from vct.export import export_scene
+    mat, node = principled_material()
+    mapped_texture(mat, node.inputs["Base Color"], uv_map="Second")
+    plane_with_two_uv_layers(empty_scene, mat)
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    empty_scene.collection.objects.link(cam)
+    empty_scene.camera = cam
+    exported = export_scene(depsgraph())
+    assert exported.materials[1].uv_layer == "Second"
+    uvs = exported.meshes[0].uvs
+    assert np.allclose(uvs, (0.25, 0.75)), uvs[:4]
+    assert not any("UV Maps" in line for line in exported.issues.messages())
+
+
+def test_missing_uv_layer_is_reported(empty_scene):
+    from vct.export import export_scene
+    mat, node = principled_material()
+    mapped_texture(mat, node.inputs["Base Color"], uv_map="Nope")
+    obj = plane_with_two_uv_layers(empty_scene, mat)
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    empty_scene.collection.objects.link(cam)
+    empty_scene.camera = cam
+    exported = export_scene(depsgraph())
+    assert any("no UV Map 'Nope'" in line for line in exported.issues.messages()), exported.issues.messages()
+    active = np.empty(len(obj.data.loops) * 2, np.float32)
+    obj.data.uv_layers[0].data.foreach_get("uv", active)
+    assert np.allclose(np.sort(exported.meshes[0].uvs.ravel()), np.sort(active))
+
+
+def test_textured_material_descs_are_accepted_by_the_native_module(empty_scene, vn):
+    mat, node = principled_material()
+    tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = orm_image()
+    sep = separate(mat, tex, "ShaderNodeSeparateColor")
+    mat.node_tree.links.new(sep.outputs["Green"], node.inputs["Roughness"])
+    mat.node_tree.links.new(sep.outputs["Blue"], node.inputs["Metallic"])
+    mat.node_tree.links.new(tex.outputs["Alpha"], node.inputs["Alpha"])
+    mapping = mat.node_tree.nodes.new("ShaderNodeMapping")
+    mapping.inputs["Scale"].default_value = (2, 2, 1)
+    mat.node_tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    coords = mat.node_tree.nodes.new("ShaderNodeTexCoord")
+    mat.node_tree.links.new(coords.outputs["UV"], mapping.inputs["Vector"])
+    desc, problems = export_material(mat)
+    assert problems == [], problems
+    native = desc.to_native(vn)
+    assert native.params_channels == 7
+    assert native.uv_transform[0] == pytest.approx((2, 0, 0))
