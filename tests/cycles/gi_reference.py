@@ -48,9 +48,11 @@ SCENES = {
     'atrium': (192, 108),
 }
 # Scenes with a reference of their own test (not the GI cross-check's parametrized cases):
-# hdri_objects -> tests/cycles/test_hdri_vs_cycles.py.
+# hdri_objects -> tests/cycles/test_hdri_vs_cycles.py, textured_inputs ->
+# tests/cycles/test_textured_inputs_vs_cycles.py.
 OTHER_SCENES = {
     'hdri_objects': (160, 90),
+    'textured_inputs': (160, 90),
 }
 ALL_SCENES = dict(SCENES, **OTHER_SCENES)
 DEFAULT_SAMPLES = 8192
