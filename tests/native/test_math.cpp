@@ -167,6 +167,29 @@ TEST(PhongBrdf, NormalisedLobeConservesEnergyAtNormalIncidence) {
   }
 }
 
+// The shader's roughness -> Phong exponent (roughness textures) against the exporter's formula
+// written out: ns = 2 / alpha^2 - 2 with alpha = roughness^2 (Walter et al. 2007 eq. 30), alpha^2
+// floored at 1e-4, ns clamped to 1..10000 (addon/export/material.py, phong_exponent).
+TEST(PhongExponent, OfRoughnessMatchesTheExporter) {
+  for (float r : {0.0f, 0.1f, 0.3f, 0.4f, 0.5f, 0.8f, 1.0f}) {
+    double a2 = std::max(std::pow(double(r), 4.0), 1e-4);
+    double ns = std::min(std::max(2.0 / a2 - 2.0, 1.0), 10000.0);
+    EXPECT_NEAR(phong_exponent_of_roughness(r), ns, 1e-4 * ns) << r;
+  }
+  EXPECT_EQ(phong_exponent_of_roughness(-1.0f), 10000.0f);
+  EXPECT_EQ(phong_exponent_of_roughness(2.0f), 1.0f);
+}
+
+TEST(MaterialUv, AffineMapAndItsLinearPartOnDerivatives) {
+  glm::vec3 u_row(2.0f, 0.5f, 0.25f), v_row(-1.0f, 3.0f, 0.5f);
+  glm::vec2 uv = material_uv(u_row, v_row, glm::vec2(0.2f, 0.4f));
+  EXPECT_NEAR(uv.x, 2.0f * 0.2f + 0.5f * 0.4f + 0.25f, 1e-6f);
+  EXPECT_NEAR(uv.y, -0.2f + 3.0f * 0.4f + 0.5f, 1e-6f);
+  glm::vec2 d = material_duv(u_row, v_row, glm::vec2(0.01f, 0.0f));
+  EXPECT_NEAR(d.x, 0.02f, 1e-7f);
+  EXPECT_NEAR(d.y, -0.01f, 1e-7f);
+}
+
 TEST(LightFrustum, FitsSceneAndKeepsDepthOrder) {
   Light l;
   l.position = glm::vec3(0, 0, 5);
