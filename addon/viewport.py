@@ -44,7 +44,7 @@ def reset_counters():
 class ViewportSync:
     def __init__(self, vn):
         self.vn = vn
-        self.local_meshes = {}   # original object name -> (LocalMesh or None)
+        self.local_meshes = {}   # original object name -> (UV layer read, LocalMesh or None)
         self.scene = None        # vn.Scene being drawn
         self.settings = None     # vn.Settings
         self.settings_values = None
@@ -124,10 +124,13 @@ class ViewportSync:
         meshes = []
         seen = set()
         for obj, matrix, _is_instance in mesh_export.iter_geometry_instances(depsgraph):
+            # (the UV layer its materials' UV Map nodes name is part of what was read)
+            layer, _others = materials.uv_layer(materials.slot_lut(obj))
             key = obj.original.name_full
             seen.add(key)
-            if key in self.local_meshes:
-                local = self.local_meshes[key]
+            cached = self.local_meshes.get(key)
+            if cached is not None and cached[0] == layer:
+                local = cached[1]
             else:
                 try:
                     tmp = obj.to_mesh()
@@ -136,11 +139,10 @@ class ViewportSync:
                 local = None
                 if tmp is not None:
                     try:
-                        layer, _others = materials.uv_layer(materials.slot_lut(obj))
                         local = mesh_export.local_mesh(tmp, layer)
                     finally:
                         obj.to_mesh_clear()
-                self.local_meshes[key] = local
+                self.local_meshes[key] = (layer, local)
                 COUNTERS["exports"] += 1
             if local is None:
                 continue

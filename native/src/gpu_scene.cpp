@@ -171,6 +171,8 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
   }
   upload_buffer(material_buffer, material_capacity, materials.data(),
                 materials.size() * sizeof(interop::GpuMaterial));
+  any_alpha_tested = std::any_of(materials.begin(), materials.end(),
+                                 [](const interop::GpuMaterial& g) { return g.uv_v.w >= 0.0f; });
 
   // Geometry: one vertex buffer; triangles bucketed by material so each material is one draw.
   size_t vertex_count = 0;
@@ -365,10 +367,12 @@ void GpuScene::prepare_voxel_lod(float max_error) {
   check_gl("voxelization LOD mesh");
 }
 
-void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod) const {
+void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod,
+                        int alpha_tested) const {
   const bool lod = voxel_lod && voxel_indices;
   glBindVertexArray(lod ? voxel_vao.get() : vao.get());
   for (const DrawRange& d : lod ? voxel_draws : draws) {
+    if (alpha_tested >= 0 && (materials[d.material].uv_v.w >= 0.0f) != (alpha_tested == 1)) continue;
     if (bind_material_textures) {
       const MaterialTextures& t = textures[d.material];
       glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());

@@ -58,8 +58,11 @@ struct GpuScene {
   void upload_lights(const Scene& scene, const Settings& settings);
   // Builds the voxelization LOD mesh for this error bound (kept while the bound is the same).
   void prepare_voxel_lod(float max_error);
-  // One draw per material, of the full mesh or of the voxelization LOD mesh.
-  void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false) const;
+  // One draw per material, of the full mesh or of the voxelization LOD mesh. `alpha_tested`:
+  // all materials (< 0), only those without (0) or only those with an alpha test (1).
+  void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false,
+                int alpha_tested = -1) const;
+  bool any_alpha_tested = false;
 
  private:
   static constexpr size_t kLodVertexFloats = 8;   // position, normal, uv
@@ -118,7 +121,8 @@ class ShadowPass {
   int layers() const { return layers_; }
 
  private:
-  GlProgram program_;
+  GlProgram program_;        // depth only
+  GlProgram alpha_program_;  // alpha-tested materials (VCT_SHADOW_ALPHA_TEST)
   GlTexture depth_;
   GlFramebuffer fbo_;
   GlBuffer ubo_;

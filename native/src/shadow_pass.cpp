@@ -13,6 +13,8 @@ namespace vct {
 ShadowPass::ShadowPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "shadow.vert"},
                                       {GL_FRAGMENT_SHADER, "shadow.frag"}})),
+      alpha_program_(shaders.build_program({{GL_VERTEX_SHADER, "shadow.vert"}, {GL_FRAGMENT_SHADER, "shadow.frag"}},
+                                           "#define VCT_SHADOW_ALPHA_TEST\n")),
       fbo_(make_framebuffer()),
       ubo_(make_buffer(sizeof(interop::ShadowPassUniforms), nullptr)),
       compare_sampler_(make_sampler()),
@@ -121,7 +123,13 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
       u.clip_plane = glm::vec4(0.0f, 0.0f, 0.0f, 1.0f);
     }
     glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
-    scene.draw_all(true, 0);  // (alpha-tested materials sample their params texture)
+    // opaque materials depth only; alpha-tested ones (if any) with the shader that cuts them out
+    glUseProgram(program_.get());
+    scene.draw_all(false, -1, false, scene.any_alpha_tested ? 0 : -1);
+    if (scene.any_alpha_tested) {
+      glUseProgram(alpha_program_.get());
+      scene.draw_all(true, 0, false, 1);
+    }
   }
   glDisable(GL_CLIP_DISTANCE0);
   check_gl("shadow pass");
