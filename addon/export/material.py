@@ -510,20 +510,15 @@ class _Inputs:
                 self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
         return _rgb(socket.default_value), None, False
 
-    def value(self, socket, texture_ok=False):
-        """(float, texture or None); a texture is returned only if ``texture_ok``."""
+    def value(self, socket):
+        """(float, None) of a constant input (a Value node followed; anything else reported)."""
         if socket.is_linked:
             node, out = _linked_from(socket)
             if node is None:
                 return float(socket.default_value), None
             if node.type == 'VALUE':
                 return float(out.default_value), None
-            if texture_ok:
-                pixels, _srgb = self.image(socket)
-                if pixels is not None:
-                    return 1.0, pixels
-            if not (node.type == 'TEX_IMAGE' and texture_ok):
-                self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
+            self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
         return float(socket.default_value), None
 
     def normal_map(self, socket):
