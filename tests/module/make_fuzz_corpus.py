@@ -19,7 +19,9 @@ def textured():
     s, _ = plane_scene(2.0)
     rgba8 = (np.random.default_rng(1).random((8, 8, 4)) * 255).astype(np.uint8)
     rgbaf = np.random.default_rng(2).random((4, 4, 4)).astype(np.float32)
-    m = s.add_material(vn.Material(kd=(1, 1, 1), base_color_texture=rgba8, specular_texture=rgbaf))
+    m = s.add_material(vn.Material(kd=(1, 1, 1), base_color_texture=rgba8, specular_texture=rgbaf,
+                                   params_texture=rgba8, params_channels=7, alpha_threshold=0.5,
+                                   uv_transform=((2, 0, 0.1), (0, 2, 0))))
     box(s, (-0.5, -0.5, 0.0), (0.5, 0.5, 1.0), m)
     s.add_light(vn.Light(position=(0, 0, 5), direction=(0, 0, -1), intensity=(3, 3, 3), distant=True,
                          ortho_extent=4.0))

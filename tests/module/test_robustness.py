@@ -221,6 +221,9 @@ def test_truncated_or_corrupt_snapshots_raise_and_never_crash(tmp_path):
     libFuzzer target (scripts/sanitize-and-fuzz.sh) searches further under ASan/UBSan."""
     scene, m = plane_scene(2.0)
     box(scene, (-0.5, -0.5, 0.0), (0.5, 0.5, 1.0), m)
+    cut = scene.add_material(vn.Material(params_texture=np.full((2, 2, 4), 128, np.uint8), params_channels=7,
+                                         alpha_threshold=0.5, uv_transform=((2, 0, 0.1), (0, 2, 0))))
+    box(scene, (0.6, 0.6, 0.0), (0.9, 0.9, 0.3), cut)
     scene.add_light(vn.Light(position=(0, 0, 2), intensity=(10,) * 3, fov=2.0, radius=0.1))
     scene.camera = ortho_top_camera(2.0)
     good = tmp_path / "good.vctb"
