@@ -9,7 +9,7 @@ through a Mapping and a UV Map node (docs/mapping.md, "Textured inputs"). Both a
 issues so that the engine warns once per render.
 """
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 import math
 
 import numpy as np
@@ -563,7 +563,6 @@ def principled(node, inputs):
             inputs.problems.append("%s not supported: %s" % (label, consequence))
     alpha_socket = node.inputs.get('Alpha')   # same name in 3.x and 4.x
     alpha, alpha_tex = (1.0, None) if alpha_socket is None else inputs.scalar(alpha_socket)
-    alpha = min(max(alpha, 0.0), 1.0) if math.isfinite(alpha) else 1.0
 
     metallic = min(max(metallic, 0.0), 1.0)
     specular = max(specular, 0.0)
@@ -578,15 +577,6 @@ def principled(node, inputs):
         channels, sources[0] = channels | PARAM_ROUGHNESS, rough_tex
     if metallic_tex is not None:
         channels, sources[1] = channels | PARAM_METALLIC, metallic_tex
-    threshold = -1.0
-    if alpha_tex is not None or alpha < 1.0:
-        threshold, approximated = compat.alpha_mode(inputs.material)
-        values = alpha_tex if alpha_tex is not None else np.float32(alpha)
-        fractional = bool(np.any((values > 1.0 / 255.0) & (values < 254.0 / 255.0)))
-        if approximated and fractional:
-            inputs.problems.append("Alpha: %s approximated: alpha-tested at %.2f" % (approximated, threshold))
-        if alpha_tex is not None:
-            channels, sources[3] = channels | PARAM_ALPHA, alpha_tex
     uv_transform, uv_layer = inputs.shared_coords()
     if metallic_tex is not None:
         # per texel: kd = base (1 - m), ks = mix(ks, base, m), f0 = mix(f0, 1, m) (renderer)
@@ -595,7 +585,7 @@ def principled(node, inputs):
         kd = tuple(c * (1.0 - metallic) for c in base)
         ks = _mix(tint, base, metallic)
         f0 = f0_dielectric * (1.0 - metallic) + metallic
-    return MaterialDesc(
+    desc = MaterialDesc(
         kd=kd,
         ks=ks,
         ns=phong_exponent(roughness),
@@ -608,11 +598,46 @@ def principled(node, inputs):
         normal_strength=float(normal_strength),
         params_texture=pack_channels(sources) if sources else None,
         params_channels=channels,
-        alpha=alpha,
-        alpha_threshold=threshold,
         uv_transform=uv_transform,
         uv_layer=uv_layer,
     )
+    return with_alpha(desc, alpha, alpha_tex, inputs)
+
+
+def with_alpha(desc, alpha, values, inputs):
+    """``desc`` with the alpha ``values`` (float [H, W] texture, replacing the constant) or the
+    constant ``alpha`` (times any alpha it already has), alpha-tested at the material's threshold
+    (compat.alpha_mode); a test that approximates the material's blend mode is reported when the
+    alpha has values strictly between 0 and 1."""
+    if values is not None:
+        alpha = 1.0   # a linked socket's own value is not used
+    alpha = min(max(float(alpha), 0.0), 1.0) if math.isfinite(alpha) else 1.0
+    if values is None and alpha >= 1.0:
+        return desc
+    channels = desc.params_channels
+    old = None
+    if channels & PARAM_ALPHA:
+        old = desc.params_texture[..., 3].astype(np.float32) / np.float32(255.0)
+    if desc.alpha_threshold >= 0.0:
+        alpha *= desc.alpha
+    if values is not None and old is not None:
+        h, w = max(values.shape[0], old.shape[0]), max(values.shape[1], old.shape[1])
+        values = _resample_nearest(values, h, w) * _resample_nearest(old, h, w)
+    elif values is None:
+        values = old
+    threshold, approximated = compat.alpha_mode(inputs.material)
+    effective = values * np.float32(alpha) if values is not None else np.float32(alpha)
+    if approximated and bool(np.any((effective > 1.0 / 255.0) & (effective < 254.0 / 255.0))):
+        inputs.problems.append("Alpha: %s approximated: alpha-tested at %.2f" % (approximated, threshold))
+    params, sources = desc.params_texture, {}
+    if values is not None:
+        for bit, index in ((PARAM_ROUGHNESS, 0), (PARAM_METALLIC, 1)):
+            if channels & bit:
+                sources[index] = params[..., index].astype(np.float32) / np.float32(255.0)
+        sources[3] = values
+        params, channels = pack_channels(sources), channels | PARAM_ALPHA
+    return replace(desc, alpha=alpha, alpha_threshold=threshold, params_texture=params,
+                   params_channels=channels)
 
 
 def diffuse(node, inputs):
@@ -636,6 +661,27 @@ SHADERS = {
     'BSDF_DIFFUSE': diffuse,
     'EMISSION': emission,
 }
+
+
+def transparent_mix(node, inputs):
+    """A Mix Shader of a Transparent BSDF and a supported shader (the older cut-out set-up): that
+    shader with alpha = its share of the mix (Fac, or 1 - Fac). None for any other mix."""
+    a, _ = _linked_from(node.inputs[1])
+    b, _ = _linked_from(node.inputs[2])
+    is_transparent = [n is not None and n.type == 'BSDF_TRANSPARENT' for n in (a, b)]
+    if is_transparent[0] == is_transparent[1]:
+        return None
+    transparent, other = (a, b) if is_transparent[0] else (b, a)
+    if other is None or other.type not in SHADERS:
+        return None
+    color = transparent.inputs['Color']
+    if color.is_linked or any(abs(float(c) - 1.0) > 1e-3 for c in color.default_value[:3]):
+        inputs.problems.append("Transparent BSDF: tinted colour not supported: white")
+    fac, fac_values = inputs.scalar(node.inputs['Fac'])
+    desc = SHADERS[other.type](other, inputs)
+    if is_transparent[0]:   # (1 - Fac) transparent + Fac other
+        return with_alpha(desc, fac, fac_values, inputs)
+    return with_alpha(desc, 1.0 - fac, None if fac_values is None else 1.0 - fac_values, inputs)
 
 
 def nodeless(material):
@@ -681,12 +727,16 @@ def export_material(material, textures=None):
         return BLACK_MATERIAL, problems
     if volume is not None:
         problems.append("'%s' volume shader not supported: ignored" % volume.bl_label)
+    inputs = _Inputs(textures, problems)
+    inputs.material = material
+    if node.type == 'MIX_SHADER':
+        desc = transparent_mix(node, inputs)
+        if desc is not None:
+            return desc, problems
     shader = SHADERS.get(node.type)
     if shader is None:
         problems.append("'%s' shader not supported: default grey" % node.bl_label)
         return DEFAULT_MATERIAL, problems
-    inputs = _Inputs(textures, problems)
-    inputs.material = material
     return shader(node, inputs), problems
 
 

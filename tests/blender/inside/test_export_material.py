@@ -673,3 +673,64 @@ def test_textured_material_descs_are_accepted_by_the_native_module(empty_scene, 
     native = desc.to_native(vn)
     assert native.params_channels == 7
     assert native.uv_transform[0] == pytest.approx((2, 0, 0))
+
+
+def transparent_mix_material(transparent_first=True):
+    """Material Output <- Mix Shader (Transparent BSDF, Principled) or (Principled, Transparent)."""
+    mat, mix = shader_material("Cutout", "ShaderNodeMixShader")
+    tree = mat.node_tree
+    transparent = tree.nodes.new("ShaderNodeBsdfTransparent")
+    bsdf = tree.nodes.new("ShaderNodeBsdfPrincipled")
+    bsdf.inputs["Base Color"].default_value = (0.2, 0.6, 0.1, 1.0)
+    first, second = (transparent, bsdf) if transparent_first else (bsdf, transparent)
+    tree.links.new(first.outputs[0], mix.inputs[1])
+    tree.links.new(second.outputs[0], mix.inputs[2])
+    return mat, mix, transparent, bsdf
+
+
+def test_mix_with_transparent_bsdf_is_the_shader_with_alpha_fac(empty_scene):
+    mat, mix, _transparent, _bsdf = transparent_mix_material()
+    mask = image("mask", 2, 1, (1.0, 1.0, 1.0, 1.0))
+    px = np.ones((1, 2, 4), np.float32)
+    px[0, 0, 3] = 0.0
+    mask.pixels.foreach_set(px.ravel())
+    tex = mat.node_tree.nodes.new("ShaderNodeTexImage")
+    tex.image = mask
+    mat.node_tree.links.new(tex.outputs["Alpha"], mix.inputs["Fac"])
+    desc, problems = export_material(mat)
+    assert problems == [], problems
+    assert desc.kd == pytest.approx((0.2, 0.6, 0.1))
+    assert desc.params_channels == material_export.PARAM_ALPHA
+    assert desc.params_texture[0, :, 3].tolist() == [0, 255]
+    assert desc.alpha_threshold == pytest.approx(0.5)
+
+
+def test_mix_with_transparent_second_takes_one_minus_fac(empty_scene):
+    mat, mix, _transparent, _bsdf = transparent_mix_material(transparent_first=False)
+    mix.inputs["Fac"].default_value = 0.3
+    desc, problems = export_material(mat)
+    assert desc.alpha == pytest.approx(0.7) and desc.params_texture is None
+    assert len(problems) == 1 and problems[0].startswith("Alpha: ") and "approximated" in problems[0]
+
+
+def test_tinted_transparent_bsdf_is_reported_and_other_mixes_stay_unsupported(empty_scene):
+    mat, mix, transparent, _bsdf = transparent_mix_material()
+    transparent.inputs["Color"].default_value = (1.0, 0.0, 0.0, 1.0)
+    mix.inputs["Fac"].default_value = 1.0
+    assert "Transparent BSDF: tinted colour not supported: white" in export_material(mat)[1]
+    mat, mix = shader_material("Mixed", "ShaderNodeMixShader")
+    glossy = mat.node_tree.nodes.new("ShaderNodeBsdfGlossy")
+    bsdf = mat.node_tree.nodes.new("ShaderNodeBsdfPrincipled")
+    mat.node_tree.links.new(glossy.outputs[0], mix.inputs[1])
+    mat.node_tree.links.new(bsdf.outputs[0], mix.inputs[2])
+    desc, problems = export_material(mat)
+    assert desc is DEFAULT_MATERIAL and problems == ["'Mix Shader' shader not supported: default grey"]
+
+
+def test_linked_alpha_ignores_the_sockets_own_value(empty_scene):
+    mat, node = principled_material(Alpha=0.3)
+    tex = image_node(mat, image("opaque_mask", 2, 2, (1, 1, 1, 1)), node.inputs["Roughness"])
+    mat.node_tree.links.new(tex.outputs["Alpha"], node.inputs["Alpha"])
+    desc, problems = export_material(mat)
+    assert desc.alpha == pytest.approx(1.0) and desc.params_texture[0, 0, 3] == 255
+    assert problems == [], problems
