@@ -101,9 +101,9 @@ VCT_FN float phong_exponent_of_roughness(float roughness) {
 
 // A material's texture coordinates (its Mapping node as a 2D affine map: rows u_row, v_row),
 // and the map's linear part applied to a UV derivative. Shaders sample material textures with
-// textureGrad and the derivatives of the mesh UVs mapped by material_duv: implicit derivatives of
-// coordinates that depend on material data are wrong where a 2x2 quad's helper pixels read that
-// data as zero (llvmpipe), and the filter then picks the coarsest mip along triangle edges.
+// textureGrad and the derivatives of the mesh UVs (taken first, in uniform control flow) mapped
+// by material_duv: implicit derivatives are undefined after the alpha test's discard, which is
+// not uniform across a 2x2 quad.
 VCT_FN vec2 material_uv(vec3 u_row, vec3 v_row, vec2 uv) {
   return vec2(dot(u_row, vec3(uv, 1.0f)), dot(v_row, vec3(uv, 1.0f)));
 }
