@@ -17,7 +17,7 @@ struct Vertex {
 };
 
 // 8x anisotropic filtering, but none on Mesa's llvmpipe: its anisotropic filter misfilters
-// magnified textures (a texture of two flat halves seen at 8 pixels per texel came out up to 0.6
+// magnified textures (a texture of two flat halves seen at 8 pixels per texel came out up to 0.5
 // off along the diagonal of the quad it was on and banded near the halves' seam; with none, the
 // exact bilinear values: tests/module/test_textured_inputs.py).
 float max_anisotropy() {
