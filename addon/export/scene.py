@@ -25,6 +25,7 @@ class Issues:
         "emittance": "Emittance LDR clips radiance above 1",
         "emittance_chdr": "Emittance Compressed HDR clips radiance above 127",
         "texture": "Textures downscaled to Max Texture Size",
+        "uv": "UV Maps",
     }
 
     def __init__(self):
@@ -93,7 +94,8 @@ def export_scene(depsgraph, check_break=None):
     width, height = camera_export.resolution(scene.render)
 
     materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
-    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
+    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break,
+                                       uv_layer_of=materials.uv_layer)
     bounds = mesh_export.bounds(meshes)
     depth = camera_export.ortho_depth_problem(cam, bounds)
     if depth:

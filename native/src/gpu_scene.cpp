@@ -16,6 +16,18 @@ struct Vertex {
   float uv[2];
 };
 
+// 8x anisotropic filtering, but none on Mesa's llvmpipe: its anisotropic filter misfilters
+// magnified textures (a texture of two flat halves seen at 8 pixels per texel came out up to 0.5
+// off along the diagonal of the quad it was on and banded near the halves' seam; with none, the
+// exact bilinear values: tests/module/test_textured_inputs.py).
+float max_anisotropy() {
+  static const float value = [] {
+    const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    return renderer != nullptr && std::strstr(renderer, "llvmpipe") != nullptr ? 1.0f : 8.0f;
+  }();
+  return value;
+}
+
 // Uploads a texture with a full mip chain (glGenerateTextureMipmap); 8-bit sources as RGBA8, or
 // sRGB8_A8 when sRGB-encoded so that the sampler decodes them; float ones to RGBA16F (clamped to
 // its range).
@@ -49,7 +61,7 @@ GlTexture upload_texture(const Texture& t, size_t* bytes) {
   glTextureParameteri(tex.get(), GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_S, GL_REPEAT);
   glTextureParameteri(tex.get(), GL_TEXTURE_WRAP_T, GL_REPEAT);
-  glTextureParameterf(tex.get(), GL_TEXTURE_MAX_ANISOTROPY, 8.0f);
+  glTextureParameterf(tex.get(), GL_TEXTURE_MAX_ANISOTROPY, max_anisotropy());
   return tex;
 }
 
@@ -58,8 +70,11 @@ interop::GpuMaterial to_gpu(const Material& m) {
   g.kd = glm::vec4(glm::clamp(m.kd, 0.0f, 1.0f), 0.0f);
   g.ks_ns = glm::vec4(glm::clamp(m.ks, 0.0f, 1.0f), std::clamp(m.ns, 1.0f, 1.0e5f));
   g.emission_f0 = glm::vec4(glm::clamp(m.emission, 0.0f, 65504.0f), std::clamp(m.f0, 0.0f, 1.0f));
-  g.textures = glm::ivec4(!m.base_color.empty(), !m.specular.empty(), !m.normal_map.empty(), 0);
+  const int params = m.params.empty() ? 0 : (m.params_channels & 7);
+  g.textures = glm::ivec4(!m.base_color.empty(), !m.specular.empty(), !m.normal_map.empty(), params);
   g.normal_strength = glm::vec4(m.normal_strength, 0.0f, 0.0f, 0.0f);
+  g.uv_u = glm::vec4(m.uv_u, std::clamp(m.alpha, 0.0f, 1.0f));
+  g.uv_v = glm::vec4(m.uv_v, m.alpha_threshold >= 0.0f ? std::min(m.alpha_threshold, 1.0f) : -1.0f);
   return g;
 }
 
@@ -168,10 +183,13 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
     if (!m.base_color.empty()) t.base_color = upload_texture(m.base_color, &texture_bytes);
     if (!m.specular.empty()) t.specular = upload_texture(m.specular, &texture_bytes);
     if (!m.normal_map.empty()) t.normal_map = upload_texture(m.normal_map, &texture_bytes);
+    if (!m.params.empty() && (m.params_channels & 7) != 0) t.params = upload_texture(m.params, &texture_bytes);
     textures.push_back(std::move(t));
   }
   upload_buffer(material_buffer, material_capacity, materials.data(),
                 materials.size() * sizeof(interop::GpuMaterial));
+  any_alpha_tested = std::any_of(materials.begin(), materials.end(),
+                                 [](const interop::GpuMaterial& g) { return g.uv_v.w >= 0.0f; });
 
   // Geometry: one vertex buffer; triangles bucketed by material so each material is one draw.
   size_t vertex_count = 0;
@@ -371,15 +389,18 @@ void GpuScene::prepare_voxel_lod(float max_error) {
   check_gl("voxelization LOD mesh");
 }
 
-void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod) const {
+void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod,
+                        int alpha_tested) const {
   const bool lod = voxel_lod && voxel_indices;
   glBindVertexArray(lod ? voxel_vao.get() : vao.get());
   for (const DrawRange& d : lod ? voxel_draws : draws) {
+    if (alpha_tested >= 0 && (materials[d.material].uv_v.w >= 0.0f) != (alpha_tested == 1)) continue;
     if (bind_material_textures) {
       const MaterialTextures& t = textures[d.material];
       glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
       glBindTextureUnit(VCT_TEX_SPECULAR, t.specular.get());
       glBindTextureUnit(VCT_TEX_NORMAL_MAP, t.normal_map.get());
+      glBindTextureUnit(VCT_TEX_PARAMS, t.params.get());
     }
     if (material_uniform >= 0) glUniform1ui(material_uniform, d.material);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
