@@ -1,6 +1,7 @@
 #version 450 core
 // Geometry pass (spec 5.3.4).
 #include "interop.h"
+#include "instance.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
@@ -11,8 +12,8 @@ out vec3 v_normal;
 out vec2 v_uv;
 
 void main() {
-  v_position = in_position;
-  v_normal = in_normal;
+  v_position = instance_position(in_position);
+  v_normal = instance_normal(in_normal);
   v_uv = in_uv;
-  gl_Position = frame.view_proj * vec4(in_position, 1.0);
+  gl_Position = frame.view_proj * vec4(v_position, 1.0);
 }

@@ -30,6 +30,9 @@ using uvec4 = glm::uvec4;
 #define VCT_SSBO_MATERIALS 1
 #define VCT_SSBO_HDR_SUMS 2
 #define VCT_SSBO_PROBES 3
+#define VCT_SSBO_INSTANCES 4
+// uniform location of the instance index in the vertex shaders that draw the scene (instance.glsl)
+#define VCT_LOC_INSTANCE 7
 
 #define VCT_TEX_BASE_COLOR 0
 #define VCT_TEX_SPECULAR 1
@@ -143,6 +146,12 @@ struct GpuMaterial {
   vec4 normal_strength;    // x: normal map strength
 };
 
+// One drawn instance of a mesh (Scene::instances): object -> world, and its normal matrix.
+struct GpuInstance {
+  mat4 model;
+  mat4 normal;             // upper 3x3: cofactor matrix times sign(det) (= inverse transpose up to scale)
+};
+
 VCT_BEGIN_UBO(FrameUniforms, VCT_UBO_FRAME)
   mat4 view_proj;          // world -> clip (reversed Z)
   mat4 inv_view_proj;      // clip -> world, to rebuild positions from depth
@@ -179,6 +188,7 @@ VCT_END_UBO(voxel)
 static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 7 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 5 * 16, "GpuMaterial layout");
+static_assert(sizeof(GpuInstance) == 2 * 64, "GpuInstance layout");
 static_assert(sizeof(FrameUniforms) == 3 * 64 + 7 * 16, "FrameUniforms layout");
 }  // namespace vct::interop
 #else
@@ -188,6 +198,9 @@ VCT_END_SSBO(lights)
 VCT_BEGIN_SSBO(MaterialBuffer, VCT_SSBO_MATERIALS)
   GpuMaterial items[];
 VCT_END_SSBO(materials)
+VCT_BEGIN_SSBO(InstanceBuffer, VCT_SSBO_INSTANCES)
+  GpuInstance items[];
+VCT_END_SSBO(instances)
 #endif
 
 #endif

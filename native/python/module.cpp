@@ -104,6 +104,45 @@ struct PyScene {
   void touch() { ++scene->revision; }
 };
 
+// Scene.add_mesh's arrays as a validated Mesh with a fresh revision.
+Mesh to_mesh(py::object positions, py::object normals, py::object uvs, py::object indices,
+             py::object material_ids, size_t material_count) {
+  auto p = as_array<float>(positions, 3, "positions");
+  auto n = as_array<float>(normals, 3, "normals");
+  auto uv = as_array<float>(uvs, 2, "uvs");
+  auto idx = as_array<int64_t>(indices, 3, "indices");
+  auto mid = as_array<int32_t>(material_ids, 0, "material_ids");
+  Mesh mesh;
+  const size_t nv = p.ndim() == 2 ? static_cast<size_t>(p.shape(0)) : 0;
+  const size_t nn = n.ndim() == 2 ? static_cast<size_t>(n.shape(0)) : 0;
+  const size_t nuv = uv.ndim() == 2 ? static_cast<size_t>(uv.shape(0)) : 0;
+  const size_t nt = idx.ndim() == 2 ? static_cast<size_t>(idx.shape(0)) : 0;
+  mesh.positions.resize(nv);
+  std::memcpy(mesh.positions.data(), p.data(), nv * sizeof(glm::vec3));
+  mesh.normals.resize(nn);
+  std::memcpy(mesh.normals.data(), n.data(), nn * sizeof(glm::vec3));
+  mesh.uvs.resize(nuv);
+  if (nuv) std::memcpy(mesh.uvs.data(), uv.data(), nuv * sizeof(glm::vec2));
+  mesh.triangles.resize(nt);
+  const int64_t* ip = idx.data();
+  for (size_t i = 0; i < nt * 3; ++i) {
+    if (ip[i] < 0 || ip[i] >= static_cast<int64_t>(nv))
+      throw py::value_error("add_mesh: index " + std::to_string(ip[i]) + " at triangle " +
+                            std::to_string(i / 3) + " is outside 0.." + std::to_string(nv ? nv - 1 : 0));
+    (&mesh.triangles[i / 3].x)[i % 3] = static_cast<uint32_t>(ip[i]);
+  }
+  mesh.material_ids.assign(mid.data(), mid.data() + mid.shape(0));
+  validate(mesh, material_count);
+  mesh.revision = Scene::next_revision();
+  return mesh;
+}
+
+Instance& instance_at(PyScene& s, int id, const char* what) {
+  if (id < 0 || id >= static_cast<int>(s.scene->instances.size()))
+    throw py::index_error(std::string(what) + ": no instance " + std::to_string(id));
+  return s.scene->instances[static_cast<size_t>(id)];
+}
+
 struct PyRenderer {
   std::unique_ptr<RenderThread> thread;
   std::unique_ptr<Renderer> renderer;
@@ -337,46 +376,102 @@ PYBIND11_MODULE(vct_native, m) {
       .def("add_material",
            [](PyScene& s, const Material& mat) {
              s.scene->materials.push_back(mat);
+             ++s.scene->material_revision;
              s.touch();
              return static_cast<int>(s.scene->materials.size()) - 1;
            })
       .def(
           "add_mesh",
           [](PyScene& s, py::object positions, py::object normals, py::object uvs, py::object indices,
-             py::object material_ids) {
-            auto p = as_array<float>(positions, 3, "positions");
-            auto n = as_array<float>(normals, 3, "normals");
-            auto uv = as_array<float>(uvs, 2, "uvs");
-            auto idx = as_array<int64_t>(indices, 3, "indices");
-            auto mid = as_array<int32_t>(material_ids, 0, "material_ids");
-            Mesh mesh;
-            const size_t nv = p.ndim() == 2 ? static_cast<size_t>(p.shape(0)) : 0;
-            const size_t nn = n.ndim() == 2 ? static_cast<size_t>(n.shape(0)) : 0;
-            const size_t nuv = uv.ndim() == 2 ? static_cast<size_t>(uv.shape(0)) : 0;
-            const size_t nt = idx.ndim() == 2 ? static_cast<size_t>(idx.shape(0)) : 0;
-            mesh.positions.resize(nv);
-            std::memcpy(mesh.positions.data(), p.data(), nv * sizeof(glm::vec3));
-            mesh.normals.resize(nn);
-            std::memcpy(mesh.normals.data(), n.data(), nn * sizeof(glm::vec3));
-            mesh.uvs.resize(nuv);
-            if (nuv) std::memcpy(mesh.uvs.data(), uv.data(), nuv * sizeof(glm::vec2));
-            mesh.triangles.resize(nt);
-            const int64_t* ip = idx.data();
-            for (size_t i = 0; i < nt * 3; ++i) {
-              if (ip[i] < 0 || ip[i] >= static_cast<int64_t>(nv))
-                throw py::value_error("add_mesh: index " + std::to_string(ip[i]) + " at triangle " +
-                                      std::to_string(i / 3) + " is outside 0.." +
-                                      std::to_string(nv ? nv - 1 : 0));
-              (&mesh.triangles[i / 3].x)[i % 3] = static_cast<uint32_t>(ip[i]);
-            }
-            mesh.material_ids.assign(mid.data(), mid.data() + mid.shape(0));
-            validate(mesh, s.scene->materials.size());
+             py::object material_ids, py::object transform) {
+            Mesh mesh = to_mesh(positions, normals, uvs, indices, material_ids, s.scene->materials.size());
+            Instance inst;
+            inst.mesh = static_cast<uint32_t>(s.scene->meshes.size());
+            if (!transform.is_none()) inst.transform = to_mat4(transform, "transform");
+            validate(inst.transform, mesh);
             s.scene->meshes.push_back(std::move(mesh));
+            s.scene->instances.push_back(inst);
+            ++s.scene->instance_revision;
             s.touch();
             return static_cast<int>(s.scene->meshes.size()) - 1;
           },
           py::arg("positions"), py::arg("normals"), py::arg("uvs"), py::arg("indices"),
-          py::arg("material_ids"))
+          py::arg("material_ids"), py::arg("transform") = py::none(),
+          "Adds a mesh (object space) and one instance of it at `transform` (4x4 object -> world,\n"
+          "identity if None); returns the mesh id. That instance's id is instance_count - 1.")
+      .def(
+          "replace_mesh",
+          [](PyScene& s, int id, py::object positions, py::object normals, py::object uvs, py::object indices,
+             py::object material_ids) {
+            if (id < 0 || id >= static_cast<int>(s.scene->meshes.size()))
+              throw py::index_error("replace_mesh: no mesh " + std::to_string(id));
+            Mesh mesh = to_mesh(positions, normals, uvs, indices, material_ids, s.scene->materials.size());
+            for (const Instance& in : s.scene->instances)
+              if (in.mesh == static_cast<uint32_t>(id)) validate(in.transform, mesh);
+            s.scene->meshes[static_cast<size_t>(id)] = std::move(mesh);
+            s.touch();
+          },
+          py::arg("mesh"), py::arg("positions"), py::arg("normals"), py::arg("uvs"), py::arg("indices"),
+          py::arg("material_ids"),
+          "Replaces mesh `mesh`'s geometry (every instance of it draws the new one): the renderer\n"
+          "uploads this mesh alone.")
+      .def(
+          "add_instance",
+          [](PyScene& s, int mesh, py::object transform) {
+            if (mesh < 0 || mesh >= static_cast<int>(s.scene->meshes.size()))
+              throw py::index_error("add_instance: no mesh " + std::to_string(mesh));
+            Instance inst;
+            inst.mesh = static_cast<uint32_t>(mesh);
+            inst.transform = to_mat4(transform, "transform");
+            validate(inst.transform, s.scene->meshes[static_cast<size_t>(mesh)]);
+            s.scene->instances.push_back(inst);
+            ++s.scene->instance_revision;
+            s.touch();
+            return static_cast<int>(s.scene->instances.size()) - 1;
+          },
+          py::arg("mesh"), py::arg("transform"),
+          "Draws mesh `mesh` once more at `transform` (4x4 object -> world); returns the instance id.\n"
+          "The mesh is uploaded once however many instances draw it.")
+      .def(
+          "set_instance_transform",
+          [](PyScene& s, int id, py::object transform) {
+            Instance& inst = instance_at(s, id, "set_instance_transform");
+            glm::mat4 m = to_mat4(transform, "transform");
+            validate(m, s.scene->meshes[inst.mesh]);
+            inst.transform = m;
+            ++s.scene->instance_revision;
+            s.touch();
+          },
+          py::arg("instance"), py::arg("transform"),
+          "Moves an instance: the renderer re-uploads the instances' matrices, no mesh.")
+      .def(
+          "set_instance_visible",
+          [](PyScene& s, int id, bool visible) {
+            Instance& inst = instance_at(s, id, "set_instance_visible");
+            if (inst.visible == visible) return;
+            inst.visible = visible;
+            ++s.scene->instance_revision;
+            s.touch();
+          },
+          py::arg("instance"), py::arg("visible"),
+          "Hides (or shows again) an instance: a hidden one is not drawn nor in the bounds.")
+      .def_property_readonly("instance_count", [](const PyScene& s) { return s.scene->instances.size(); })
+      .def("instance",
+           [](const PyScene& s, int id) {
+             const Instance& inst = instance_at(const_cast<PyScene&>(s), id, "instance");
+             return py::make_tuple(inst.mesh, from_mat4(inst.transform), inst.visible);
+           },
+           py::arg("instance"), "(mesh id, 4x4 transform, visible) of an instance.")
+      .def("set_material",
+           [](PyScene& s, int id, const Material& mat) {
+             if (id < 0 || id >= static_cast<int>(s.scene->materials.size()))
+               throw py::index_error("set_material: no material " + std::to_string(id));
+             s.scene->materials[static_cast<size_t>(id)] = mat;
+             ++s.scene->material_revision;
+             s.touch();
+           },
+           py::arg("index"), py::arg("material"),
+           "Replaces material `index`: the renderer re-uploads the materials, no mesh.")
       .def("add_light",
            [](PyScene& s, const Light& l, const std::string& name) {
              validate(l);
@@ -522,6 +617,11 @@ PYBIND11_MODULE(vct_native, m) {
             stats["lights"] = res.lights;
             stats["shadow_maps"] = res.shadow_maps;
             stats["uploaded"] = res.uploaded;
+            stats["mesh_uploads"] = res.mesh_uploads;
+            stats["uploaded_bytes"] = res.uploaded_bytes;
+            stats["transform_updates"] = res.transform_updates;
+            stats["materials_uploaded"] = res.materials_uploaded;
+            stats["instances"] = res.instances;
             stats["voxelized"] = res.voxelized;
             stats["shadows_drawn"] = res.shadows_drawn;
             stats["rasterized"] = res.rasterized;

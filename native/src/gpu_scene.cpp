@@ -135,10 +135,25 @@ void robust_grid_bounds(const std::vector<float>& area, const std::vector<glm::v
   g.outlier_distance = farthest;
 }
 
+GlVertexArray make_vertex_array(GLuint vbo, GLuint ibo) {
+  GLuint id = 0;
+  glCreateVertexArrays(1, &id);
+  GlVertexArray vao(id);
+  for (GLuint a : {0u, 1u, 2u}) {
+    glEnableVertexArrayAttrib(id, a);
+    glVertexArrayAttribBinding(id, a, 0);
+  }
+  glVertexArrayAttribFormat(id, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
+  glVertexArrayAttribFormat(id, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
+  glVertexArrayAttribFormat(id, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
+  glVertexArrayVertexBuffer(id, 0, vbo, 0, sizeof(Vertex));
+  glVertexArrayElementBuffer(id, ibo);
+  return vao;
+}
+
 }  // namespace
 
-void GpuScene::upload(const Scene& scene, const Settings& settings) {
-  (void)settings;
+void GpuScene::upload_materials(const Scene& scene) {
   // Materials: slot 0 is the default (id -1), scene material i is slot i + 1.
   materials.clear();
   textures.clear();
@@ -155,88 +170,161 @@ void GpuScene::upload(const Scene& scene, const Settings& settings) {
   }
   upload_buffer(material_buffer, material_capacity, materials.data(),
                 materials.size() * sizeof(interop::GpuMaterial));
+  last_upload.materials = true;
+  last_upload.bytes += texture_bytes + materials.size() * sizeof(interop::GpuMaterial);
+}
 
-  // Geometry: one vertex buffer; triangles bucketed by material so each material is one draw.
-  size_t vertex_count = 0;
-  for (const Mesh& m : scene.meshes) vertex_count += m.positions.size();
+void GpuScene::upload_mesh(const Mesh& m, GpuMesh& g) {
+  // One vertex buffer; triangles bucketed by material so each material is one draw.
   std::vector<Vertex> verts;
-  verts.reserve(vertex_count);
-  std::vector<std::vector<uint32_t>> buckets(materials.size());
-  std::vector<glm::vec3> tri_lo, tri_hi;
-  std::vector<float> areas;
-  triangles = 0;
-  for (const Mesh& m : scene.meshes) {
-    const auto base = static_cast<uint32_t>(verts.size());
-    for (size_t i = 0; i < m.positions.size(); ++i) {
-      Vertex v{};
-      std::memcpy(v.position, &m.positions[i], sizeof(v.position));
-      glm::vec3 n = m.normals[i];
-      float len = glm::length(n);
-      n = len > 1e-20f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);  // zero-length normals are guarded
-      std::memcpy(v.normal, &n, sizeof(v.normal));
-      if (!m.uvs.empty()) std::memcpy(v.uv, &m.uvs[i], sizeof(v.uv));
-      verts.push_back(v);
-    }
-    for (size_t t = 0; t < m.triangles.size(); ++t) {
-      const glm::uvec3 tri = m.triangles[t];
-      // Zero-area triangles rasterise to nothing and only cost time: skip them.
-      glm::vec3 e = glm::cross(m.positions[tri.y] - m.positions[tri.x],
-                               m.positions[tri.z] - m.positions[tri.x]);
-      if (!(glm::dot(e, e) > 0.0f)) continue;
-      const glm::vec3 p0 = m.positions[tri.x], p1 = m.positions[tri.y], p2 = m.positions[tri.z];
-      areas.push_back(0.5f * glm::length(e));
-      tri_lo.push_back(glm::min(p0, glm::min(p1, p2)));
-      tri_hi.push_back(glm::max(p0, glm::max(p1, p2)));
-      auto& b = buckets[static_cast<size_t>(m.material_ids[t] + 1)];
-      b.push_back(base + tri.x);
-      b.push_back(base + tri.y);
-      b.push_back(base + tri.z);
-      ++triangles;
-    }
+  verts.reserve(m.positions.size());
+  int max_id = -1;
+  for (int32_t id : m.material_ids) max_id = std::max(max_id, id);
+  std::vector<std::vector<uint32_t>> buckets(static_cast<size_t>(max_id + 2));
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    Vertex v{};
+    std::memcpy(v.position, &m.positions[i], sizeof(v.position));
+    glm::vec3 n = m.normals[i];
+    float len = glm::length(n);
+    n = len > 1e-20f ? n / len : glm::vec3(0.0f, 0.0f, 1.0f);  // zero-length normals are guarded
+    std::memcpy(v.normal, &n, sizeof(v.normal));
+    if (!m.uvs.empty()) std::memcpy(v.uv, &m.uvs[i], sizeof(v.uv));
+    verts.push_back(v);
+  }
+  g.triangles = 0;
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::uvec3 tri = m.triangles[t];
+    // Zero-area triangles rasterise to nothing (under any transform) and only cost time.
+    glm::vec3 e = glm::cross(m.positions[tri.y] - m.positions[tri.x], m.positions[tri.z] - m.positions[tri.x]);
+    if (!(glm::dot(e, e) > 0.0f)) continue;
+    auto& b = buckets[static_cast<size_t>(m.material_ids[t] + 1)];
+    b.push_back(tri.x);
+    b.push_back(tri.y);
+    b.push_back(tri.z);
+    ++g.triangles;
   }
   std::vector<uint32_t> index_data;
-  index_data.reserve(triangles * 3);
-  draws.clear();
+  index_data.reserve(g.triangles * 3);
+  g.draws.clear();
   for (size_t mi = 0; mi < buckets.size(); ++mi) {
     if (buckets[mi].empty()) continue;
-    draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(index_data.size()),
-                     static_cast<uint32_t>(buckets[mi].size())});
+    g.draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(index_data.size()),
+                       static_cast<uint32_t>(buckets[mi].size())});
     index_data.insert(index_data.end(), buckets[mi].begin(), buckets[mi].end());
   }
-  has_geometry = scene.bounds(bounds_lo, bounds_hi);
+  static_assert(sizeof(Vertex) == kLodVertexFloats * sizeof(float), "Vertex layout");
+  g.cpu_vertices.resize(verts.size() * kLodVertexFloats);
+  if (!verts.empty()) std::memcpy(g.cpu_vertices.data(), verts.data(), verts.size() * sizeof(Vertex));
+  g.buckets = std::move(buckets);
+  g.vertex_bytes = verts.size() * sizeof(Vertex);
+  g.index_bytes = index_data.size() * sizeof(uint32_t);
+  g.vertices = make_buffer(std::max<size_t>(g.vertex_bytes, 16), verts.empty() ? nullptr : verts.data());
+  g.indices = make_buffer(std::max<size_t>(g.index_bytes, 16), index_data.empty() ? nullptr : index_data.data());
+  g.vao = make_vertex_array(g.vertices.get(), g.indices.get());
+  g.lod_error = -1.0f;  // built again for the new geometry
+  g.lod_vao.reset();
+  g.lod_vertices.reset();
+  g.lod_indices.reset();
+  g.lod_draws.clear();
+  g.lod_triangles = 0;
+  g.revision = m.revision;
+  ++last_upload.meshes;
+  last_upload.bytes += g.vertex_bytes + g.index_bytes;
+}
+
+void GpuScene::fit_bounds(const Scene& scene) {
+  // World-space triangles of the visible instances, for the bounds and the grid fit.
+  std::vector<glm::vec3> tri_lo, tri_hi;
+  std::vector<float> areas;
+  bounds_lo = glm::vec3(INFINITY);
+  bounds_hi = glm::vec3(-INFINITY);
+  has_geometry = false;
+  std::vector<glm::vec3> world;
+  for (size_t k = 0; k < instance_mesh.size(); ++k) {
+    const GpuMesh& g = meshes[instance_mesh[k]];
+    const glm::mat4& t = instances[k].model;
+    const size_t n = g.cpu_vertices.size() / kLodVertexFloats;
+    world.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      const float* v = g.cpu_vertices.data() + i * kLodVertexFloats;
+      world[i] = glm::vec3(t * glm::vec4(v[0], v[1], v[2], 1.0f));
+    }
+    for (const auto& b : g.buckets)
+      for (size_t j = 0; j + 2 < b.size(); j += 3) {
+        const glm::vec3 p0 = world[b[j]], p1 = world[b[j + 1]], p2 = world[b[j + 2]];
+        const glm::vec3 lo = glm::min(p0, glm::min(p1, p2)), hi = glm::max(p0, glm::max(p1, p2));
+        bool finite = true;
+        for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
+        if (!finite) continue;
+        areas.push_back(0.5f * glm::length(glm::cross(p1 - p0, p2 - p0)));
+        tri_lo.push_back(lo);
+        tri_hi.push_back(hi);
+        bounds_lo = glm::min(bounds_lo, lo);
+        bounds_hi = glm::max(bounds_hi, hi);
+        has_geometry = true;
+      }
+  }
+  if (!has_geometry) bounds_lo = bounds_hi = glm::vec3(0.0f);
   const glm::vec3 camera_position(glm::inverse(scene.camera.view)[3]);
   robust_grid_bounds(areas, tri_lo, tri_hi, bounds_lo, bounds_hi, camera_position, *this);
-  // Kept for the voxelization LOD mesh, built when the voxel size is known (prepare_voxel_lod).
-  static_assert(sizeof(Vertex) == kLodVertexFloats * sizeof(float), "Vertex layout");
-  lod_vertices_.resize(verts.size() * kLodVertexFloats);
-  std::memcpy(lod_vertices_.data(), verts.data(), verts.size() * sizeof(Vertex));
-  buckets_ = std::move(buckets);
-  lod_error_ = -1.0f;
-  voxel_indices.reset();
-  voxel_vertices.reset();
-  voxel_draws.clear();
-  voxel_triangles = 0;
-  vertex_bytes = verts.size() * sizeof(Vertex);
-  index_bytes = index_data.size() * sizeof(uint32_t);
-  vertices = make_buffer(vertex_bytes, verts.data());
-  indices = make_buffer(index_bytes, index_data.data());
-  if (!vao) {
-    GLuint id = 0;
-    glCreateVertexArrays(1, &id);
-    vao.reset(id);
-    glEnableVertexArrayAttrib(id, 0);
-    glEnableVertexArrayAttrib(id, 1);
-    glEnableVertexArrayAttrib(id, 2);
-    glVertexArrayAttribFormat(id, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
-    glVertexArrayAttribFormat(id, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
-    glVertexArrayAttribFormat(id, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
-    glVertexArrayAttribBinding(id, 0, 0);
-    glVertexArrayAttribBinding(id, 1, 0);
-    glVertexArrayAttribBinding(id, 2, 0);
+}
+
+bool GpuScene::sync(const Scene& scene, const Settings& settings) {
+  (void)settings;
+  last_upload = Uploads{};
+  if (scene_id != scene.id) {  // another scene: nothing of the last one is kept
+    meshes.clear();
+    material_revision = instance_revision = revision = ~0ull;
+    scene_id = scene.id;
   }
-  glVertexArrayVertexBuffer(vao.get(), 0, vertices.get(), 0, sizeof(Vertex));
-  glVertexArrayElementBuffer(vao.get(), indices.get());
+  if (revision == scene.revision) return false;
+  if (material_revision != scene.material_revision) {
+    upload_materials(scene);
+    material_revision = scene.material_revision;
+  }
+  meshes.resize(scene.meshes.size());
+  bool mesh_changed = false;
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (meshes[i].revision != scene.meshes[i].revision || !meshes[i].vao) {
+      upload_mesh(scene.meshes[i], meshes[i]);
+      mesh_changed = true;
+    }
+  if (instance_revision != scene.instance_revision || mesh_changed) {
+    instance_mesh.clear();
+    instances.clear();
+    instance_scale_.clear();
+    instance_mirrored_.clear();
+    for (const Instance& in : scene.instances) {
+      if (!in.visible || in.mesh >= meshes.size()) continue;
+      instance_mesh.push_back(in.mesh);
+      interop::GpuInstance gi{};
+      gi.model = in.transform;
+      gi.normal = glm::mat4(normal_matrix(in.transform));
+      instances.push_back(gi);
+      instance_scale_.push_back(max_scale(in.transform));
+      instance_mirrored_.push_back(glm::determinant(glm::mat3(in.transform)) < 0.0f);
+    }
+    if (instance_revision != scene.instance_revision) {
+      upload_buffer(instance_buffer, instance_capacity, instances.data(),
+                    std::max<size_t>(instances.size(), 1) * sizeof(interop::GpuInstance));
+      last_upload.transforms = instances.size();
+      last_upload.bytes += instances.size() * sizeof(interop::GpuInstance);
+    }
+    instance_revision = scene.instance_revision;
+  }
+  triangles = 0;
+  vertex_bytes = index_bytes = 0;
+  for (const GpuMesh& g : meshes) {
+    vertex_bytes += g.vertex_bytes;
+    index_bytes += g.index_bytes;
+  }
+  for (uint32_t mi : instance_mesh) triangles += meshes[mi].triangles;
+  fit_bounds(scene);
+  voxel_triangles = 0;  // (prepare_voxel_lod counts them when the voxelization runs)
+  lod_world_error_ = -1.0f;  // instances or meshes changed: check the LOD meshes again
+  revision = scene.revision;
   check_gl("scene upload");
+  return true;
 }
 
 void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
@@ -266,27 +354,22 @@ void GpuScene::upload_lights(const Scene& scene, const Settings& settings) {
   upload_buffer(light_buffer, light_capacity, lights.data(), lights.size() * sizeof(interop::GpuLight));
 }
 
-void GpuScene::prepare_voxel_lod(float max_error) {
-  if (!(max_error > 0.0f)) max_error = 0.0f;
-  if (max_error == lod_error_) return;
-  lod_error_ = max_error;
-  voxel_indices.reset();
-  voxel_vertices.reset();
-  voxel_draws.clear();
-  voxel_triangles = 0;
-  if (max_error == 0.0f) {  // the full mesh
-    voxel_draws = draws;
-    voxel_triangles = triangles;
-    return;
-  }
-  const size_t vertex_count = lod_vertices_.size() / kLodVertexFloats;
-  const float* all_vertices = lod_vertices_.data();
+void GpuScene::build_lod(GpuMesh& g, float max_error) {
+  g.lod_error = max_error;
+  g.lod_vao.reset();
+  g.lod_vertices.reset();
+  g.lod_indices.reset();
+  g.lod_draws.clear();
+  g.lod_triangles = 0;
+  if (max_error == 0.0f) return;  // the full mesh
+  const size_t vertex_count = g.cpu_vertices.size() / kLodVertexFloats;
+  const float* all_vertices = g.cpu_vertices.data();
   const size_t stride = kLodVertexFloats * sizeof(float);
   std::vector<float> lod_vertices;  // this LOD's own vertices: one per position and material
   std::vector<uint32_t> lod_indices, out, local, remap(vertex_count);
   std::vector<float> positions, normal_sum;
-  for (size_t mi = 0; mi < buckets_.size(); ++mi) {
-    const std::vector<uint32_t>& in = buckets_[mi];
+  for (size_t mi = 0; mi < g.buckets.size(); ++mi) {
+    const std::vector<uint32_t>& in = g.buckets[mi];
     if (in.empty()) continue;
     // Blender's corner normals split every vertex of a hard edge (and the exporter every corner):
     // triangles that share only a position must count as connected, or nothing simplifies. So
@@ -318,51 +401,88 @@ void GpuScene::prepare_voxel_lod(float max_error) {
     // meshoptimizer's error is relative to the extent of the positions it is given.
     const float scale = meshopt_simplifyScale(positions.data(), unique, 12);
     const float target = scale > 0.0f ? max_error / scale : 0.0f;
-    // No triangle budget (target index count 0): as far as the error bound allows; open
-    // borders stay where they are (walls and planes keep their outline).
+    // No triangle budget (target index count 0): as far as the error bound allows. Each mesh is
+    // simplified alone, so its open borders (a wall of a room made of separate objects) are
+    // borders: meshoptimizer moves a border vertex only along its border, within the bound, so a
+    // straight outline stays exactly where it is (and the wall next to it closes against it).
     size_t n = meshopt_simplify(out.data(), local.data(), local.size(), positions.data(), unique, 12, 0, target,
-                                meshopt_SimplifyLockBorder, nullptr);
+                                0, nullptr);
     if (n == 0) continue;
-    voxel_draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(lod_indices.size()),
+    g.lod_draws.push_back({static_cast<uint32_t>(mi), static_cast<uint32_t>(lod_indices.size()),
                            static_cast<uint32_t>(n)});
     for (size_t i = 0; i < n; ++i) lod_indices.push_back(static_cast<uint32_t>(base + out[i]));
   }
-  voxel_triangles = lod_indices.size() / 3;
+  g.lod_triangles = lod_indices.size() / 3;
   if (!lod_indices.empty()) {
-    voxel_vertices = make_buffer(lod_vertices.size() * sizeof(float), lod_vertices.data());
-    voxel_indices = make_buffer(lod_indices.size() * sizeof(uint32_t), lod_indices.data());
-    if (!voxel_vao) {
-      GLuint id = 0;
-      glCreateVertexArrays(1, &id);
-      voxel_vao.reset(id);
-      for (GLuint a : {0u, 1u, 2u}) {
-        glEnableVertexArrayAttrib(id, a);
-        glVertexArrayAttribBinding(id, a, 0);
-      }
-      glVertexArrayAttribFormat(id, 0, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, position));
-      glVertexArrayAttribFormat(id, 1, 3, GL_FLOAT, GL_FALSE, offsetof(Vertex, normal));
-      glVertexArrayAttribFormat(id, 2, 2, GL_FLOAT, GL_FALSE, offsetof(Vertex, uv));
+    g.lod_vertices = make_buffer(lod_vertices.size() * sizeof(float), lod_vertices.data());
+    g.lod_indices = make_buffer(lod_indices.size() * sizeof(uint32_t), lod_indices.data());
+    g.lod_vao = make_vertex_array(g.lod_vertices.get(), g.lod_indices.get());
+  }
+}
+
+void GpuScene::prepare_voxel_lod(float max_error) {
+  if (!(max_error > 0.0f)) max_error = 0.0f;
+  if (max_error == lod_world_error_) return;
+  lod_world_error_ = max_error;
+  // Per mesh, the strictest bound any of its visible instances needs: a surface moves by at most
+  // the object-space error times the instance's largest scale.
+  std::vector<float> mesh_scale(meshes.size(), -1.0f);  // < 0: not drawn
+  for (size_t k = 0; k < instance_mesh.size(); ++k)
+    mesh_scale[instance_mesh[k]] = std::max(mesh_scale[instance_mesh[k]], instance_scale_[k]);
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    GpuMesh& g = meshes[i];
+    if (mesh_scale[i] < 0.0f) continue;  // not drawn: built when it is
+    if (mesh_scale[i] == 0.0f) {  // collapsed to a point by a zero scale: any LOD does
+      if (g.lod_error < 0.0f) build_lod(g, 0.0f);
+      continue;
     }
-    glVertexArrayVertexBuffer(voxel_vao.get(), 0, voxel_vertices.get(), 0, sizeof(Vertex));
-    glVertexArrayElementBuffer(voxel_vao.get(), voxel_indices.get());
+    if (max_error == 0.0f) {
+      if (g.lod_error != 0.0f) build_lod(g, 0.0f);
+      continue;
+    }
+    const float needed = max_error / mesh_scale[i];
+    if (!std::isfinite(needed)) {
+      if (g.lod_error < 0.0f) build_lod(g, 0.0f);
+      continue;
+    }
+    // Kept while the needed bound is in [built, 2 built]: a scale-up needs a finer LOD, a
+    // scale-down by more than 2x makes the old one needlessly fine.
+    if (g.lod_error > 0.0f && needed >= g.lod_error * (1.0f - 1e-5f) && needed <= 2.0f * g.lod_error) continue;
+    build_lod(g, needed);
+  }
+  voxel_triangles = 0;
+  for (uint32_t mi : instance_mesh) {
+    const GpuMesh& g = meshes[mi];
+    voxel_triangles += g.lod_indices ? g.lod_triangles : g.triangles;
   }
   check_gl("voxelization LOD mesh");
 }
 
-void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod) const {
-  const bool lod = voxel_lod && voxel_indices;
-  glBindVertexArray(lod ? voxel_vao.get() : vao.get());
-  for (const DrawRange& d : lod ? voxel_draws : draws) {
-    if (bind_material_textures) {
-      const MaterialTextures& t = textures[d.material];
-      glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
-      glBindTextureUnit(VCT_TEX_SPECULAR, t.specular.get());
-      glBindTextureUnit(VCT_TEX_NORMAL_MAP, t.normal_map.get());
+void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod,
+                        GLint lod_uniform) const {
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_INSTANCES, instance_buffer.get());
+  for (size_t k = 0; k < instance_mesh.size(); ++k) {
+    const GpuMesh& g = meshes[instance_mesh[k]];
+    const bool lod = voxel_lod && g.lod_indices;
+    glUniform1ui(VCT_LOC_INSTANCE, static_cast<GLuint>(k));
+    // A mirrored instance turns its triangles' winding around: its front faces (gl_FrontFacing,
+    // which the G-buffer's double-sided normals read) are the clockwise ones on screen.
+    glFrontFace(instance_mirrored_[k] ? GL_CW : GL_CCW);
+    if (lod_uniform >= 0) glUniform1i(lod_uniform, lod ? 1 : 0);
+    glBindVertexArray(lod ? g.lod_vao.get() : g.vao.get());
+    for (const DrawRange& d : lod ? g.lod_draws : g.draws) {
+      if (bind_material_textures) {
+        const MaterialTextures& t = textures[d.material];
+        glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
+        glBindTextureUnit(VCT_TEX_SPECULAR, t.specular.get());
+        glBindTextureUnit(VCT_TEX_NORMAL_MAP, t.normal_map.get());
+      }
+      if (material_uniform >= 0) glUniform1ui(material_uniform, d.material);
+      glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
+                     reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
     }
-    if (material_uniform >= 0) glUniform1ui(material_uniform, d.material);
-    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(d.index_count), GL_UNSIGNED_INT,
-                   reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
   }
+  glFrontFace(GL_CCW);
 }
 
 }  // namespace vct

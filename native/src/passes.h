@@ -13,8 +13,11 @@
 
 namespace vct {
 
-// The scene as uploaded to the GPU: one interleaved vertex buffer, triangles grouped by material
-// (one draw per material), material and light tables.
+// The scene as uploaded to the GPU: each mesh in object space in its own vertex and index
+// buffers, triangles grouped by material (one draw per material); a matrix buffer with one
+// object-to-world (and normal) matrix per visible instance, applied by the vertex shaders
+// (instance.glsl); material and light tables. sync() uploads only what changed since the last
+// frame: a transform edit one small matrix buffer, a mesh edit that mesh.
 struct GpuScene {
   struct DrawRange {
     uint32_t material = 0;
@@ -24,9 +27,35 @@ struct GpuScene {
   struct MaterialTextures {
     GlTexture base_color, specular, normal_map;
   };
-  GlVertexArray vao;
-  GlBuffer vertices, indices;
-  std::vector<DrawRange> draws;
+  struct GpuMesh {
+    uint64_t revision = 0;  // Mesh::revision of what was uploaded
+    GlVertexArray vao;
+    GlBuffer vertices, indices;
+    std::vector<DrawRange> draws;
+    size_t triangles = 0;  // drawn (zero-area ones are skipped)
+    size_t vertex_bytes = 0, index_bytes = 0;
+    std::vector<float> cpu_vertices;               // position, normal, uv: the simplifier's input
+    std::vector<std::vector<uint32_t>> buckets;    // full-mesh indices per material slot
+    // The voxelization LOD mesh (spec 5.2.1), object space, built for the object-space error
+    // bound lod_error (0: the full mesh is used; < 0: not built).
+    float lod_error = -1.0f;
+    GlVertexArray lod_vao;
+    GlBuffer lod_vertices, lod_indices;
+    std::vector<DrawRange> lod_draws;
+    size_t lod_triangles = 0;
+  };
+  // What the last sync() uploaded (the render stats' mesh_uploads, uploaded_bytes, ...).
+  struct Uploads {
+    size_t meshes = 0;      // meshes (vertex + index buffers)
+    size_t bytes = 0;       // all bytes sent: meshes, materials and textures, instance matrices
+    size_t transforms = 0;  // instance matrices
+    bool materials = false;
+  };
+  std::vector<GpuMesh> meshes;                  // per Scene::meshes
+  std::vector<uint32_t> instance_mesh;          // mesh of each visible instance, buffer order
+  std::vector<interop::GpuInstance> instances;  // their matrices
+  GlBuffer instance_buffer;
+  size_t instance_capacity = 0;
   std::vector<interop::GpuMaterial> materials;  // [0] is the default material (id -1)
   std::vector<MaterialTextures> textures;
   GlBuffer material_buffer;
@@ -41,31 +70,39 @@ struct GpuScene {
   glm::vec3 grid_lo{0.0f}, grid_hi{0.0f};
   float outlier_area = 0.0f, outlier_distance = 0.0f;
   bool has_geometry = false;
-  size_t triangles = 0;
+  size_t triangles = 0;        // drawn, over the visible instances
+  size_t voxel_triangles = 0;  // of the voxelization LOD meshes, over the visible instances
   size_t vertex_bytes = 0, index_bytes = 0, texture_bytes = 0;
   uint64_t revision = ~0ull;
+  uint64_t material_revision = ~0ull, instance_revision = ~0ull;
   uint64_t scene_id = 0;
+  Uploads last_upload;
 
-  // The voxelization's LOD mesh (spec 5.2.1): the same vertices, triangles simplified by
-  // meshoptimizer within `max_error` metres, with its own vertices (one per position, normals
-  // averaged). Equal to the full mesh for max_error 0.
-  GlVertexArray voxel_vao;
-  GlBuffer voxel_vertices, voxel_indices;
-  std::vector<DrawRange> voxel_draws;
-  size_t voxel_triangles = 0;
-
-  void upload(const Scene& scene, const Settings& settings);  // geometry, materials, textures
+  // Uploads what changed since the last call (everything for another scene); returns whether
+  // anything of the geometry, transforms or materials did.
+  bool sync(const Scene& scene, const Settings& settings);
   void upload_lights(const Scene& scene, const Settings& settings);
-  // Builds the voxelization LOD mesh for this error bound (kept while the bound is the same).
+  // Builds each visible mesh's voxelization LOD mesh for the world-space error bound
+  // `max_error` (docs/gi.md "Voxelization LOD"): the mesh's object-space bound is max_error
+  // over the largest scale of its instances (so no instance's surface moves by more than
+  // max_error). A mesh keeps its LOD while the bound it needs is between the one it was built
+  // for and twice that: a scale-up (finer bound needed) rebuilds it, a scale-down by more than
+  // 2x too (the old LOD would be needlessly fine). 0: the full meshes.
   void prepare_voxel_lod(float max_error);
-  // One draw per material, of the full mesh or of the voxelization LOD mesh.
-  void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false) const;
+  // Per visible instance, one draw per material, of the full mesh or of the voxelization LOD
+  // mesh; `lod_uniform` >= 0 receives whether the drawn mesh is a LOD mesh (face normals).
+  void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false,
+                GLint lod_uniform = -1) const;
 
  private:
-  static constexpr size_t kLodVertexFloats = 8;   // position, normal, uv
-  std::vector<float> lod_vertices_;               // the vertex buffer's CPU copy, for the simplifier
-  std::vector<std::vector<uint32_t>> buckets_;    // full-mesh indices per material slot
-  float lod_error_ = -1.0f;                       // the bound voxel_indices was built for
+  static constexpr size_t kLodVertexFloats = 8;  // position, normal, uv
+  void upload_materials(const Scene& scene);
+  void upload_mesh(const Mesh& mesh, GpuMesh& g);
+  void build_lod(GpuMesh& g, float object_error);
+  void fit_bounds(const Scene& scene);
+  float lod_world_error_ = -1.0f;  // the bound the LOD meshes were last prepared for
+  std::vector<float> instance_scale_;    // max_scale of each visible instance
+  std::vector<uint8_t> instance_mirrored_;  // whether its determinant is negative
 };
 
 // Shadow maps within what the GPU can hold (issue 10): one array layer per shadowed frustum, at

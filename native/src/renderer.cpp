@@ -104,6 +104,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
   result.height = height;
   result.timings_ms = timers_.last_ms();
   result.triangles = gpu_scene_.triangles;
+  result.instances = gpu_scene_.instance_mesh.size();
   result.voxel_triangles = gpu_scene_.voxel_triangles;
   result.lights = gpu_scene_.lights.size();
   result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
@@ -217,12 +218,15 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     throw std::invalid_argument("render: render passes need debug_view 'full'");
   RenderResult result;
   auto t0 = Clock::now();
-  // Re-upload only when the scene changed (or is another scene object).
-  if (gpu_scene_.revision != scene.revision || gpu_scene_.scene_id != scene.id) {
-    gpu_scene_.upload(scene, settings);
-    gpu_scene_.revision = scene.revision;
-    gpu_scene_.scene_id = scene.id;
-    result.uploaded = true;
+  // Upload what changed: the meshes edited, the instance matrices moved, the materials
+  // (everything for another scene object).
+  if (gpu_scene_.sync(scene, settings)) {
+    const GpuScene::Uploads& up = gpu_scene_.last_upload;
+    result.uploaded = up.meshes > 0 || up.materials;
+    result.mesh_uploads = up.meshes;
+    result.uploaded_bytes = up.bytes;
+    result.transform_updates = up.transforms;
+    result.materials_uploaded = up.materials;
   }
   gpu_scene_.upload_lights(scene, settings);
   environment_.update(scene);

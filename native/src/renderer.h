@@ -44,7 +44,12 @@ struct RenderResult {
   std::map<std::string, double> cpu_ms;        // CPU wall time per stage
   std::map<std::string, size_t> memory_bytes;  // per resource
   size_t triangles = 0, lights = 0, shadow_maps = 0;
-  bool uploaded = false;  // whether this frame re-uploaded the scene
+  bool uploaded = false;  // whether this frame uploaded meshes or materials
+  size_t mesh_uploads = 0;       // meshes uploaded this frame (vertex + index buffers)
+  size_t uploaded_bytes = 0;     // bytes of meshes, materials, textures and instance matrices
+  size_t transform_updates = 0;  // instance matrices uploaded this frame
+  bool materials_uploaded = false;
+  size_t instances = 0;          // visible instances drawn
   bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
   size_t voxel_triangles = 0;  // of the voxelization LOD mesh (spec 5.2.1)

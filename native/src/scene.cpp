@@ -17,9 +17,15 @@ uint64_t Scene::next_id() {
   return counter++;
 }
 
+uint64_t Scene::next_revision() {
+  static std::atomic<uint64_t> counter{1};
+  return counter++;
+}
+
 size_t Scene::triangle_count() const {
   size_t n = 0;
-  for (const auto& m : meshes) n += m.triangles.size();
+  for (const auto& i : instances)
+    if (i.visible && i.mesh < meshes.size()) n += meshes[i.mesh].triangles.size();
   return n;
 }
 
@@ -27,13 +33,50 @@ bool Scene::bounds(glm::vec3& lo, glm::vec3& hi) const {
   bool any = false;
   lo = glm::vec3(INFINITY);
   hi = glm::vec3(-INFINITY);
-  for (const auto& m : meshes)
-    for (const auto& p : m.positions) {
-      lo = glm::min(lo, p);
-      hi = glm::max(hi, p);
+  for (const auto& i : instances) {
+    if (!i.visible || i.mesh >= meshes.size()) continue;
+    for (const auto& p : meshes[i.mesh].positions) {
+      glm::vec3 w(i.transform * glm::vec4(p, 1.0f));
+      if (!finite(w)) continue;
+      lo = glm::min(lo, w);
+      hi = glm::max(hi, w);
       any = true;
     }
+  }
   return any;
+}
+
+glm::mat3 normal_matrix(const glm::mat4& transform) {
+  const glm::mat3 a(transform);
+  // Cofactor matrix (column-major): column i is the cross product of the other two columns.
+  glm::mat3 c(glm::cross(a[1], a[2]), glm::cross(a[2], a[0]), glm::cross(a[0], a[1]));
+  return glm::determinant(a) < 0.0f ? -c : c;
+}
+
+float max_scale(const glm::mat4& transform) {
+  const glm::mat3 a(transform);
+  const glm::mat3 ata = glm::transpose(a) * a;
+  // Power iteration on A^T A (symmetric, positive semi-definite): converges to the largest
+  // eigenvalue; started from the largest column so that it never starts orthogonal to it.
+  glm::vec3 v(1.0f, 0.0f, 0.0f);
+  float best = -1.0f;
+  for (int k = 0; k < 3; ++k) {
+    float l = glm::dot(a[k], a[k]);
+    if (l > best) {
+      best = l;
+      v = glm::vec3(0.0f);
+      v[k] = 1.0f;
+    }
+  }
+  float lambda = best;
+  for (int it = 0; it < 32; ++it) {
+    glm::vec3 w = ata * v;
+    float len = glm::length(w);
+    if (!(len > 0.0f) || !std::isfinite(len)) break;
+    lambda = len;
+    v = w / len;
+  }
+  return std::sqrt(std::max(lambda, best));
 }
 
 void validate(const Mesh& mesh, size_t material_count) {
@@ -58,6 +101,25 @@ void validate(const Mesh& mesh, size_t material_count) {
       throw std::invalid_argument("mesh: triangle " + std::to_string(t) + " has material id " +
                                   std::to_string(mid) + " but the scene has " +
                                   std::to_string(material_count) + " materials");
+  }
+}
+
+void validate(const glm::mat4& t, const Mesh& mesh) {
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      if (!std::isfinite(t[i][j])) throw std::invalid_argument("instance: transform must be finite");
+  if (std::abs(t[0][3]) + std::abs(t[1][3]) + std::abs(t[2][3]) > 0.0f || t[3][3] != 1.0f)
+    throw std::invalid_argument("instance: transform must be affine (last row 0, 0, 0, 1)");
+  if (mesh.positions.empty()) return;
+  glm::vec3 lo(INFINITY), hi(-INFINITY);
+  for (const auto& p : mesh.positions) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  for (int c = 0; c < 8; ++c) {
+    glm::vec3 p(c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z);
+    if (!finite(glm::vec3(t * glm::vec4(p, 1.0f))))
+      throw std::invalid_argument("instance: transform takes the mesh outside the float range");
   }
 }
 

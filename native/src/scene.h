@@ -37,6 +37,18 @@ struct Mesh {
   std::vector<glm::vec2> uvs;  // empty or one per vertex
   std::vector<glm::uvec3> triangles;
   std::vector<int32_t> material_ids;  // one per triangle, -1 = default material
+  // Unique per content (Scene::next_revision): set when the mesh is added or replaced; the
+  // renderer re-uploads a mesh whose revision differs from the one it uploaded.
+  uint64_t revision = 0;
+};
+
+// One drawing of a mesh (object space) at an object-to-world matrix: a Blender object. Several
+// instances may draw one mesh, which is uploaded once; a transform change re-uploads only the
+// instances' matrix buffer (docs/native-api.md "Instances").
+struct Instance {
+  uint32_t mesh = 0;
+  glm::mat4 transform{1.0f};  // object -> world
+  bool visible = true;        // hidden instances are neither drawn nor counted in the bounds
 };
 
 // A spotlight, the one light type of the renderer (spec 5.3.3); Blender's lights map onto it.
@@ -129,23 +141,39 @@ struct Environment {
 
 struct Scene {
   std::vector<Material> materials;
-  std::vector<Mesh> meshes;
+  std::vector<Mesh> meshes;         // object space
+  std::vector<Instance> instances;  // what is drawn: meshes at their transforms
   std::vector<Light> lights;
   std::vector<std::string> light_names;  // per light (may be shorter), for messages; not saved
   glm::vec3 world_color{0.05f};
   Environment environment;  // the world's image, if any (lights, camera background)
   Camera camera;
-  uint64_t revision = 0;  // bumped on every geometry/material change: the renderer re-uploads
+  // Bumped on every geometry, transform or material change: what was drawn from the scene
+  // (shadow maps, voxels, G-buffer) is redrawn. What is re-uploaded is decided finer: a mesh
+  // whose Mesh::revision changed, the materials when material_revision changed, the instance
+  // matrices when instance_revision changed.
+  uint64_t revision = 0;
+  uint64_t material_revision = 0;
+  uint64_t instance_revision = 0;
   const uint64_t id = next_id();  // tells scenes apart (addresses get reused)
   static uint64_t next_id();
+  static uint64_t next_revision();  // unique over all scenes (Mesh::revision)
 
-  size_t triangle_count() const;
-  // Bounds of all mesh vertices; false if the scene has no geometry.
+  size_t triangle_count() const;  // over the visible instances
+  // World bounds of the visible instances' vertices; false if the scene has no geometry.
   bool bounds(glm::vec3& lo, glm::vec3& hi) const;
 };
 
 // Throws std::invalid_argument with a message naming the offending item.
 void validate(const Mesh& mesh, size_t material_count);
+// A finite matrix that maps the mesh's bounding box to finite world positions.
+void validate(const glm::mat4& transform, const Mesh& mesh);
+// The normal matrix of an object-to-world matrix: the inverse transpose of its linear part, as
+// the cofactor matrix times sign(det) (defined, not NaN, for a singular zero-scale matrix; a
+// mirrored one keeps its normals pointing out of the surface's front side).
+glm::mat3 normal_matrix(const glm::mat4& transform);
+// The largest stretch of the matrix's linear part (its largest singular value).
+float max_scale(const glm::mat4& transform);
 void validate(const Light& light);
 void validate(const Camera& camera);
 void validate(const Settings& settings);

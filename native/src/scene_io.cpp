@@ -9,9 +9,12 @@
 
 namespace vct {
 namespace {
-// 04: the world's environment image after the lights. 03: textures hold bytes or floats (a
-// format byte before the texels); 02 (floats only) and 03 still read.
-constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
+// 05: meshes in object space, then the instances (mesh index, object -> world matrix, visible)
+// after the meshes. 04: the world's environment image after the lights. 03: textures hold bytes
+// or floats (a format byte before the texels); 02 (floats only), 03 and 04 still read, each mesh
+// one instance at the identity.
+constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '5'};
+constexpr char kMagic04[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
 constexpr char kMagic03[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
 constexpr char kMagic02[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '2'};
 // Structs are stored as raw bytes: their sizes tell a snapshot from another build apart.
@@ -77,7 +80,7 @@ struct Reader {
     if (!in) throw std::runtime_error(path + ": truncated scene file");
     remaining -= std::min<uint64_t>(remaining, n * sizeof(T));
   }
-  int version = 4;
+  int version = 5;
   void texture(Texture& t) {
     t.width = pod<int>();
     t.height = pod<int>();
@@ -123,6 +126,12 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
     w.vec(m.triangles);
     w.vec(m.material_ids);
   }
+  w.pod<uint64_t>(s.instances.size());
+  for (const Instance& i : s.instances) {
+    w.pod(i.mesh);
+    w.pod(i.transform);
+    w.pod<uint8_t>(i.visible);
+  }
   w.vec(s.lights);
   w.pod<uint8_t>(!s.environment.empty());
   if (!s.environment.empty()) {
@@ -151,6 +160,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.version = 2;
   else if (r.in && std::memcmp(magic, kMagic03, sizeof(magic)) == 0)
     r.version = 3;
+  else if (r.in && std::memcmp(magic, kMagic04, sizeof(magic)) == 0)
+    r.version = 4;
   else if (!r.in || std::memcmp(magic, kMagic, sizeof(magic)) != 0)
     throw std::runtime_error(path + ": not a VCT scene file (or another version)");
   if (r.pod<uint32_t>() != kLayout)
@@ -188,6 +199,26 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.vec(m.triangles);
     r.vec(m.material_ids);
     validate(m, s.materials.size());
+    m.revision = Scene::next_revision();
+  }
+  s.instances.clear();
+  if (r.version >= 5) {
+    s.instances.resize(r.count(4 + 64 + 1));
+    for (Instance& i : s.instances) {
+      i.mesh = r.pod<uint32_t>();
+      i.transform = r.pod<glm::mat4>();
+      const uint8_t visible = r.pod<uint8_t>();
+      check_byte_range(visible, 1, path, "instance flag");
+      i.visible = visible != 0;
+      if (i.mesh >= s.meshes.size()) throw std::runtime_error(path + ": corrupt instance (mesh index)");
+      try {
+        validate(i.transform, s.meshes[i.mesh]);
+      } catch (const std::invalid_argument&) {
+        throw std::runtime_error(path + ": corrupt instance (transform)");
+      }
+    }
+  } else {
+    for (size_t k = 0; k < s.meshes.size(); ++k) s.instances.push_back({static_cast<uint32_t>(k), glm::mat4(1.0f), true});
   }
   r.vec(s.lights);
   for (const Light& l : s.lights) {
@@ -215,6 +246,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
   validate(s.camera);
   validate(st);
   ++s.revision;
+  ++s.material_revision;
+  ++s.instance_revision;
 }
 
 }  // namespace vct

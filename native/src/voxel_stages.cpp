@@ -74,8 +74,8 @@ void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, con
   bool hw = s.raster_mode == RasterMode::Hardware && hw_conservative_;
   if (hw) glEnable(GL_CONSERVATIVE_RASTERIZATION_NV);
   glUseProgram(program_.get());
-  glUniform1i(1, scene.voxel_indices ? 1 : 0);  // lod_face_normals
-  scene.draw_all(true, 0, true);  // one draw per material, of the LOD mesh
+  // One draw per instance and material, of the LOD meshes (location 1: lod_face_normals).
+  scene.draw_all(true, 0, true, 1);
   if (hw) glDisable(GL_CONSERVATIVE_RASTERIZATION_NV);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT |
