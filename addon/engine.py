@@ -16,6 +16,7 @@ from . import _native
 from . import compat
 from . import export
 from . import viewport
+from .export import geometry as geometry_export
 from .export import passes as render_passes
 
 
@@ -97,7 +98,10 @@ class VCTRenderEngine(bpy.types.RenderEngine):
 
         self.update_stats("", "VCT | Exporting scene")
         try:
-            exported = export.export_scene(depsgraph, self._check_break)
+            # The viewport's geometry path (export/geometry.py): one mesh per datablock however
+            # many objects or instances draw it, placed by per-instance matrices.
+            exported = export.export_scene(depsgraph, self._check_break,
+                                           cache=geometry_export.GeometryCache(viewport.counters()))
         except export.NoCamera as ex:
             self.report({'ERROR'}, "VCT: %s" % ex)
             return
@@ -107,7 +111,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         self._check_break()
 
         try:
-            scene, settings = export.to_native(vn, exported, self._check_break)
+            scene, settings = export.to_native(vn, exported, self._check_break, counters=viewport.counters())
         except ValueError as ex:
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return
@@ -134,6 +138,11 @@ class VCTRenderEngine(bpy.types.RenderEngine):
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return
         self.update_progress(0.9)
+        if isinstance(stats, dict):
+            viewport.LAST_FINAL_STATS.clear()
+            viewport.LAST_FINAL_STATS.update({k: stats.get(k) for k in viewport.UPLOAD_STATS})
+            viewport.COUNTERS["final_renders"] += 1
+            viewport.COUNTERS["mesh_uploads"] += int(stats.get("mesh_uploads", 0))
         for warning in stats.get("warnings", ()) if isinstance(stats, dict) else ():
             self.report({'WARNING'}, "VCT: %s" % warning)
 
@@ -229,9 +238,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
             sync.scene.camera = cam.to_native(sync.vn)
             renderer = native_renderer(sync.vn)
             image, stats = renderer.render(sync.scene, sync.settings, width, height)
-            viewport.COUNTERS["renders"] += 1
-            viewport.COUNTERS["uploads"] += int(bool(stats["uploaded"]))
-            viewport.COUNTERS["voxelizations"] += int(bool(stats["voxelized"]))
+            viewport.count_render(stats)
             texture = gpu.types.GPUTexture(
                 (width, height), format='RGBA16F',
                 data=gpu.types.Buffer('FLOAT', width * height * 4, image.ravel()))

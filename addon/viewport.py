@@ -1,22 +1,31 @@
 """Interactive viewport: what changed in the depsgraph -> the smallest native update.
 
-``ViewportSync`` keeps, per Blender datablock, what was exported last time:
+``ViewportSync`` keeps one ``vn.Scene`` alive across updates and changes only what an update
+touched, through the geometry path F12 uses too (export/geometry.py):
 
-  object-space meshes   keyed by the evaluated object's original name; re-exported
-                        (``Object.to_mesh``) only when its geometry was updated
-  materials             re-exported when a material (or its node tree) was updated
-  lights, world         re-exported when they were updated; sent into the same ``vn.Scene``
-                        (``clear_lights`` / ``world_color`` do not bump its revision, so the
-                        renderer does not re-upload the meshes)
-  settings              compared as a dict every update
+  meshes        one object-space mesh per geometry datablock (GeometryCache), shared by the
+                objects and instances that draw it; taken out of Blender (``Object.to_mesh``)
+                only when that object's geometry was updated, and then sent as that one native
+                mesh (``replace_mesh``): the renderer uploads it alone
+  transforms    a moved object sets its instance's matrix (``set_instance_transform``): no
+                export, no mesh upload (the renderer re-uploads the instance matrices)
+  materials     re-exported when a material (or node tree, image) was updated and sent with
+                ``set_material``: no mesh is touched. Only a material table that is not an
+                extension of the last one (a material gone or reordered) builds a new scene
+                (meshes from the cache, uploaded again)
+  lights, world re-exported when they were updated (lights also after a geometry change: a sun's
+                frustum follows the bounds); ``clear_lights`` / ``world_color`` upload nothing
+  settings      compared as a dict every update
 
-A geometry, transform or material change builds a new ``vn.Scene`` from the cached meshes (a
-copy of numpy arrays, no Blender export); the renderer then re-uploads and re-voxelizes.
 Navigating the view changes only the camera, which is set right before each render.
 
-``COUNTERS`` (module level, read by the tests) counts the work done: ``exports`` (meshes taken
-out of Blender), ``scene_builds``, ``light_syncs``, ``renders``, ``uploads`` and ``voxelizations``
-(as reported by the renderer).
+``COUNTERS`` (module level, read by the tests; F12 adds to it too) counts the work done:
+``exports`` (meshes taken out of Blender), ``scene_builds`` (new ``vn.Scene`` objects),
+``mesh_sends`` (meshes sent to the native scene), ``transform_syncs`` (instance matrices set),
+``material_syncs``, ``light_syncs``, ``world_syncs``, ``renders``, and what the renderer
+reported: ``uploads`` (frames that uploaded meshes or materials), ``mesh_uploads`` (meshes;
+F12's too), ``transform_updates`` (instance matrices) and ``voxelizations``; ``final_renders``
+counts F12 renders (``LAST_FINAL_STATS``: the last one's upload stats).
 """
 
 import math
@@ -26,14 +35,20 @@ import numpy as np
 from . import compat
 from . import export
 from .export import camera as camera_export
+from .export import geometry as geometry_export
 from .export import light as light_export
 from .export import material as material_export
 from .export import mesh as mesh_export
 from .export import settings as settings_export
 from .export import world as world_export
 
-COUNTERS = {"exports": 0, "scene_builds": 0, "light_syncs": 0, "world_syncs": 0,
-            "renders": 0, "uploads": 0, "voxelizations": 0, "draws": 0}
+COUNTERS = {"exports": 0, "scene_builds": 0, "mesh_sends": 0, "transform_syncs": 0,
+            "material_syncs": 0, "light_syncs": 0, "world_syncs": 0, "renders": 0, "uploads": 0,
+            "mesh_uploads": 0, "transform_updates": 0, "voxelizations": 0, "draws": 0,
+            "final_renders": 0}
+# What the last F12 render uploaded (engine.py), for tests.
+UPLOAD_STATS = ("uploaded", "mesh_uploads", "uploaded_bytes", "transform_updates", "instances", "triangles")
+LAST_FINAL_STATS = {}
 
 
 def reset_counters():
@@ -41,11 +56,37 @@ def reset_counters():
         COUNTERS[key] = 0
 
 
+def count_render(stats):
+    """Adds what the renderer reported for one frame to COUNTERS (viewport and F12)."""
+    COUNTERS["renders"] += 1
+    COUNTERS["uploads"] += int(bool(stats.get("uploaded")))
+    COUNTERS["mesh_uploads"] += int(stats.get("mesh_uploads", 0))
+    COUNTERS["transform_updates"] += int(stats.get("transform_updates", 0))
+    COUNTERS["voxelizations"] += int(bool(stats.get("voxelized")))
+
+
+class _Counted(dict):
+    """COUNTERS under the geometry path's names (mesh_exports_sent -> mesh_sends, ...)."""
+    NAMES = {"mesh_exports_sent": "mesh_sends"}
+
+    def get(self, key, default=0):
+        return COUNTERS.get(self.NAMES.get(key, key), default)
+
+    def __setitem__(self, key, value):
+        COUNTERS[self.NAMES.get(key, key)] = value
+
+
+def counters():
+    """A dict-like view the geometry path counts into (export/geometry.py)."""
+    return _Counted()
+
+
 class ViewportSync:
     def __init__(self, vn):
         self.vn = vn
-        self.local_meshes = {}   # original object name -> (LocalMesh or None)
-        self.scene = None        # vn.Scene being drawn
+        self.cache = geometry_export.GeometryCache(counters())
+        self.native = None       # geometry_export.NativeGeometry of the scene being drawn
+        self.materials = None    # material_export.MaterialTable
         self.settings = None     # vn.Settings
         self.settings_values = None
         self.bounds = None
@@ -54,13 +95,16 @@ class ViewportSync:
         self.triangles = 0
         self.environment = world_export.EnvironmentSync()  # the world image, read once
 
+    @property
+    def scene(self):
+        return None if self.native is None else self.native.scene
+
     # -- what changed ------------------------------------------------------------------------
     def update(self, depsgraph, hud=False):
         """Sync the native scene with ``depsgraph``; returns the set of things that changed."""
         changed = set()
-        if self.scene is None:
-            changed |= {"geometry", "lights", "world"}
-        dirty_objects = set()
+        if self.native is None:
+            changed |= {"geometry", "materials", "lights", "world"}
         for update in depsgraph.updates:
             id_ = update.id
             kind = type(id_).__name__
@@ -69,14 +113,15 @@ class ViewportSync:
                     changed.add("lights")
                 elif id_.type in mesh_export.GEOMETRY_TYPES or update.is_updated_geometry:
                     if update.is_updated_geometry:
-                        dirty_objects.add(id_.original.name_full)
+                        self.cache.invalidate_object(id_.original.name_full)
                         changed.add("geometry")
                     if update.is_updated_transform:
                         changed.add("geometry")
-            elif kind == 'Mesh':
+                    if update.is_updated_shading:
+                        changed.add("geometry")  # material slots may have changed
+            elif kind in ('Mesh', 'Curve', 'TextCurve', 'MetaBall', 'SurfaceCurve'):
+                self.cache.invalidate_data(id_.name_full)
                 changed.add("geometry")
-                for name, _local in list(self.local_meshes.items()):
-                    dirty_objects.add(name)  # cheap to be safe: the owners are not tracked
             elif kind == 'Light':
                 changed.add("lights")
             elif kind in ('Material', 'ShaderNodeTree', 'Image'):
@@ -86,16 +131,14 @@ class ViewportSync:
             elif kind == 'Collection':
                 changed.add("geometry")
                 changed.add("lights")
-        for name in dirty_objects:
-            self.local_meshes.pop(name, None)
 
         if self.update_settings(depsgraph.scene, hud):
             changed.add("settings")
 
         if changed & {"geometry", "materials"}:
-            self._build_scene(depsgraph)
-            changed.add("lights")   # new scene object: lights and world go in again
-            changed.add("world")
+            if self._sync_geometry(depsgraph, "materials" in changed):
+                changed.add("world")   # a new scene object: the world goes in again
+            changed.add("lights")      # the bounds may have changed (sun frusta)
         if "lights" in changed:
             self._sync_lights(depsgraph)
         if "world" in changed:
@@ -117,48 +160,27 @@ class ViewportSync:
         self.settings = settings_export.to_native(self.vn, values)
         return True
 
-    def _build_scene(self, depsgraph):
-        vn = self.vn
+    def _sync_geometry(self, depsgraph, materials_changed):
+        """Sends what changed of the geometry and materials; True if a new vn.Scene was built."""
         issues = export.Issues()
-        materials = material_export.MaterialTable(issues, int(depsgraph.scene.vct.max_texture_size))
-        meshes = []
-        seen = set()
-        for obj, matrix, _is_instance in mesh_export.iter_geometry_instances(depsgraph):
-            key = obj.original.name_full
-            seen.add(key)
-            if key in self.local_meshes:
-                local = self.local_meshes[key]
-            else:
-                try:
-                    tmp = obj.to_mesh()
-                except RuntimeError:
-                    tmp = None
-                local = None
-                if tmp is not None:
-                    try:
-                        local = mesh_export.local_mesh(tmp)
-                    finally:
-                        obj.to_mesh_clear()
-                self.local_meshes[key] = local
-                COUNTERS["exports"] += 1
-            if local is None:
-                continue
-            data, _dropped = mesh_export.to_world(local, matrix, materials.slot_lut(obj), obj.name)
-            if data is not None:
-                meshes.append(data)
-        for key in [k for k in self.local_meshes if k not in seen]:
-            del self.local_meshes[key]   # deleted or hidden objects
-
-        scene = vn.Scene()
-        for desc in materials.descs:
-            scene.add_material(desc.to_native(vn))
-        for mesh in meshes:
-            mesh.add_to(scene)
-        self.scene = scene
-        self.bounds = mesh_export.bounds(meshes)
-        self.triangles = sum(int(m.indices.shape[0]) for m in meshes)
+        if self.materials is None or materials_changed:
+            # a material edit: every material exported again (their meshes are not)
+            self.materials = material_export.MaterialTable(issues, int(depsgraph.scene.vct.max_texture_size))
+        else:
+            self.materials._issues = issues
+        geometry = self.cache.collect(depsgraph, self.materials.slot_lut, issues)
+        built = False
+        if self.native is None or not self.native.set_materials(
+                self.materials.names, self.materials.descs, changed=materials_changed):
+            self.native = geometry_export.NativeGeometry(self.vn, counters())
+            self.native.set_materials(self.materials.names, self.materials.descs, changed=False)
+            COUNTERS["scene_builds"] += 1
+            built = True
+        self.native.apply(geometry, issues)
+        self.bounds = geometry.bounds
+        self.triangles = geometry.triangle_count
         self.issues = issues
-        COUNTERS["scene_builds"] += 1
+        return built
 
     def _sync_lights(self, depsgraph):
         self.lights = light_export.export_lights(depsgraph, self.bounds)

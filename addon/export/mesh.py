@@ -175,50 +175,22 @@ def iter_geometry_instances(depsgraph):
         yield obj, np.array(inst.matrix_world, dtype=np.float64), inst.is_instance
 
 
-def _cache_key(obj):
-    # Instances share one temporary object struct inside the depsgraph iterator, so the object
-    # itself is no key; its geometry datablock plus the materials are. Identity only, never
-    # dereferenced.
-    if obj.data is None:
-        return None
-    return (obj.data.as_pointer(), obj.original.name_full,
-            tuple(m.name_full if m else "" for m in slot_materials(obj)))
-
-
 def export_meshes(depsgraph, material_lut, issues, check_break=None):
-    """World-space ``MeshData`` of every visible geometry instance in ``depsgraph``.
+    """World-space ``MeshData`` of every visible geometry instance in ``depsgraph``: what the
+    renderer draws, baked here with numpy (``to_world``) from the geometry path's object-space
+    meshes and instance matrices (geometry.GeometryCache.collect). For tests and tools; the
+    renderer itself gets the object-space meshes and the matrices.
 
     ``material_lut(obj) -> list[int]`` maps the object's slots to scene material indices.
     Problems (non-finite vertices) are recorded in ``issues``.
     """
+    from . import geometry as geometry_export
+    geometry = geometry_export.GeometryCache().collect(depsgraph, material_lut, issues, check_break)
     meshes = []
-    cache = {}
-    for obj, matrix, _is_instance in iter_geometry_instances(depsgraph):
-        if check_break is not None:
-            check_break()
-        key = _cache_key(obj)
-        if key is not None and key in cache:
-            local, lut = cache[key]
-        else:
-            try:
-                mesh = obj.to_mesh()
-            except RuntimeError:
-                mesh = None
-            if mesh is None:
-                local = None
-            else:
-                try:
-                    local = local_mesh(mesh)
-                finally:
-                    obj.to_mesh_clear()
-            lut = material_lut(obj) if local is not None else []
-            if key is not None:
-                cache[key] = (local, lut)
-        if local is None:
-            continue  # no faces (empty mesh, curve without bevel/fill, ...)
-        data, dropped = to_world(local, matrix, lut, obj.name)
+    for inst in geometry.instances:
+        data, dropped = to_world(geometry.meshes[inst.geometry], inst.matrix, inst.lut, inst.name)
         if dropped:
-            issues.add("nonfinite", obj.name, "%d triangles" % dropped)
+            issues.add("nonfinite", inst.name, "%d triangles" % dropped)
         if data is not None:
             meshes.append(data)
     return meshes

@@ -5,9 +5,9 @@ from dataclasses import dataclass, field
 from . import camera as camera_export
 from . import emittance
 from . import features
+from . import geometry as geometry_export
 from . import light as light_export
 from . import material as material_export
-from . import mesh as mesh_export
 from . import settings as settings_export
 from . import world as world_export
 
@@ -55,7 +55,7 @@ class SceneExport:
     width: int
     height: int
     camera: object                     # camera.CameraDesc
-    meshes: list                       # [mesh.MeshData]
+    geometry: object                   # geometry.Geometry: instances and object-space meshes
     materials: list                    # [material.MaterialDesc], index = material id
     lights: list                       # [light.LightDesc]
     world_color: tuple
@@ -64,18 +64,20 @@ class SceneExport:
     issues: Issues = field(default_factory=Issues)
     environment: object = None         # world.EnvironmentDesc or None
     environment_pixels: object = None  # its float32 [H, W, 4] pixels (None: not used)
+    material_names: list = field(default_factory=list)  # per material id
 
     @property
     def triangle_count(self):
-        return sum(int(m.indices.shape[0]) for m in self.meshes)
+        return self.geometry.triangle_count
 
 
 class NoCamera(Exception):
     pass
 
 
-def export_scene(depsgraph, check_break=None):
-    """Export the evaluated ``depsgraph`` (its scene and view layer) for one frame."""
+def export_scene(depsgraph, check_break=None, cache=None):
+    """Export the evaluated ``depsgraph`` (its scene and view layer) for one frame. ``cache``: the
+    geometry.GeometryCache to take meshes from (a new one if None)."""
     scene = depsgraph.scene
     issues = Issues()
 
@@ -92,8 +94,10 @@ def export_scene(depsgraph, check_break=None):
     width, height = camera_export.resolution(scene.render)
 
     materials = material_export.MaterialTable(issues, int(scene.vct.max_texture_size))
-    meshes = mesh_export.export_meshes(depsgraph, materials.slot_lut, issues, check_break)
-    bounds = mesh_export.bounds(meshes)
+    if cache is None:
+        cache = geometry_export.GeometryCache()
+    geometry = cache.collect(depsgraph, materials.slot_lut, issues, check_break)
+    bounds = geometry.bounds
     lights = light_export.export_lights(depsgraph, bounds, check_break, issues)
     features.check_scene(depsgraph, issues)
 
@@ -113,24 +117,22 @@ def export_scene(depsgraph, check_break=None):
                    "indirect light up to %.3g times too dark; use Compressed HDR or HDR"
                    % radiance)
 
-    return SceneExport(width=width, height=height, camera=cam, meshes=meshes,
+    return SceneExport(width=width, height=height, camera=cam, geometry=geometry,
                        materials=materials.descs, lights=lights, world_color=world.color,
                        settings=settings, bounds=bounds, issues=issues,
                        environment=world.environment if env_pixels is not None else None,
-                       environment_pixels=env_pixels)
+                       environment_pixels=env_pixels, material_names=list(materials.names))
 
 
-def to_native(vn, export, check_break=None):
-    """(vn.Scene, vn.Settings) of a ``SceneExport``; the renderer copies what it needs."""
-    scene = vn.Scene()
-    for expected, desc in enumerate(export.materials):
-        index = scene.add_material(desc.to_native(vn))
-        if index is not None and index != expected:
-            raise RuntimeError("native material index %r, expected %d" % (index, expected))
-    for mesh in export.meshes:
-        if check_break is not None:
-            check_break()
-        mesh.add_to(scene)
+def to_native(vn, export, check_break=None, counters=None):
+    """(vn.Scene, vn.Settings) of a ``SceneExport``: the geometry through the viewport's own
+    path (geometry.NativeGeometry, built from scratch); the renderer copies what it needs."""
+    if check_break is not None:
+        check_break()
+    native = geometry_export.NativeGeometry(vn, counters)
+    native.set_materials(export.material_names, export.materials, changed=False)
+    native.apply(export.geometry, export.issues)
+    scene = native.scene
     for desc in export.lights:
         scene.add_light(desc.to_native(vn), desc.name)  # the name: in the renderer's warnings
     scene.world_color = export.world_color

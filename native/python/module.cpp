@@ -383,22 +383,25 @@ PYBIND11_MODULE(vct_native, m) {
       .def(
           "add_mesh",
           [](PyScene& s, py::object positions, py::object normals, py::object uvs, py::object indices,
-             py::object material_ids, py::object transform) {
+             py::object material_ids, py::object transform, bool instance) {
             Mesh mesh = to_mesh(positions, normals, uvs, indices, material_ids, s.scene->materials.size());
             Instance inst;
             inst.mesh = static_cast<uint32_t>(s.scene->meshes.size());
             if (!transform.is_none()) inst.transform = to_mat4(transform, "transform");
-            validate(inst.transform, mesh);
+            if (instance) validate(inst.transform, mesh);
             s.scene->meshes.push_back(std::move(mesh));
-            s.scene->instances.push_back(inst);
-            ++s.scene->instance_revision;
+            if (instance) {
+              s.scene->instances.push_back(inst);
+              ++s.scene->instance_revision;
+            }
             s.touch();
             return static_cast<int>(s.scene->meshes.size()) - 1;
           },
           py::arg("positions"), py::arg("normals"), py::arg("uvs"), py::arg("indices"),
-          py::arg("material_ids"), py::arg("transform") = py::none(),
-          "Adds a mesh (object space) and one instance of it at `transform` (4x4 object -> world,\n"
-          "identity if None); returns the mesh id. That instance's id is instance_count - 1.")
+          py::arg("material_ids"), py::arg("transform") = py::none(), py::arg("instance") = true,
+          "Adds a mesh (object space) and, unless `instance` is False, one instance of it at\n"
+          "`transform` (4x4 object -> world, identity if None); returns the mesh id. That instance's\n"
+          "id is instance_count - 1.")
       .def(
           "replace_mesh",
           [](PyScene& s, int id, py::object positions, py::object normals, py::object uvs, py::object indices,
@@ -444,6 +447,18 @@ PYBIND11_MODULE(vct_native, m) {
           },
           py::arg("instance"), py::arg("transform"),
           "Moves an instance: the renderer re-uploads the instances' matrices, no mesh.")
+      .def(
+          "set_instance_mesh",
+          [](PyScene& s, int id, int mesh) {
+            Instance& inst = instance_at(s, id, "set_instance_mesh");
+            if (mesh < 0 || mesh >= static_cast<int>(s.scene->meshes.size()))
+              throw py::index_error("set_instance_mesh: no mesh " + std::to_string(mesh));
+            validate(inst.transform, s.scene->meshes[static_cast<size_t>(mesh)]);
+            inst.mesh = static_cast<uint32_t>(mesh);
+            ++s.scene->instance_revision;
+            s.touch();
+          },
+          py::arg("instance"), py::arg("mesh"), "Makes an instance draw another mesh (no upload).")
       .def(
           "set_instance_visible",
           [](PyScene& s, int id, bool visible) {

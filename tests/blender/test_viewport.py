@@ -69,13 +69,18 @@ def test_moving_an_object_revoxelizes_without_reexport(session):
     s = step(session, "move")
     assert s["after"]["voxelizations"] > s["before"]["voxelizations"], s
     assert s["after"]["exports"] == s["before"]["exports"], s  # transform only: cached mesh
+    # ... and without a new scene or any mesh upload: the instance matrices alone (issue 9 item 4)
+    for key in ("scene_builds", "mesh_sends", "mesh_uploads", "uploads"):
+        assert s["after"][key] == s["before"][key], (key, s)
+    assert s["after"]["transform_updates"] > s["before"]["transform_updates"], s
 
 
 def test_orbiting_only_redraws(session):
     s = step(session, "orbit")
     before, after = s["before"], s["after"]
     assert after["renders"] >= before["renders"] + 3, s
-    for key in ("exports", "scene_builds", "voxelizations", "uploads", "light_syncs"):
+    for key in ("exports", "scene_builds", "voxelizations", "uploads", "light_syncs", "mesh_uploads",
+                "transform_updates"):
         assert after[key] == before[key], (key, s)
 
 

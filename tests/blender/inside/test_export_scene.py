@@ -140,7 +140,7 @@ def test_property_ranges_are_accepted_by_the_native_module(default_scene, vn):
 def test_default_cube_scene_export(default_scene):
     exp = export_scene(depsgraph())
     assert (exp.width, exp.height) == (1920, 1080)
-    assert len(exp.meshes) == 1 and exp.triangle_count == 12
+    assert len(exp.geometry.instances) == 1 and exp.triangle_count == 12
     assert len(exp.materials) == 2            # the default material and 'Material'
     assert len(exp.lights) == 6               # the 1000 W point light
     assert exp.world_color == pytest.approx((0.0509,) * 3, abs=1e-3)
