@@ -120,7 +120,9 @@ class ViewportSync:
                     if update.is_updated_shading:
                         changed.add("geometry")  # material slots may have changed
             elif kind in ('Mesh', 'Curve', 'TextCurve', 'MetaBall', 'SurfaceCurve'):
-                self.cache.invalidate_data(id_.name_full)
+                # (Blender 4.x sends the Mesh of an object whose material changed, shading only)
+                if update.is_updated_geometry:
+                    self.cache.invalidate_data(id_.name_full)
                 changed.add("geometry")
             elif kind == 'Light':
                 changed.add("lights")
