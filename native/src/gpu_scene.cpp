@@ -203,6 +203,35 @@ void GpuScene::upload_mesh(const Mesh& m, GpuMesh& g) {
     b.push_back(tri.z);
     ++g.triangles;
   }
+  // Object-space clusters for the grid fit: triangles grouped by the cell of an 8^3 grid over the
+  // mesh that their centroid falls in, each cluster the box of its triangles and their area.
+  g.clusters.clear();
+  if (g.triangles) {
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const auto& b : buckets)
+      for (uint32_t i : b) {
+        lo = glm::min(lo, m.positions[i]);
+        hi = glm::max(hi, m.positions[i]);
+      }
+    constexpr int kCells = 8;
+    const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
+    std::vector<int> cell_cluster(kCells * kCells * kCells, -1);
+    for (const auto& b : buckets)
+      for (size_t j = 0; j + 2 < b.size(); j += 3) {
+        const glm::vec3 p0 = m.positions[b[j]], p1 = m.positions[b[j + 1]], p2 = m.positions[b[j + 2]];
+        const glm::vec3 cell = glm::clamp((p0 + p1 + p2) / 3.0f - lo, glm::vec3(0.0f), extent) / extent * float(kCells);
+        const glm::ivec3 c = glm::clamp(glm::ivec3(cell), glm::ivec3(0), glm::ivec3(kCells - 1));
+        int& slot = cell_cluster[(c.z * kCells + c.y) * kCells + c.x];
+        if (slot < 0) {
+          slot = static_cast<int>(g.clusters.size());
+          g.clusters.push_back({glm::vec3(INFINITY), glm::vec3(-INFINITY), 0.0f});
+        }
+        MeshCluster& cl = g.clusters[static_cast<size_t>(slot)];
+        cl.lo = glm::min(cl.lo, glm::min(p0, glm::min(p1, p2)));
+        cl.hi = glm::max(cl.hi, glm::max(p0, glm::max(p1, p2)));
+        cl.area += 0.5f * glm::length(glm::cross(p1 - p0, p2 - p0));
+      }
+  }
   std::vector<uint32_t> index_data;
   index_data.reserve(g.triangles * 3);
   g.draws.clear();
@@ -233,38 +262,67 @@ void GpuScene::upload_mesh(const Mesh& m, GpuMesh& g) {
 }
 
 void GpuScene::fit_bounds(const Scene& scene) {
-  // World-space triangles of the visible instances, for the bounds and the grid fit.
+  // Per visible instance: its exact world bounds (every vertex through its matrix) and its
+  // clusters' world boxes, kept from the last call while its mesh and matrix are the same, so a
+  // move costs that one instance's vertices.
+  std::vector<InstanceFit> fits(instance_mesh.size());
+  for (size_t k = 0; k < instance_mesh.size(); ++k) {
+    const GpuMesh& g = meshes[instance_mesh[k]];
+    const glm::mat4& t = instances[k].model;
+    if (k < fits_.size() && fits_[k].mesh_revision == g.revision && fits_[k].model == t) {
+      fits[k] = std::move(fits_[k]);
+      continue;
+    }
+    InstanceFit& f = fits[k];
+    f.mesh_revision = g.revision;
+    f.model = t;
+    f.lo = glm::vec3(INFINITY);
+    f.hi = glm::vec3(-INFINITY);
+    auto finite = [](const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); };
+    const size_t n = g.cpu_vertices.size() / kLodVertexFloats;
+    for (size_t i = 0; i < n; ++i) {
+      const float* v = g.cpu_vertices.data() + i * kLodVertexFloats;
+      const glm::vec3 w(t * glm::vec4(v[0], v[1], v[2], 1.0f));
+      if (!finite(w)) continue;
+      f.lo = glm::min(f.lo, w);
+      f.hi = glm::max(f.hi, w);
+    }
+    // Surface area scales by |det|^(2/3) under a uniform scale (an estimate otherwise: it only
+    // weighs which cluster of the scene is the bulk).
+    const float area_scale = std::pow(std::abs(glm::determinant(glm::mat3(t))), 2.0f / 3.0f);
+    for (const MeshCluster& c : g.clusters) {
+      glm::vec3 lo(INFINITY), hi(-INFINITY);
+      for (int corner = 0; corner < 8; ++corner) {
+        const glm::vec3 p(corner & 1 ? c.hi.x : c.lo.x, corner & 2 ? c.hi.y : c.lo.y, corner & 4 ? c.hi.z : c.lo.z);
+        const glm::vec3 w(t * glm::vec4(p, 1.0f));
+        lo = glm::min(lo, w);
+        hi = glm::max(hi, w);
+      }
+      if (!finite(lo) || !finite(hi)) continue;
+      f.cluster_lo.push_back(lo);
+      f.cluster_hi.push_back(hi);
+      f.cluster_area.push_back(c.area * area_scale);
+    }
+  }
+  fits_ = std::move(fits);
   std::vector<glm::vec3> tri_lo, tri_hi;
   std::vector<float> areas;
   bounds_lo = glm::vec3(INFINITY);
   bounds_hi = glm::vec3(-INFINITY);
   has_geometry = false;
-  std::vector<glm::vec3> world;
-  for (size_t k = 0; k < instance_mesh.size(); ++k) {
-    const GpuMesh& g = meshes[instance_mesh[k]];
-    const glm::mat4& t = instances[k].model;
-    const size_t n = g.cpu_vertices.size() / kLodVertexFloats;
-    world.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      const float* v = g.cpu_vertices.data() + i * kLodVertexFloats;
-      world[i] = glm::vec3(t * glm::vec4(v[0], v[1], v[2], 1.0f));
-    }
-    for (const auto& b : g.buckets)
-      for (size_t j = 0; j + 2 < b.size(); j += 3) {
-        const glm::vec3 p0 = world[b[j]], p1 = world[b[j + 1]], p2 = world[b[j + 2]];
-        const glm::vec3 lo = glm::min(p0, glm::min(p1, p2)), hi = glm::max(p0, glm::max(p1, p2));
-        bool finite = true;
-        for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(lo[k]) && std::isfinite(hi[k]);
-        if (!finite) continue;
-        areas.push_back(0.5f * glm::length(glm::cross(p1 - p0, p2 - p0)));
-        tri_lo.push_back(lo);
-        tri_hi.push_back(hi);
-        bounds_lo = glm::min(bounds_lo, lo);
-        bounds_hi = glm::max(bounds_hi, hi);
-        has_geometry = true;
-      }
+  for (const InstanceFit& f : fits_) {
+    if (f.cluster_lo.empty() || !(f.lo.x <= f.hi.x)) continue;
+    bounds_lo = glm::min(bounds_lo, f.lo);
+    bounds_hi = glm::max(bounds_hi, f.hi);
+    has_geometry = true;
+    tri_lo.insert(tri_lo.end(), f.cluster_lo.begin(), f.cluster_lo.end());
+    tri_hi.insert(tri_hi.end(), f.cluster_hi.begin(), f.cluster_hi.end());
+    areas.insert(areas.end(), f.cluster_area.begin(), f.cluster_area.end());
   }
   if (!has_geometry) bounds_lo = bounds_hi = glm::vec3(0.0f);
+  // The grid fit (robust_grid_bounds) on the instances' clusters instead of every triangle: the
+  // same gaps wherever they are wider than a cluster (an eighth of its mesh's extent), at a cost
+  // that does not grow with the triangle count.
   const glm::vec3 camera_position(glm::inverse(scene.camera.view)[3]);
   robust_grid_bounds(areas, tri_lo, tri_hi, bounds_lo, bounds_hi, camera_position, *this);
 }
@@ -274,6 +332,7 @@ bool GpuScene::sync(const Scene& scene, const Settings& settings) {
   last_upload = Uploads{};
   if (scene_id != scene.id) {  // another scene: nothing of the last one is kept
     meshes.clear();
+    fits_.clear();
     material_revision = instance_revision = revision = ~0ull;
     scene_id = scene.id;
   }

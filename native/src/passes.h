@@ -27,8 +27,13 @@ struct GpuScene {
   struct MaterialTextures {
     GlTexture base_color, specular, normal_map;
   };
+  struct MeshCluster {  // object space: a box of nearby triangles and their area (grid fit)
+    glm::vec3 lo, hi;
+    float area;
+  };
   struct GpuMesh {
     uint64_t revision = 0;  // Mesh::revision of what was uploaded
+    std::vector<MeshCluster> clusters;
     GlVertexArray vao;
     GlBuffer vertices, indices;
     std::vector<DrawRange> draws;
@@ -101,6 +106,14 @@ struct GpuScene {
   void build_lod(GpuMesh& g, float object_error);
   void fit_bounds(const Scene& scene);
   float lod_world_error_ = -1.0f;  // the bound the LOD meshes were last prepared for
+  struct InstanceFit {  // a visible instance's part of the bounds and the grid fit
+    uint64_t mesh_revision = 0;
+    glm::mat4 model{0.0f};
+    glm::vec3 lo{0.0f}, hi{0.0f};
+    std::vector<glm::vec3> cluster_lo, cluster_hi;
+    std::vector<float> cluster_area;
+  };
+  std::vector<InstanceFit> fits_;  // per visible instance, from the last fit_bounds
   std::vector<float> instance_scale_;    // max_scale of each visible instance
   std::vector<uint8_t> instance_mirrored_;  // whether its determinant is negative
 };
