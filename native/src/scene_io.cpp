@@ -9,12 +9,14 @@
 
 namespace vct {
 namespace {
-// 06: lights carry the frame shared by the faces of one light (Light::frame; the struct grew, so
-// kLayout refuses older snapshots' lights), and each material its params texture (roughness,
-// metallic, alpha), its channels, alpha, alpha threshold and UV transform after its normal map.
-// 04: the world's environment image after the lights. 03: textures hold bytes or floats (a
-// format byte before the texels); 02 (floats only), 03 and 04 still read where their struct
-// layouts match. (05 was two development formats, never on main.)
+// 06: meshes in object space, then the instances (mesh index, object -> world matrix, visible)
+// after the meshes; lights carry the frame shared by the faces of one light (Light::frame; the
+// struct grew, so kLayout refuses older snapshots' lights); each material its params texture
+// (roughness, metallic, alpha), its channels, alpha, alpha threshold and UV transform after its
+// normal map. 04: the world's environment image after the lights. 03: textures hold bytes or
+// floats (a format byte before the texels); 02 (floats only), 03 and 04 still read where their
+// struct layouts match, each mesh one instance at the identity. (05 was three development
+// formats, never on main.)
 constexpr char kMagic[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '6'};
 constexpr char kMagic04[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '4'};
 constexpr char kMagic03[8] = {'V', 'C', 'T', 'S', 'C', 'N', '0', '3'};
@@ -134,6 +136,12 @@ void save_scene(const std::string& path, const Scene& s, const Settings& st) {
     w.vec(m.triangles);
     w.vec(m.material_ids);
   }
+  w.pod<uint64_t>(s.instances.size());
+  for (const Instance& i : s.instances) {
+    w.pod(i.mesh);
+    w.pod(i.transform);
+    w.pod<uint8_t>(i.visible);
+  }
   w.vec(s.lights);
   w.pod<uint8_t>(!s.environment.empty());
   if (!s.environment.empty()) {
@@ -213,6 +221,26 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
     r.vec(m.triangles);
     r.vec(m.material_ids);
     validate(m, s.materials.size());
+    m.revision = Scene::next_revision();
+  }
+  s.instances.clear();
+  if (r.version >= 6) {
+    s.instances.resize(r.count(4 + 64 + 1));
+    for (Instance& i : s.instances) {
+      i.mesh = r.pod<uint32_t>();
+      i.transform = r.pod<glm::mat4>();
+      const uint8_t visible = r.pod<uint8_t>();
+      check_byte_range(visible, 1, path, "instance flag");
+      i.visible = visible != 0;
+      if (i.mesh >= s.meshes.size()) throw std::runtime_error(path + ": corrupt instance (mesh index)");
+      try {
+        validate(i.transform, s.meshes[i.mesh]);
+      } catch (const std::invalid_argument&) {
+        throw std::runtime_error(path + ": corrupt instance (transform)");
+      }
+    }
+  } else {
+    for (size_t k = 0; k < s.meshes.size(); ++k) s.instances.push_back({static_cast<uint32_t>(k), glm::mat4(1.0f), true});
   }
   r.vec(s.lights);
   for (const Light& l : s.lights) {
@@ -240,6 +268,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
   validate(s.camera);
   validate(st);
   ++s.revision;
+  ++s.material_revision;
+  ++s.instance_revision;
 }
 
 }  // namespace vct

@@ -625,6 +625,13 @@ def plane_with_two_uv_layers(scene, mat):
     return obj
 
 
+def only_mesh(exported):
+    """The one object-space mesh of an export (geometry.Geometry.meshes)."""
+    meshes = list(exported.geometry.meshes.values())
+    assert len(meshes) == 1, len(meshes)
+    return meshes[0]
+
+
 def test_uv_map_node_exports_the_named_uv_layer(empty_scene):
     from vct.export import export_scene
     mat, node = principled_material()
@@ -635,7 +642,7 @@ def test_uv_map_node_exports_the_named_uv_layer(empty_scene):
     empty_scene.camera = cam
     exported = export_scene(depsgraph())
     assert exported.materials[1].uv_layer == "Second"
-    uvs = exported.meshes[0].uvs
+    uvs = only_mesh(exported).uvs
     assert np.allclose(uvs, (0.25, 0.75)), uvs[:4]
     assert not any("UV Maps" in line for line in exported.issues.messages())
 
@@ -652,7 +659,7 @@ def test_missing_uv_layer_is_reported(empty_scene):
     assert any("no UV Map 'Nope'" in line for line in exported.issues.messages()), exported.issues.messages()
     active = np.empty(len(obj.data.loops) * 2, np.float32)
     obj.data.uv_layers[0].data.foreach_get("uv", active)
-    assert np.allclose(np.sort(exported.meshes[0].uvs.ravel()), np.sort(active))
+    assert np.allclose(np.sort(only_mesh(exported).uvs.ravel()), np.sort(active))
 
 
 def test_textured_material_descs_are_accepted_by_the_native_module(empty_scene, vn):
