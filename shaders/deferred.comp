@@ -14,7 +14,13 @@ void store_pass(int id, ivec2 pixel) {
   int mask = frame.gi.y;
   if ((mask & (1 << id)) == 0) return;
   vec3 value = pass_values[id];
-  if (any(isnan(value))) value = vec3(0.0);  // nothing non-finite leaves the renderer
+  // Nothing non-finite leaves the renderer: NaN -> 0, +-Inf -> +-3e38, tested on the bits (as in
+  // resolve.comp) so that no fast-math folds it away.
+  uvec3 bits = floatBitsToUint(value);
+  bvec3 nan = bvec3(((bits.x & 0x7f800000u) == 0x7f800000u) && ((bits.x & 0x007fffffu) != 0u),
+                    ((bits.y & 0x7f800000u) == 0x7f800000u) && ((bits.y & 0x007fffffu) != 0u),
+                    ((bits.z & 0x7f800000u) == 0x7f800000u) && ((bits.z & 0x007fffffu) != 0u));
+  value = vec3(nan.x ? 0.0 : value.x, nan.y ? 0.0 : value.y, nan.z ? 0.0 : value.z);
   value = clamp(value, vec3(-3.0e38), vec3(3.0e38));
   imageStore(out_passes, ivec3(pixel, bitCount(mask & ((1 << id) - 1))), vec4(value, 1.0));
 }

@@ -30,6 +30,8 @@ using uvec4 = glm::uvec4;
 #define VCT_SSBO_MATERIALS 1
 #define VCT_SSBO_HDR_SUMS 2
 #define VCT_SSBO_PROBES 3
+#define VCT_SSBO_NONFINITE 4     // resolve.comp: count of pixels with a non-finite channel
+#define VCT_SSBO_SAMPLES 5       // VCT_COUNT_SAMPLES variants: 3D texture samples per pass
 
 #define VCT_TEX_BASE_COLOR 0
 #define VCT_TEX_SPECULAR 1

@@ -5,7 +5,10 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <chrono>
 #include <cstring>
+#include <future>
+#include <tuple>
 #include <memory>
 
 #include "render_thread.h"
@@ -99,14 +102,22 @@ Texture to_texture(const py::object& o, bool srgb, const char* what) {
 }
 
 // The Python Scene: the model plus a revision bumped on every change.
+// Copy-on-write: a render in flight (render_async) holds the model it was started with; a change
+// while it runs first copies the model (keeping its id and revision), so the render never sees a
+// half-made edit and Python never waits for it.
 struct PyScene {
   std::shared_ptr<Scene> scene = std::make_shared<Scene>();
-  void touch() { ++scene->revision; }
+  Scene& mut() {
+    if (scene.use_count() > 1) scene = std::make_shared<Scene>(*scene);
+    return *scene;
+  }
+  void touch() { ++mut().revision; }
 };
 
 struct PyRenderer {
   std::unique_ptr<RenderThread> thread;
   std::unique_ptr<Renderer> renderer;
+  std::future<RenderResult> in_flight;  // render_async's frame, until poll() or wait() takes it
 
   PyRenderer() {
     py::gil_scoped_release release;
@@ -168,6 +179,56 @@ const EnumNames<EmittanceMode> kEmittance{{{EmittanceMode::Ldr, "ldr"}, {Emittan
 const EnumNames<RasterMode> kRaster{{{RasterMode::Off, "off"}, {RasterMode::Software, "software"},
                                      {RasterMode::Hardware, "hardware"}},
                                     "raster_mode"};
+
+// A std::vector's memory as a numpy array that owns it.
+template <class T>
+py::array owning_array(std::vector<T>&& v, const std::vector<py::ssize_t>& shape, const py::dtype& dtype) {
+  auto* owner = new std::vector<T>(std::move(v));
+  py::capsule base(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array(dtype, shape, owner->data(), base);
+}
+
+// render()'s answer: (image [H, W, 4] float32 or float16, stats dict).
+py::tuple to_python(RenderResult&& res) {
+  // The image's memory is handed to numpy (no copy).
+  const std::vector<py::ssize_t> shape{res.height, res.width, 4};
+  py::array img = res.rgba_half.empty() ? owning_array(std::move(res.rgba), shape, py::dtype::of<float>())
+                                        : owning_array(std::move(res.rgba_half), shape, py::dtype("float16"));
+  py::dict pass_images;
+  for (const RenderPassInfo& info : kRenderPasses) {
+    auto it = res.passes.find(info.name);
+    if (it == res.passes.end()) continue;
+    py::array_t<float> a({res.height, res.width, info.channels});
+    std::memcpy(a.mutable_data(), it->second.data(), it->second.size() * sizeof(float));
+    pass_images[info.name] = a;
+  }
+  py::dict stats;
+  stats["passes"] = pass_images;
+  stats["timings_ms"] = res.timings_ms;
+  stats["median_gpu_ms"] = res.median_gpu_ms;
+  stats["cpu_ms"] = res.cpu_ms;
+  stats["memory_bytes"] = res.memory_bytes;
+  stats["triangles"] = res.triangles;
+  stats["lights"] = res.lights;
+  stats["shadow_maps"] = res.shadow_maps;
+  stats["uploaded"] = res.uploaded;
+  stats["voxelized"] = res.voxelized;
+  stats["shadows_drawn"] = res.shadows_drawn;
+  stats["rasterized"] = res.rasterized;
+  stats["gbuffer_drawn"] = res.gbuffer_drawn;
+  stats["gathered"] = res.gathered;
+  stats["voxel_triangles"] = res.voxel_triangles;
+  stats["relit"] = res.relit;
+  stats["converged"] = res.converged;
+  stats["bounces_done"] = res.bounces_done;
+  stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);
+  stats["voxel_size"] = res.voxel_size;
+  stats["warnings"] = res.warnings;
+  stats["nonfinite_pixels"] = res.nonfinite_pixels;
+  stats["shadow_map_size"] = res.shadow_map_size;
+  stats["shadowless_lights"] = res.shadowless;
+  return py::make_tuple(img, stats);
+}
 
 }  // namespace
 
@@ -336,7 +397,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def(py::init<>())
       .def("add_material",
            [](PyScene& s, const Material& mat) {
-             s.scene->materials.push_back(mat);
+             s.mut().materials.push_back(mat);
              s.touch();
              return static_cast<int>(s.scene->materials.size()) - 1;
            })
@@ -371,7 +432,7 @@ PYBIND11_MODULE(vct_native, m) {
             }
             mesh.material_ids.assign(mid.data(), mid.data() + mid.shape(0));
             validate(mesh, s.scene->materials.size());
-            s.scene->meshes.push_back(std::move(mesh));
+            s.mut().meshes.push_back(std::move(mesh));
             s.touch();
             return static_cast<int>(s.scene->meshes.size()) - 1;
           },
@@ -380,17 +441,17 @@ PYBIND11_MODULE(vct_native, m) {
       .def("add_light",
            [](PyScene& s, const Light& l, const std::string& name) {
              validate(l);
-             s.scene->lights.push_back(l);  // lights are re-sent every frame: no re-upload needed
-             s.scene->light_names.resize(s.scene->lights.size() - 1);
-             s.scene->light_names.push_back(name);
+             s.mut().lights.push_back(l);  // lights are re-sent every frame: no re-upload needed
+             s.mut().light_names.resize(s.scene->lights.size() - 1);
+             s.mut().light_names.push_back(name);
              return static_cast<int>(s.scene->lights.size()) - 1;
            },
            py::arg("light"), py::arg("name") = "",
            "Adds one light frustum; `name` (the Blender light's) names it in warnings, and frusta\n"
            "with the same name and position count as one light (a point light's six).")
       .def("clear_lights", [](PyScene& s) {
-        s.scene->lights.clear();
-        s.scene->light_names.clear();
+        s.mut().lights.clear();
+        s.mut().light_names.clear();
       })
       .def_property(
           "world_color", [](const PyScene& s) { return from_vec3(s.scene->world_color); },
@@ -398,7 +459,7 @@ PYBIND11_MODULE(vct_native, m) {
             glm::vec3 c = to_vec3(v, "world_color");
             if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.z))
               throw py::value_error("world_color must be finite");
-            s.scene->world_color = c;
+            s.mut().world_color = c;
           })
       .def_property(
           "environment_image",
@@ -408,7 +469,7 @@ PYBIND11_MODULE(vct_native, m) {
             return py::make_tuple(t.width, t.height);
           },
           [](PyScene& s, py::object o) {
-            Environment& env = s.scene->environment;
+            Environment& env = s.mut().environment;
             if (o.is_none()) {
               env.image = Texture{};
             } else {
@@ -434,18 +495,18 @@ PYBIND11_MODULE(vct_native, m) {
                 if (!std::isfinite(r(row, col))) throw py::value_error("environment_rotation must be finite");
                 m[col][row] = static_cast<float>(r(row, col));
               }
-            s.scene->environment.rotation = m;
+            s.mut().environment.rotation = m;
           },
           "World direction -> image direction (the Mapping node); reads back as 4x4.")
       .def_property(
           "environment_strength", [](const PyScene& s) { return s.scene->environment.strength; },
           [](PyScene& s, float v) {
             if (!std::isfinite(v) || v < 0.0f) throw py::value_error("environment_strength must be finite and >= 0");
-            s.scene->environment.strength = v;
+            s.mut().environment.strength = v;
           })
       .def_property(
           "camera", [](const PyScene& s) { return s.scene->camera; },
-          [](PyScene& s, const Camera& c) { s.scene->camera = c; })
+          [](PyScene& s, const Camera& c) { s.mut().camera = c; })
       .def_property_readonly("triangle_count", [](const PyScene& s) { return s.scene->triangle_count(); })
       .def_property_readonly("light_count", [](const PyScene& s) { return s.scene->lights.size(); })
       .def_property_readonly("lights", [](const PyScene& s) { return s.scene->lights; })  // copies
@@ -494,56 +555,79 @@ PYBIND11_MODULE(vct_native, m) {
       .def(
           "render",
           [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height,
-             const std::vector<std::string>& passes) {
+             const std::vector<std::string>& passes, bool half) {
             const uint32_t mask = render_pass_mask(passes);
             RenderResult res;
+            std::shared_ptr<Scene> scene = s.scene;
             {
               py::gil_scoped_release release;
-              std::shared_ptr<Scene> scene = s.scene;
-              res = r.thread->run([&] { return r.renderer->render(*scene, settings, width, height, mask); });
+              res = r.thread->run([&] { return r.renderer->render(*scene, settings, width, height, mask, half); });
             }
-            py::array_t<float> img({res.height, res.width, 4});
-            std::memcpy(img.mutable_data(), res.rgba.data(), res.rgba.size() * sizeof(float));
-            py::dict pass_images;
-            for (const RenderPassInfo& info : kRenderPasses) {
-              auto it = res.passes.find(info.name);
-              if (it == res.passes.end()) continue;
-              py::array_t<float> a({res.height, res.width, info.channels});
-              std::memcpy(a.mutable_data(), it->second.data(), it->second.size() * sizeof(float));
-              pass_images[info.name] = a;
-            }
-            py::dict stats;
-            stats["passes"] = pass_images;
-            stats["timings_ms"] = res.timings_ms;
-            stats["median_gpu_ms"] = res.median_gpu_ms;
-            stats["cpu_ms"] = res.cpu_ms;
-            stats["memory_bytes"] = res.memory_bytes;
-            stats["triangles"] = res.triangles;
-            stats["lights"] = res.lights;
-            stats["shadow_maps"] = res.shadow_maps;
-            stats["uploaded"] = res.uploaded;
-            stats["voxelized"] = res.voxelized;
-            stats["shadows_drawn"] = res.shadows_drawn;
-            stats["rasterized"] = res.rasterized;
-            stats["gbuffer_drawn"] = res.gbuffer_drawn;
-            stats["gathered"] = res.gathered;
-            stats["voxel_triangles"] = res.voxel_triangles;
-            stats["relit"] = res.relit;
-            stats["converged"] = res.converged;
-            stats["bounces_done"] = res.bounces_done;
-            stats["voxel_dims"] = py::make_tuple(res.voxel_dims.x, res.voxel_dims.y, res.voxel_dims.z);
-            stats["voxel_size"] = res.voxel_size;
-            stats["warnings"] = res.warnings;
-            stats["shadow_map_size"] = res.shadow_map_size;
-            stats["shadowless_lights"] = res.shadowless;
-            return py::make_tuple(img, stats);
+            return to_python(std::move(res));
           },
           py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"),
-          py::arg("passes") = std::vector<std::string>{},
+          py::arg("passes") = std::vector<std::string>{}, py::arg("half") = false,
           "Renders one frame: (image float32 [H, W, 4], stats dict), row 0 = bottom. `passes`: names of\n"
           "render passes to return besides the image (depth, normal, diffuse_direct, diffuse_indirect,\n"
           "diffuse_color, glossy_direct, glossy_indirect, glossy_color, emission, environment, ao) as\n"
-          "stats['passes'][name], float32 [H, W, 1 or 3]; they need debug_view 'full'.")
+          "stats['passes'][name], float32 [H, W, 1 or 3]; they need debug_view 'full'. `half`: the image\n"
+          "as float16 (clamped to +-65504), half the bytes to read back (the viewport).")
+      .def(
+          "render_async",
+          [](PyRenderer& r, PyScene& s, const Settings& settings, int width, int height,
+             const std::vector<std::string>& passes, bool half) {
+            if (r.in_flight.valid())
+              throw std::runtime_error("render_async: a frame is in flight; take it with poll() or wait() first");
+            const uint32_t mask = render_pass_mask(passes);
+            Renderer* renderer = r.renderer.get();
+            // The scene as it is now (PyScene copies it on the next change while this runs).
+            r.in_flight = r.thread->submit([renderer, scene = s.scene, settings, width, height, mask, half]() mutable {
+              std::shared_ptr<Scene> held = std::move(scene);  // released before the result is ready
+              return renderer->render(*held, settings, width, height, mask, half);
+            });
+          },
+          py::arg("scene"), py::arg("settings"), py::arg("width"), py::arg("height"),
+          py::arg("passes") = std::vector<std::string>{}, py::arg("half") = false,
+          "Starts render() on the render thread and returns at once; poll() or wait() takes the frame.\n"
+          "Changes to the scene afterwards do not reach this frame. One frame in flight at a time.")
+      .def(
+          "poll",
+          [](PyRenderer& r) -> py::object {
+            if (!r.in_flight.valid() ||
+                r.in_flight.wait_for(std::chrono::seconds(0)) != std::future_status::ready)
+              return py::none();
+            RenderResult res = r.in_flight.get();  // rethrows the render's exception
+            return to_python(std::move(res));
+          },
+          "render_async's frame as render() returns it once it is done, else None (also when none is in\n"
+          "flight). The render's exception (ValueError, Cancelled) is raised here.")
+      .def(
+          "wait",
+          [](PyRenderer& r) {
+            if (!r.in_flight.valid()) throw std::runtime_error("wait: no render_async frame in flight");
+            RenderResult res;
+            {
+              py::gil_scoped_release release;
+              r.in_flight.wait();
+            }
+            res = r.in_flight.get();
+            return to_python(std::move(res));
+          },
+          "Waits for render_async's frame and returns it as render() does.")
+      .def_property_readonly(
+          "in_flight", [](const PyRenderer& r) { return r.in_flight.valid(); },
+          "Whether a render_async frame was started and not yet taken by poll() or wait().")
+      .def_property(
+          "debug_poison",
+          [](PyRenderer&) { return py::none(); },
+          [](PyRenderer& r, const std::vector<std::tuple<int, int, int, int, float>>& rects) {
+            std::vector<Renderer::Poison> p;
+            for (const auto& [x, y, w, h, v] : rects) p.push_back({x, y, w, h, v});
+            py::gil_scoped_release release;
+            r.thread->run([&] { r.renderer->set_debug_poison(std::move(p)); });
+          },
+          "Tests: [(x, y, w, h, value)] rectangles of the image set to value (NaN, Inf) in every channel\n"
+          "after shading, before the non-finite clean-up; [] for none. Write-only.")
       .def(
           "read_voxels",
           [](PyRenderer& r, const std::string& what, int mip) {

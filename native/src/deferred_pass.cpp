@@ -125,9 +125,7 @@ std::vector<float> DeferredPass::read_pass(int id, int channels) const {
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glGetTextureSubImage(pass_array_.get(), 0, 0, 0, layer, pass_w_, pass_h_, 1, channels == 1 ? GL_RED : GL_RGB,
                        GL_FLOAT, static_cast<GLsizei>(out.size() * sizeof(float)), out.data());
-  check_gl("render pass read back");
-  for (float& v : out)  // last line of defence, as for the image
-    if (!std::isfinite(v)) v = 0.0f;
+  check_gl("render pass read back");  // finite already: store_pass (deferred.comp) cleans them
   return out;
 }
 

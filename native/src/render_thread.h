@@ -33,6 +33,16 @@ class RenderThread {
     return result.get();
   }
 
+  // Queues f on the render thread and returns at once; the future holds its result or exception.
+  template <class F>
+  auto submit(F&& f) -> std::future<decltype(f())> {
+    using R = decltype(f());
+    auto task = std::make_shared<std::packaged_task<R()>>(std::forward<F>(f));
+    std::future<R> result = task->get_future();
+    post([task] { (*task)(); });
+    return result;
+  }
+
   const std::string& context_description() const { return description_; }
 
  private:

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
 
 #include <unistd.h>
@@ -66,7 +67,9 @@ Renderer::Renderer()
       voxel_debug_pass_(shaders_),
       probes_(compute_programs_),
       frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)),
-      debug_fbo_(make_framebuffer()) {
+      debug_fbo_(make_framebuffer()),
+      resolve_program_(shaders_.build_program({{GL_COMPUTE_SHADER, "resolve.comp"}})),
+      nonfinite_counter_(make_buffer(sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT)) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   check_gl("renderer setup");
@@ -187,10 +190,10 @@ uint32_t render_pass_mask(const std::vector<std::string>& names) {
 }
 
 RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height,
-                              uint32_t passes) {
+                              uint32_t passes, bool half) {
   cancel_.store(false);
   try {
-    return render_frame(scene, settings, width, height, passes);
+    return render_frame(scene, settings, width, height, passes, half);
   } catch (const Cancelled&) {
     // Passes may have stopped half-way: nothing of this frame is reused.
     voxels_.invalidate();
@@ -203,7 +206,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
 }
 
 RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings, int width, int height,
-                                    uint32_t passes) {
+                                    uint32_t passes, bool half) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (width < 1 || height < 1 || width > max_size || height > max_size)
@@ -383,6 +386,9 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
       voxel_debug_pass_.execute(voxels_, settings);
       geometry_pass_.invalidate();  // its depth is the G-buffer's
     });
+  // The non-finite clean-up runs on the GPU, timed with the frame's passes; after the HUD when
+  // there is one (the HUD shows this frame's medians, so it draws after timers_.resolve()).
+  if (!settings.hud) timed("resolve", [&] { resolve_image(width, height, half); });
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);
   result.median_gpu_ms = timers_.median_ms();
@@ -392,26 +398,90 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     if (!hud_pass_) hud_pass_ = std::make_unique<HudPass>(shaders_);
     hud_pass_->execute(color_fbo_.get(), width, height, hud_lines(result));
     if (!HudPass::available()) result.warnings.push_back("HUD: built without Dear ImGui");
+    resolve_image(width, height, half);
   }
 
   auto t2 = Clock::now();
   result.width = width;
   result.height = height;
-  result.rgba.resize(static_cast<size_t>(width) * height * 4);
-  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, result.rgba.data());
-  check_gl("read back");
-  // Last line of defence: nothing non-finite leaves the renderer.
-  for (float& v : result.rgba)
-    if (!std::isfinite(v)) v = 0.0f;
+  read_back(result, width, height, half);
+  // The passes are finite already (deferred.comp's store_pass clamps them, as resolve.comp the image).
   for (const RenderPassInfo& info : kRenderPasses)
     if (passes & (1u << info.id)) result.passes[info.name] = deferred_pass_.read_pass(info.id, info.channels);
   result.cpu_ms["readback"] = ms_since(t2);
 
   last_frame_ms_ = ms_since(t0);
   return result;
+}
+
+void Renderer::resolve_image(int width, int height, bool half) {
+  for (const Poison& p : poison_) {
+    int x0 = std::clamp(p.x, 0, width), y0 = std::clamp(p.y, 0, height);
+    int x1 = std::clamp(p.x + p.w, 0, width), y1 = std::clamp(p.y + p.h, 0, height);
+    if (x1 <= x0 || y1 <= y0) continue;
+    const float v[4] = {p.value, p.value, p.value, p.value};
+    glClearTexSubImage(color_.get(), 0, x0, y0, 0, x1 - x0, y1 - y0, 1, GL_RGBA, GL_FLOAT, v);
+  }
+  const GLuint zero = 0;
+  glNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(zero), &zero);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  glUseProgram(resolve_program_.get());
+  glUniform1i(0, half ? 1 : 0);
+  glBindImageTexture(0, color_.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_NONFINITE, nonfinite_counter_.get());
+  glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
+  glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                  GL_BUFFER_UPDATE_BARRIER_BIT);
+  check_gl("resolve");
+}
+
+void Renderer::read_back(RenderResult& result, int width, int height, bool half) {
+  const size_t count = static_cast<size_t>(width) * height * 4;
+  const size_t bytes = count * (half ? sizeof(uint16_t) : sizeof(float));
+  if (bytes > pack_bytes_ || bytes < pack_bytes_ / 4) {  // grows, and shrinks after a much larger frame
+    pack_buffer_.reset();
+    pack_map_ = nullptr;
+    pack_bytes_ = 0;
+    const GLbitfield flags = GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT | GL_CLIENT_STORAGE_BIT;
+    GlBuffer buf;
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    buf.reset(id);
+    glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes), nullptr, flags);
+    check_gl("read-back buffer");
+    pack_map_ = glMapNamedBufferRange(id, 0, static_cast<GLsizeiptr>(bytes),
+                                      GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT);
+    if (!pack_map_) throw std::runtime_error("read back: cannot map the pixel-pack buffer");
+    pack_buffer_ = std::move(buf);
+    pack_bytes_ = bytes;
+  }
+  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, half ? GL_HALF_FLOAT : GL_FLOAT, nullptr);
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  GLsync fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  check_gl("read back");
+  for (GLbitfield flags = GL_SYNC_FLUSH_COMMANDS_BIT;; flags = 0) {
+    GLenum r = glClientWaitSync(fence, flags, 1000000000ull);
+    if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
+    if (r == GL_WAIT_FAILED) {
+      glDeleteSync(fence);
+      throw std::runtime_error("read back: waiting for the GPU failed");
+    }
+  }
+  glDeleteSync(fence);
+  if (half) {
+    result.rgba_half.resize(count);
+    std::memcpy(result.rgba_half.data(), pack_map_, bytes);
+  } else {
+    result.rgba.resize(count);
+    std::memcpy(result.rgba.data(), pack_map_, bytes);
+  }
+  GLuint bad = 0;
+  glGetNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(bad), &bad);
+  result.nonfinite_pixels = bad;
 }
 
 }  // namespace vct

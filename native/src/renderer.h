@@ -36,7 +36,9 @@ uint32_t render_pass_mask(const std::vector<std::string>& names);
 
 struct RenderResult {
   int width = 0, height = 0;
-  std::vector<float> rgba;  // row 0 = bottom
+  std::vector<float> rgba;  // row 0 = bottom; empty for a half-float read-back
+  std::vector<uint16_t> rgba_half;  // the same as IEEE float16 when render(..., half = true)
+  size_t nonfinite_pixels = 0;      // pixels that had a NaN or Inf channel (now 0) before read-back
   // The render passes asked for: name -> float [height][width][channels], row 0 = bottom.
   std::map<std::string, std::vector<float>> passes;
   std::map<std::string, double> timings_ms;    // GPU time per pass (this frame)
@@ -69,8 +71,10 @@ class Renderer {
   // cancel is seen within one band; whatever the frame left half-done is redone next time.
   // `passes`: render passes to return besides the image (render_pass_mask; needs the full
   // view): nothing of them is allocated, shaded or read back for 0.
+  // `half`: read the image back as float16 (rgba_half, values clamped to +-65504) instead of
+  // float32 (rgba): half the bytes, for the viewport.
   RenderResult render(const Scene& scene, const Settings& settings, int width, int height,
-                      uint32_t passes = 0);
+                      uint32_t passes = 0, bool half = false);
   // Any thread: asks the render in flight to stop at its next check.
   void request_cancel() { cancel_.store(true); }
   std::map<std::string, std::string> info() const;
@@ -81,10 +85,22 @@ class Renderer {
   // (shadow_memory_budget()). Tests set it to force the degradation of plan_shadow_maps.
   void set_shadow_memory_budget(size_t bytes) { shadow_budget_override_ = bytes; }
   size_t shadow_memory_budget() const;
+  // Tests: rectangles (x, y, w, h) of the image set to `value` (NaN, Inf) in every channel after
+  // shading, before the non-finite clean-up; empty for none.
+  struct Poison {
+    int x, y, w, h;
+    float value;
+  };
+  void set_debug_poison(std::vector<Poison> rects) { poison_ = std::move(rects); }
 
  private:
   RenderResult render_frame(const Scene& scene, const Settings& settings, int width, int height,
-                            uint32_t passes);
+                            uint32_t passes, bool half);
+  // The image's clean-up on the GPU (shaders/resolve.comp): poison (tests), non-finite -> 0
+  // counted, the float16 clamp for a half read-back.
+  void resolve_image(int width, int height, bool half);
+  // glReadPixels into the pixel-pack buffer, a fence, then one copy out of its mapping.
+  void read_back(RenderResult& result, int width, int height, bool half);
   // Between passes: throws Cancelled when asked to (after waiting for the GPU, in stills).
   void checkpoint(bool wait_for_gpu);
   // Sizes, counts, memory and warnings of the frame into `result`.
@@ -117,6 +133,12 @@ class Renderer {
   int color_w_ = 0, color_h_ = 0;
   GlBuffer frame_ubo_;
   GlFramebuffer debug_fbo_;
+  GlProgram resolve_program_;
+  GlBuffer nonfinite_counter_;
+  GlBuffer pack_buffer_;          // persistently mapped GL_PIXEL_PACK_BUFFER for the read-back
+  size_t pack_bytes_ = 0;
+  const void* pack_map_ = nullptr;
+  std::vector<Poison> poison_;
   GpuTimers timers_;
   size_t shadow_budget_override_ = 0;
   mutable size_t shadow_budget_queried_ = 0;
