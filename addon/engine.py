@@ -19,6 +19,11 @@ from . import viewport
 from .export import passes as render_passes
 
 
+# The viewport frame in flight on the process-wide renderer (one at a time):
+# "owner" -> (engine token, view key, scene generation, start time).
+_ASYNC = {}
+
+
 class Cancelled(Exception):
     """The user pressed Esc."""
 
@@ -195,12 +200,17 @@ class VCTRenderEngine(bpy.types.RenderEngine):
                 self._vct_last = None
             changed = self._vct_sync.update(depsgraph, hud=depsgraph.scene.vct.show_hud)
             if changed:
-                self._vct_last = None   # the image must be rendered again
+                self._vct_stale()
             self._vct_error = None
         except Exception as ex:  # an exception must not escape into Blender's draw loop
             traceback.print_exc()
             self._vct_error = "%s: %s" % (type(ex).__name__, ex)
             self.update_stats("", "VCT | Error: %s" % self._vct_error)
+
+    def _vct_stale(self):
+        """The image must be rendered again (the frame in flight, if any, shows the old scene)."""
+        self._vct_last = None
+        self._vct_generation = getattr(self, "_vct_generation", 0) + 1
 
     def view_draw(self, context, depsgraph):
         sync = getattr(self, "_vct_sync", None)
@@ -214,40 +224,42 @@ class VCTRenderEngine(bpy.types.RenderEngine):
             self.update_stats("", "VCT | Error: %s" % self._vct_error)
 
     def _view_draw(self, context, depsgraph, sync):
+        """Pipelined (docs/viewport.md "Not blocking Blender"): the render thread renders the
+        next frame (``render_async``) while this draws the last finished one; a timer tags a
+        redraw when the frame is done, and the draw that follows only uploads it."""
         scene = depsgraph.scene
         region, rv3d = context.region, context.region_data
         viewport.COUNTERS["draws"] += 1
         if sync.update_settings(context.scene, context.scene.vct.show_hud):
-            self._vct_last = None
+            self._vct_stale()
         width, height = viewport.render_size(region.width, region.height,
                                              scene.vct.resolution_scale)
         cam = viewport.viewport_camera(rv3d)
         key = (width, height, cam.view.tobytes(), cam.projection.tobytes(), cam.ortho)
+        renderer = native_renderer(sync.vn)
+        generation = getattr(self, "_vct_generation", 0)
+        pending = _ASYNC.get("owner")
+        mine = pending is not None and pending[0] is self._vct_token()
+        if mine and renderer.ready:
+            self._take_frame(renderer.poll(), pending, generation, sync)
+            pending, mine = None, False
+        elif pending is not None and not mine and renderer.ready and \
+                time.perf_counter() - pending[3] > 1.0:
+            renderer.poll()   # another viewport's frame that nobody took (its editor was closed)
+            _ASYNC.pop("owner", None)
+            pending = None
         last = getattr(self, "_vct_last", None)
-        if last is None or last[0] != key:
-            t0 = time.perf_counter()
+        if (last is None or last[0] != key) and pending is None and not renderer.in_flight:
             sync.scene.camera = cam.to_native(sync.vn)
-            renderer = native_renderer(sync.vn)
-            image, stats = renderer.render(sync.scene, sync.settings, width, height)
-            viewport.COUNTERS["renders"] += 1
-            viewport.COUNTERS["uploads"] += int(bool(stats["uploaded"]))
-            viewport.COUNTERS["voxelizations"] += int(bool(stats["voxelized"]))
-            texture = gpu.types.GPUTexture(
-                (width, height), format='RGBA16F',
-                data=gpu.types.Buffer('FLOAT', width * height * 4, image.ravel()))
-            frame_ms = 1000.0 * (time.perf_counter() - t0)
-            # Not converged: a bounce pass remains, draw again (spec Figure 5.24). A frame that
-            # neither voxelized nor ran a bounce pass made no progress, and the next one would
-            # not either: a scene without geometry has nothing to voxelize, yet the renderer
-            # reports it unconverged. Redrawing it would re-render every frame while idle.
-            settled = stats["converged"] or not stats["voxelized"]
-            self._vct_last = (key if settled else None, texture)
-            self.update_stats("", viewport.stats_line(stats, frame_ms, sync))
-            viewport.LAST_STATS.clear()
-            viewport.LAST_STATS.update(stats, frame_ms=frame_ms, settled=settled)
-            if not settled:
-                self.tag_redraw()
-        texture = self._vct_last[1]
+            renderer.render_async(sync.scene, sync.settings, width, height)
+            _ASYNC["owner"] = (self._vct_token(), key, generation, time.perf_counter())
+            viewport.LAST_STATS["in_flight"] = True
+            self._watch_frame(renderer)
+        elif (last is None or last[0] != key) and not mine:
+            self._watch_frame(renderer)   # the renderer is busy with another's frame: try again
+        texture = getattr(self, "_vct_texture", None)
+        if texture is None:
+            return   # nothing finished yet: the timer redraws when the first frame is done
 
         batch = viewport.region_batch(region.width, region.height)
         gpu.state.blend_set('ALPHA_PREMULT')
@@ -257,6 +269,57 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         batch.draw(shader)
         self.unbind_display_space_shader()
         gpu.state.blend_set('NONE')
+
+    def _vct_token(self):
+        token = getattr(self, "_vct_token_obj", None)
+        if token is None:
+            token = self._vct_token_obj = object()
+        return token
+
+    def _take_frame(self, result, pending, generation, sync):
+        """The finished frame into the texture that draws show, and into COUNTERS/LAST_STATS."""
+        _ASYNC.pop("owner", None)
+        _token, key, started_generation, t0 = pending
+        image, stats = result
+        width, height = image.shape[1], image.shape[0]
+        viewport.COUNTERS["renders"] += 1
+        viewport.COUNTERS["uploads"] += int(bool(stats["uploaded"]))
+        viewport.COUNTERS["voxelizations"] += int(bool(stats["voxelized"]))
+        # float32: Blender's gpu.types.Buffer has no half format (3.4 to 4.5), and numpy's
+        # float16 -> float32 costs more than the bytes it saves (docs/viewport.md).
+        self._vct_texture = gpu.types.GPUTexture(
+            (width, height), format='RGBA16F',
+            data=gpu.types.Buffer('FLOAT', width * height * 4, image.ravel()))
+        frame_ms = 1000.0 * (time.perf_counter() - t0)
+        # Not converged: a bounce pass remains, draw again (spec Figure 5.24). A frame that
+        # neither voxelized nor ran a bounce pass made no progress, and the next one would
+        # not either: a scene without geometry has nothing to voxelize, yet the renderer
+        # reports it unconverged. Redrawing it would re-render every frame while idle.
+        settled = (stats["converged"] or not stats["voxelized"]) and started_generation == generation
+        self._vct_last = (key if settled else None, self._vct_texture)
+        self.update_stats("", viewport.stats_line(stats, frame_ms, sync))
+        viewport.LAST_STATS.clear()
+        viewport.LAST_STATS.update(stats, frame_ms=frame_ms, settled=settled, in_flight=False)
+        if not settled:
+            self.tag_redraw()
+
+    def _watch_frame(self, renderer):
+        """A timer that tags a redraw of this viewport once the frame in flight is done."""
+        if getattr(self, "_vct_watching", False):
+            return
+        self._vct_watching = True
+
+        def check():
+            try:
+                if renderer.in_flight and not renderer.ready:
+                    return 0.004
+                self._vct_watching = False
+                self.tag_redraw()
+            except ReferenceError:   # the engine is gone with its viewport
+                pass
+            return None
+
+        bpy.app.timers.register(check, first_interval=0.004)
 
     @staticmethod
     def _render_region(render, image):

@@ -617,6 +617,12 @@ PYBIND11_MODULE(vct_native, m) {
       .def_property_readonly(
           "in_flight", [](const PyRenderer& r) { return r.in_flight.valid(); },
           "Whether a render_async frame was started and not yet taken by poll() or wait().")
+      .def_property_readonly(
+          "ready",
+          [](const PyRenderer& r) {
+            return r.in_flight.valid() && r.in_flight.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
+          },
+          "Whether render_async's frame is done (poll() returns it without waiting).")
       .def_property(
           "debug_poison",
           [](PyRenderer&) { return py::none(); },

@@ -90,7 +90,8 @@ def settle(timeout=60.0):
     while time.time() - t0 < timeout:
         yield 0.2
         c = counters()
-        if c["renders"] == last and viewport_stats().get("converged", False):
+        stats = viewport_stats()  # (a frame still in flight shows up in a later draw)
+        if c["renders"] == last and stats.get("converged", False) and not stats.get("in_flight", False):
             return
         last = c["renders"]
         area.tag_redraw()
