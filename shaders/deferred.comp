@@ -55,4 +55,5 @@ void main() {
   store_pass(VCT_PASS_ENVIRONMENT, pixel);
   store_pass(VCT_PASS_AO, pixel);
 #endif
+  vct_flush_samples(0);
 }

@@ -43,7 +43,9 @@ Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bo
     float aperture = clamp(2.0 * half_angle, 0.005, voxel.trace2.x);
     vec3 d = reflect(-v, n);
     float ratio = 2.0 * tan(0.5 * aperture);
+    VCT_SPECULAR_SAMPLES(true);
     ConeResult t = cone_trace(voxel_radiance, origin, d, ratio, voxel.trace.w);
+    VCT_SPECULAR_SAMPLES(false);
     r.specular = t.radiance + (t.escaped ? (1.0 - t.opacity) * sky_radiance(sky, d, ratio) : vec3(0.0));
   }
   r.valid = true;

@@ -26,4 +26,5 @@ void main() {
   }
   imageStore(out_diffuse_ao, lo, vec4(min(ind.diffuse, vec3(65504.0)), ind.ao));
   imageStore(out_specular, lo, vec4(min(ind.specular, vec3(65504.0)), 1.0));
+  vct_flush_samples(1);
 }

@@ -39,4 +39,5 @@ void main() {
   vec3 result = own + albedo * gathered;
   if (any(isnan(result))) result = own;
   imageStore(dst, tc, vec4(min(result, vec3(65504.0)) * direct.a, direct.a));
+  vct_flush_samples(2);
 }

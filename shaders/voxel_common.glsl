@@ -1,6 +1,32 @@
 #include "interop.h"
 #include "shading_math.h"
 #include "environment.glsl"
+
+// vct_bench's texel-rate count (docs/performance.md "Texel rate"), only in the VCT_COUNT_SAMPLES
+// variants: the 3D texture samples (textureLod) this invocation issued, diffuse gather (and
+// bounce) and specular cone apart, added once at the end of main to the pass's 64-bit counters
+// (slot: 0 deferred, 1 sub-sampled gather, 2 bounce; [lo, hi] diffuse then specular).
+#ifdef VCT_COUNT_SAMPLES
+uint vct_samples_diffuse = 0u, vct_samples_specular = 0u;
+bool vct_counting_specular = false;
+layout(std430, binding = VCT_SSBO_SAMPLES) buffer VctSampleCounts { uint vct_sample_counts[]; };
+void vct_add_count(int i, uint n) {
+  if (n == 0u) return;
+  uint old = atomicAdd(vct_sample_counts[i], n);
+  if (old + n < old) atomicAdd(vct_sample_counts[i + 1], 1u);  // carry into the high word
+}
+void vct_flush_samples(int slot) {
+  vct_add_count(4 * slot, vct_samples_diffuse);
+  vct_add_count(4 * slot + 2, vct_samples_specular);
+}
+#define VCT_COUNT_SAMPLES_ADD(n) \
+  if (vct_counting_specular) vct_samples_specular += uint(n); else vct_samples_diffuse += uint(n)
+#define VCT_SPECULAR_SAMPLES(on) vct_counting_specular = on
+#else
+#define VCT_COUNT_SAMPLES_ADD(n)
+#define VCT_SPECULAR_SAMPLES(on)
+#define vct_flush_samples(slot)
+#endif
 // The anisotropic voxel grid (spec 5.3.6.3): six faces packed along X (Listing 6). Face 2k+1 holds
 // surfaces whose normal points along +axis k, face 2k those along -axis k. A trace travelling along
 // +k meets the surfaces facing -k, so it reads face 2k (Listing 15).
@@ -45,6 +71,7 @@ vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   vec4 sx = textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod);
   vec4 sy = textureLod(tex, vec3((c.x + face.y) / 6.0, c.y, c.z), lod);
   vec4 sz = textureLod(tex, vec3((c.x + face.z) / 6.0, c.y, c.z), lod);
+  VCT_COUNT_SAMPLES_ADD(3);
   // Faces are written only along the surface normal's real components (voxel_faces_of_normal),
   // so a wall facing -y has no x face: renormalise the blend over the faces that hold a surface,
   // else an oblique cone would see only d.y^2 of the wall's opacity and light.

@@ -51,6 +51,15 @@ void DeferredPass::dispatch_bands(int width, int height, const std::function<voi
   }
 }
 
+void DeferredPass::set_defines(const std::string& defines) {
+  if (defines == defines_) return;
+  defines_ = defines;
+  program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_));
+  indirect_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}}, defines_));
+  passes_program_.reset();
+  lo_key_.clear();
+}
+
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
                            GLuint target, int width, int height, int gi_subsample,
                            const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands,
@@ -106,7 +115,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
   }
   pass_mask_ = passes;
   if (passes && !passes_program_)
-    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, "#define VCT_PASSES\n"));
+    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_ + "#define VCT_PASSES\n"));
   glUseProgram(passes ? passes_program_.get() : program_.get());
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);

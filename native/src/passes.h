@@ -176,6 +176,8 @@ class DeferredPass {
   // float [height][width][channels], row 0 = bottom.
   std::vector<float> read_pass(int id, int channels) const;
   void invalidate() { lo_key_.clear(); }
+  // Builds the shaders again with `defines` prepended (vct_bench's VCT_COUNT_SAMPLES variant).
+  void set_defines(const std::string& defines);
   size_t memory_bytes() const { return lo_bytes_; }
   size_t pass_bytes() const { return pass_bytes_; }
 
@@ -183,6 +185,7 @@ class DeferredPass {
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
   const ShaderLibrary& shaders_;
+  std::string defines_;
   GlProgram program_, indirect_program_, passes_program_;
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;

@@ -285,6 +285,10 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
 
+  if (count_samples_) {
+    glClearNamedBufferData(sample_counts_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_SAMPLES, sample_counts_.get());
+  }
   auto t1 = Clock::now();
   const uint64_t scene_key = (scene.id << 32) ^ scene.revision;  // geometry and materials
   // Stills wait for the GPU at each check so that a cancel stops the frame within a pass; the
@@ -409,9 +413,82 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   for (const RenderPassInfo& info : kRenderPasses)
     if (passes & (1u << info.id)) result.passes[info.name] = deferred_pass_.read_pass(info.id, info.channels);
   result.cpu_ms["readback"] = ms_since(t2);
+  if (count_samples_) {
+    GLuint c[12] = {};
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(sample_counts_.get(), 0, sizeof(c), c);
+    auto count = [&](int i) { return static_cast<uint64_t>(c[i]) | (static_cast<uint64_t>(c[i + 1]) << 32); };
+    result.samples = {{"deferred_diffuse", count(0)}, {"deferred_specular", count(2)},
+                      {"gather_diffuse", count(4)},   {"gather_specular", count(6)},
+                      {"bounce", count(8) + count(10)}};
+  }
 
   last_frame_ms_ = ms_since(t0);
   return result;
+}
+
+void Renderer::set_count_samples(bool on) {
+  if (on == count_samples_) return;
+  count_samples_ = on;
+  const std::string defines = on ? "#define VCT_COUNT_SAMPLES\n" : "";
+  deferred_pass_.set_defines(defines);
+  bounce_pass_.set_defines(defines);
+  if (on && !sample_counts_) sample_counts_ = make_buffer(12 * sizeof(GLuint), nullptr);
+}
+
+Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GLenum format) {
+  GlTexture tex = make_texture(GL_TEXTURE_3D);
+  glTextureStorage3D(tex.get(), levels, format, dims.x, dims.y, dims.z);
+  const float value[4] = {0.25f, 0.5f, 0.75f, 0.5f};
+  for (int l = 0; l < levels; ++l) glClearTexImage(tex.get(), l, GL_RGBA, GL_FLOAT, value);
+  GlSampler sampler = make_voxel_trace_sampler();
+  GlProgram program(shaders_.build_program({{GL_COMPUTE_SHADER, "texel_rate.comp"}}));
+  GlBuffer sink = make_buffer(64 * 16, nullptr);
+  check_gl("texel rate setup");
+  glUseProgram(program.get());
+  glBindTextureUnit(0, tex.get());
+  glBindSampler(0, sampler.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sink.get());
+  const int steps = 64;
+  glUniform1i(0, steps);
+  glUniform1f(1, static_cast<float>(levels - 1));
+  GLuint q[2];
+  glGenQueries(2, q);
+  double wall_ms = 0.0;
+  auto timed_dispatch = [&](int groups) {
+    glFinish();
+    auto t0 = Clock::now();
+    glQueryCounter(q[0], GL_TIMESTAMP);
+    glDispatchCompute(static_cast<GLuint>(groups), static_cast<GLuint>(groups), 1);
+    glQueryCounter(q[1], GL_TIMESTAMP);
+    GLuint64 a = 0, b = 0;
+    glGetQueryObjectui64v(q[0], GL_QUERY_RESULT, &a);
+    glGetQueryObjectui64v(q[1], GL_QUERY_RESULT, &b);
+    glFinish();
+    wall_ms = ms_since(t0);
+    const double gpu = (b - a) * 1e-6;
+    // llvmpipe runs a compute dispatch outside its timestamps (they read ~0): the wall clock of
+    // the lone, finished dispatch is its time there.
+    return gpu > 0.05 * wall_ms ? gpu : wall_ms;
+  };
+  // Grow the dispatch until it takes >= 20 ms of GPU time (by the wall clock too: a timestamp
+  // that did not bracket the work must not grow it without end), then take the best of three.
+  int groups = 8;
+  double ms = timed_dispatch(groups);
+  while (ms < 20.0 && groups < 4096) {
+    const double seen = std::max(ms, 1e-3);
+    groups = std::min(4096, static_cast<int>(groups * std::clamp(std::sqrt(25.0 / seen), 1.2, 8.0)));
+    ms = timed_dispatch(groups);
+  }
+  for (int i = 0; i < 2; ++i) ms = std::min(ms, timed_dispatch(groups));
+  glDeleteQueries(2, q);
+  glBindSampler(0, 0);
+  check_gl("texel rate");
+  TexelRate r;
+  r.samples = static_cast<uint64_t>(groups) * groups * 64 * steps;
+  r.gpu_ms = ms;
+  r.samples_per_s = ms > 0.0 ? r.samples / (ms * 1e-3) : 0.0;
+  return r;
 }
 
 void Renderer::resolve_image(int width, int height, bool half) {

@@ -39,6 +39,10 @@ struct RenderResult {
   std::vector<float> rgba;  // row 0 = bottom; empty for a half-float read-back
   std::vector<uint16_t> rgba_half;  // the same as IEEE float16 when render(..., half = true)
   size_t nonfinite_pixels = 0;      // pixels that had a NaN or Inf channel (now 0) before read-back
+  // With set_count_samples(true): 3D texture samples the cone-tracing passes issued this frame,
+  // "deferred_diffuse", "deferred_specular", "gather_diffuse", "gather_specular" (sub-sampled
+  // gather), "bounce".
+  std::map<std::string, uint64_t> samples;
   // The render passes asked for: name -> float [height][width][channels], row 0 = bottom.
   std::map<std::string, std::vector<float>> passes;
   std::map<std::string, double> timings_ms;    // GPU time per pass (this frame)
@@ -92,6 +96,15 @@ class Renderer {
     float value;
   };
   void set_debug_poison(std::vector<Poison> rects) { poison_ = std::move(rects); }
+  // vct_bench: the cone-tracing passes' VCT_COUNT_SAMPLES variants (slower: atomics) on or off.
+  void set_count_samples(bool on);
+  // vct_bench: the GPU's sustained rate of trilinear-mip textureLod from a 3D texture of
+  // `dims` (the packed grid's: 6X x Y x Z) with `levels` mips in `format` (shaders/texel_rate.comp).
+  struct TexelRate {
+    double samples_per_s = 0.0, gpu_ms = 0.0;
+    uint64_t samples = 0;
+  };
+  TexelRate measure_texel_rate(glm::ivec3 dims, int levels, GLenum format);
 
  private:
   RenderResult render_frame(const Scene& scene, const Settings& settings, int width, int height,
@@ -139,6 +152,8 @@ class Renderer {
   size_t pack_bytes_ = 0;
   const void* pack_map_ = nullptr;
   std::vector<Poison> poison_;
+  bool count_samples_ = false;
+  GlBuffer sample_counts_;  // 3 passes x (diffuse, specular) x (lo, hi) uint
   GpuTimers timers_;
   size_t shadow_budget_override_ = 0;
   mutable size_t shadow_budget_queried_ = 0;

@@ -140,7 +140,7 @@ VoxelBouncePass::VoxelBouncePass(ComputePrograms& programs)
     : programs_(programs), trace_sampler_(make_voxel_trace_sampler()) {}
 
 void VoxelBouncePass::execute(const VoxelGrids& g, int from, int to) {
-  glUseProgram(programs_.get("voxel_bounce.comp", ""));
+  glUseProgram(programs_.get("voxel_bounce.comp", defines_));
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, g.radiance[from].get());
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, g.direct.get());

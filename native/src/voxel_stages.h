@@ -77,10 +77,12 @@ class VoxelBouncePass {
  public:
   explicit VoxelBouncePass(ComputePrograms& programs);
   void execute(const VoxelGrids& grids, int from, int to);
+  void set_defines(const std::string& defines) { defines_ = defines; }
 
  private:
   ComputePrograms& programs_;
   GlSampler trace_sampler_;
+  std::string defines_;
 };
 
 }  // namespace vct
