@@ -6,6 +6,11 @@
 #             GI off, the viewport's light edit, the 1080p/256 target, grid and pixel scaling;
 #   orbit     camera-moved frames (vct_bench --orbit) in that configuration, the LOD on/off, and
 #             1080p/256 with the gather sub-sampled (not yet run: the device was not lent).
+#   readback  issue 9 items 2 and 5: stills' wall vs GPU time at 720p and 4K (float32 read-back),
+#             the cone-tracing passes' samples/s against the GPU's 3D sample rate (--texel-rate),
+#             and camera moved -> pixels in host memory at 1920x1080 (--orbit, float16 and
+#             float32 read-back) with the Preview preset and the thesis' settings.
+# Every vct_bench run prints wall_vs_gpu, readback_median_ms and nonfinite_pixels besides.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export LD_LIBRARY_PATH=$PWD/.gl:$LD_LIBRARY_PATH
 [ -e /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
@@ -13,7 +18,20 @@ nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader >
 B=.gl/vct_bench; S=.gl/atrium.vctb
 THESIS="--width 1280 --height 720 --voxels 128 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32"
 run() { name=$1; shift; echo "=== $name $*" >> $OUT/results.txt; timeout 120 $B $S "$@" >> $OUT/results.txt 2>&1; echo "rc $?" >> $OUT/results.txt; }
-if [ "${1:-}" = orbit ]; then
+PREVIEW="--voxels 64 --cones 5 --bounces 2 --step 0.75 --specular 0 --subsample 2 --shadow pcf --shadow-size 1024 --progressive 1"
+if [ "${1:-}" = readback ]; then
+  for wh in "1280 720" "3840 2160"; do set -- $wh
+    run "still_${1}x${2}_static" $THESIS --width $1 --height $2 --mode chdr --raster hardware --subsample 1 --revoxelize 0 --frames 16
+    run "still_${1}x${2}_revox" $THESIS --width $1 --height $2 --mode chdr --raster hardware --subsample 1 --frames 8
+  done
+  run texel_thesis_revox $THESIS --mode chdr --raster hardware --subsample 1 --texel-rate 1 --frames 8
+  run texel_thesis_orbit $THESIS --mode chdr --raster hardware --subsample 1 --orbit 1 --revoxelize 0 --texel-rate 1
+  run texel_hd256_revox --width 1920 --height 1080 --voxels 256 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 8 --mode chdr --raster hardware --subsample 1 --texel-rate 1
+  for half in 1 0; do
+    run "viewport_1080p_preview_half${half}" --width 1920 --height 1080 $PREVIEW --mode chdr --raster hardware --orbit 1 --revoxelize 0 --frames 32 --half $half
+    run "viewport_1080p_thesis_half${half}" $THESIS --width 1920 --height 1080 --mode chdr --raster hardware --subsample 2 --progressive 1 --orbit 1 --revoxelize 0 --half $half
+  done
+elif [ "${1:-}" = orbit ]; then
   for mode in ldr chdr hdr; do
     run "vox_orbit_${mode}_hardware" $THESIS --mode $mode --raster hardware --subsample 1 --orbit 1
     run "vox_orbit_${mode}_off" $THESIS --mode $mode --raster off --subsample 1 --orbit 1
