@@ -216,8 +216,11 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         sync = getattr(self, "_vct_sync", None)
         if sync is None or sync.scene is None or getattr(self, "_vct_error", None):
             return
+        t0 = time.perf_counter()
         try:
             self._view_draw(context, depsgraph, sync)
+            del viewport.DRAW_MS[:-63]
+            viewport.DRAW_MS.append(1000.0 * (time.perf_counter() - t0))
         except Exception as ex:
             traceback.print_exc()
             self._vct_error = "%s: %s" % (type(ex).__name__, ex)

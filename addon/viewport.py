@@ -204,6 +204,7 @@ def render_size(region_width, region_height, scale):
 
 
 LAST_STATS = {}   # stats of the last viewport render (+ 'frame_ms'), for tests and benchmarks
+DRAW_MS = []      # wall time of the last view_draw calls (at most 64), for benchmarks
 _BATCHES = {}
 
 

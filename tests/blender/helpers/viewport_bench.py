@@ -5,7 +5,8 @@
 
 Preview preset (VCT_BENCH_PRESET=DRAFT|PREVIEW|FINAL for another), resolution scale chosen so
 that the image is 640 pixels wide. Prints 'VCT_BENCH {json}': orbit frame times (view_draw through wm.redraw_timer, which
-draws synchronously), latency from a light colour change to the updated frame (through the event
+draws synchronously; view_draw no longer waits for the frame, so these are the draws' own time),
+orbit latency (camera turned -> the new frame taken by a draw, through the event loop), latency from a light colour change to the updated frame (through the event
 loop: view_update + voxelization + render), and EEVEE's viewport frame time on the same view.
 """
 
@@ -54,8 +55,22 @@ def bench():
         if viewport_stats().get("converged") and counters()["renders"] > 0:
             break
     c0 = counters()
+    vp = sys.modules["vct.viewport"]
+    del vp.DRAW_MS[:]
     orbit = draw_times(window, area, region, rv3d, 20)
     c1 = counters()
+    view_draw_ms = list(vp.DRAW_MS)  # (view_draw itself; the region's other drawing aside)
+    # Pipelined view_draw (docs/viewport.md): the draws above return with the last finished
+    # image; camera moved -> frame drawn is the frame's own time, measured from its start.
+    frame_latencies = []
+    for _ in range(5):
+        rv3d.view_rotation = Quaternion((0, 0, 1), math.radians(2)) @ rv3d.view_rotation
+        renders = counters()["renders"]
+        t0 = time.perf_counter()
+        area.tag_redraw()
+        while counters()["renders"] == renders and time.perf_counter() - t0 < 30:
+            yield 0.001
+        frame_latencies.append(1000.0 * (time.perf_counter() - t0))
     size = viewport_stats().get("frame_ms"), [int(round(region.width * scene.vct.resolution_scale)),
                                                int(round(region.height * scene.vct.resolution_scale))]
     median_gpu = viewport_stats().get("median_gpu_ms", {})
@@ -85,6 +100,8 @@ def bench():
         "orbit_ms": orbit, "orbit_median_ms": statistics.median(orbit),
         "orbit_fps": 1000.0 / statistics.median(orbit),
         "orbit_counters": {k: c1[k] - c0[k] for k in c0},
+        "view_draw_ms": view_draw_ms, "view_draw_median_ms": statistics.median(view_draw_ms),
+        "orbit_latency_ms": frame_latencies, "orbit_latency_median_ms": statistics.median(frame_latencies),
         "median_gpu_ms": median_gpu,
         "light_latency_ms": latencies, "light_latency_median_ms": statistics.median(latencies),
         "eevee_ms": eevee, "eevee_median_ms": statistics.median(eevee),
