@@ -56,6 +56,14 @@ def test_camera_view_matches_final_render(session):
     assert s["mean_abs"] < 0.02 and s["max_abs"] < 0.12, s
 
 
+def test_view_draw_does_not_wait_for_the_frame(session):
+    """The draw after a view change starts the frame on the render thread and returns with the
+    last image (docs/viewport.md "Not blocking Blender"); a later draw takes the frame."""
+    s = step(session, "nonblocking")
+    assert s["in_flight_after_draw"] and s["renders_after_draw"] == s["renders_before"], s
+    assert s["renders_after_settle"] > s["renders_before"], s
+
+
 def test_red_light_makes_the_viewport_redder(session):
     s = step(session, "red")
     assert s["after"]["redness"] > s["before"]["redness"] + 0.03, s

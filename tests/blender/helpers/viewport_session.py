@@ -138,6 +138,17 @@ def session():
         yield from settle()
     report("orbit", before=before, after=counters())
 
+    # 2b. a draw does not wait for its frame: turn the view, draw once synchronously
+    rv3d.view_rotation = Quaternion((0, 0, 1), math.radians(10)) @ rv3d.view_rotation
+    before = counters()["renders"]
+    with bpy.context.temp_override(window=window, area=area, region=region):
+        bpy.ops.wm.redraw_timer(type='DRAW', iterations=1)
+    after_draw = counters()["renders"]
+    in_flight = bool(viewport_stats().get("in_flight", False))
+    yield from settle()
+    report("nonblocking", renders_before=before, renders_after_draw=after_draw,
+           in_flight_after_draw=in_flight, renders_after_settle=counters()["renders"])
+
     # 3. orthographic view draws too
     rv3d.view_perspective = 'ORTHO'
     yield from settle()
