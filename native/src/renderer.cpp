@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include <unistd.h>
 
@@ -454,7 +456,8 @@ Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GL
   glUniform1f(1, static_cast<float>(levels - 1));
   GLuint q[2];
   glGenQueries(2, q);
-  double wall_ms = 0.0;
+  // Times one dispatch of groups^2 work groups: {GPU timestamps, wall clock around it with the
+  // GPU idle before and after}.
   auto timed_dispatch = [&](int groups) {
     glFinish();
     auto t0 = Clock::now();
@@ -465,22 +468,25 @@ Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GL
     glGetQueryObjectui64v(q[0], GL_QUERY_RESULT, &a);
     glGetQueryObjectui64v(q[1], GL_QUERY_RESULT, &b);
     glFinish();
-    wall_ms = ms_since(t0);
-    const double gpu = (b - a) * 1e-6;
-    // llvmpipe runs a compute dispatch outside its timestamps (they read ~0): the wall clock of
-    // the lone, finished dispatch is its time there.
-    return gpu > 0.05 * wall_ms ? gpu : wall_ms;
+    return std::pair<double, double>((b - a) * 1e-6, ms_since(t0));
   };
-  // Grow the dispatch until it takes >= 20 ms of GPU time (by the wall clock too: a timestamp
-  // that did not bracket the work must not grow it without end), then take the best of three.
+  timed_dispatch(8);  // warm-up (first use of the program and texture)
+  // Grow the dispatch until it takes >= 20 ms by either clock; there the wall clock's own
+  // overhead is small. llvmpipe runs compute outside its timestamps (they read ~0): where they
+  // show less than half the wall time, the wall clock times the lone dispatch.
   int groups = 8;
-  double ms = timed_dispatch(groups);
-  while (ms < 20.0 && groups < 4096) {
-    const double seen = std::max(ms, 1e-3);
+  auto [gpu, wall] = timed_dispatch(groups);
+  while (std::max(gpu, wall) < 20.0 && groups < 4096) {
+    const double seen = std::max({gpu, wall, 1e-3});
     groups = std::min(4096, static_cast<int>(groups * std::clamp(std::sqrt(25.0 / seen), 1.2, 8.0)));
-    ms = timed_dispatch(groups);
+    std::tie(gpu, wall) = timed_dispatch(groups);
   }
-  for (int i = 0; i < 2; ++i) ms = std::min(ms, timed_dispatch(groups));
+  const bool use_wall = gpu < 0.5 * wall;
+  double ms = use_wall ? wall : gpu;
+  for (int i = 0; i < 2; ++i) {
+    auto [g, w] = timed_dispatch(groups);
+    ms = std::min(ms, use_wall ? w : g);
+  }
   glDeleteQueries(2, q);
   glBindSampler(0, 0);
   check_gl("texel rate");
@@ -488,6 +494,7 @@ Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GL
   r.samples = static_cast<uint64_t>(groups) * groups * 64 * steps;
   r.gpu_ms = ms;
   r.samples_per_s = ms > 0.0 ? r.samples / (ms * 1e-3) : 0.0;
+  r.wall_clock = use_wall;
   return r;
 }
 

@@ -103,6 +103,7 @@ class Renderer {
   struct TexelRate {
     double samples_per_s = 0.0, gpu_ms = 0.0;
     uint64_t samples = 0;
+    bool wall_clock = false;  // timed by the wall clock (the GPU's timestamps did not bracket it)
   };
   TexelRate measure_texel_rate(glm::ivec3 dims, int levels, GLenum format);
 

@@ -176,9 +176,9 @@ int main(int argc, char** argv) {
       const double d_rate = per_s(deferred, d_ms), b_rate = per_s(samples["bounce"], b_ms);
       std::printf("},\n  \"samples_per_s\": {\"deferred\": %.4g, \"voxel_bounce\": %.4g},\n", d_rate, b_rate);
       std::printf("  \"texel_rate\": {\"texture\": [%d, %d, %d], \"levels\": %d, \"format\": \"RGBA16F\", "
-                  "\"samples\": %llu, \"gpu_ms\": %.3f, \"samples_per_s\": %.4g},\n",
+                  "\"samples\": %llu, \"gpu_ms\": %.3f, \"clock\": \"%s\", \"samples_per_s\": %.4g},\n",
                   rate_dims.x, rate_dims.y, rate_dims.z, rate_levels, static_cast<unsigned long long>(rate.samples),
-                  rate.gpu_ms, rate.samples_per_s);
+                  rate.gpu_ms, rate.wall_clock ? "wall" : "gpu", rate.samples_per_s);
       std::printf("  \"texel_rate_ratio\": {\"deferred\": %.3f, \"voxel_bounce\": %.3f},\n",
                   rate.samples_per_s > 0 ? d_rate / rate.samples_per_s : 0.0,
                   rate.samples_per_s > 0 ? b_rate / rate.samples_per_s : 0.0);
