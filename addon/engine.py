@@ -244,11 +244,23 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         pending = _ASYNC.get("owner")
         mine = pending is not None and pending[0] is self._vct_token()
         if mine and renderer.ready:
-            self._take_frame(renderer.poll(), pending, generation, sync)
+            _ASYNC.pop("owner", None)   # (taken even if it raised: the next draw starts another)
+            try:
+                result = renderer.poll()
+            except sync.vn.Cancelled:   # a cancel meant for a final render stopped it: again
+                result = None
+                self._vct_stale()
+            if result is not None:
+                self._take_frame(result, pending, generation, sync)
             pending, mine = None, False
-        elif pending is not None and not mine and renderer.ready and \
-                time.perf_counter() - pending[3] > 1.0:
-            renderer.poll()   # another viewport's frame that nobody took (its editor was closed)
+        elif renderer.in_flight and renderer.ready and not mine and \
+                (pending is None or time.perf_counter() - pending[3] > 1.0):
+            # A frame nobody takes: another viewport's whose editor was closed, or one started
+            # before the add-on was reloaded (the renderer outlives this module).
+            try:
+                renderer.poll()
+            except Exception:   # its error was for a viewport that is gone
+                pass
             _ASYNC.pop("owner", None)
             pending = None
         last = getattr(self, "_vct_last", None)
@@ -281,7 +293,6 @@ class VCTRenderEngine(bpy.types.RenderEngine):
 
     def _take_frame(self, result, pending, generation, sync):
         """The finished frame into the texture that draws show, and into COUNTERS/LAST_STATS."""
-        _ASYNC.pop("owner", None)
         _token, key, started_generation, t0 = pending
         image, stats = result
         width, height = image.shape[1], image.shape[0]
