@@ -11,6 +11,7 @@
 #include <tuple>
 #include <memory>
 
+#include "host_pool.h"
 #include "render_thread.h"
 #include "renderer.h"
 #include "scene_io.h"
@@ -180,11 +181,16 @@ const EnumNames<RasterMode> kRaster{{{RasterMode::Off, "off"}, {RasterMode::Soft
                                      {RasterMode::Hardware, "hardware"}},
                                     "raster_mode"};
 
-// A std::vector's memory as a numpy array that owns it.
+// A std::vector's memory as a numpy array that owns it; freed, it goes back to the read-back's
+// HostPool (host_pool.h).
 template <class T>
 py::array owning_array(std::vector<T>&& v, const std::vector<py::ssize_t>& shape, const py::dtype& dtype) {
   auto* owner = new std::vector<T>(std::move(v));
-  py::capsule base(owner, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  py::capsule base(owner, [](void* p) {
+    auto* vec = static_cast<std::vector<T>*>(p);
+    HostPool<T>::instance().give(std::move(*vec));
+    delete vec;
+  });
   return py::array(dtype, shape, owner->data(), base);
 }
 

@@ -1,5 +1,7 @@
 #include "renderer.h"
 
+#include "host_pool.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -557,10 +559,10 @@ void Renderer::read_back(RenderResult& result, int width, int height, bool half)
   }
   glDeleteSync(fence);
   if (half) {
-    result.rgba_half.resize(count);
+    result.rgba_half = HostPool<uint16_t>::instance().take(count);
     std::memcpy(result.rgba_half.data(), pack_map_, bytes);
   } else {
-    result.rgba.resize(count);
+    result.rgba = HostPool<float>::instance().take(count);
     std::memcpy(result.rgba.data(), pack_map_, bytes);
   }
   GLuint bad = 0;

@@ -22,6 +22,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "host_pool.h"
 #include "render_thread.h"
 #include "renderer.h"
 #include "scene_io.h"
@@ -115,6 +116,8 @@ int main(int argc, char** argv) {
       gpu_ms.push_back(g);
       readback_ms.push_back(r.cpu_ms["readback"]);
       if (f == 0) first = r;
+      vct::HostPool<float>::instance().give(std::move(last.rgba));  // as Python frees its array
+      vct::HostPool<uint16_t>::instance().give(std::move(last.rgba_half));
       last = std::move(r);
     }
     auto medians = thread.run([&] { return renderer->median_gpu_ms(); });
