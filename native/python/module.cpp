@@ -231,6 +231,7 @@ py::tuple to_python(RenderResult&& res) {
   stats["voxel_size"] = res.voxel_size;
   stats["warnings"] = res.warnings;
   stats["nonfinite_pixels"] = res.nonfinite_pixels;
+  if (!res.samples.empty()) stats["samples"] = res.samples;
   stats["shadow_map_size"] = res.shadow_map_size;
   stats["shadowless_lights"] = res.shadowless;
   return py::make_tuple(img, stats);
@@ -629,6 +630,18 @@ PYBIND11_MODULE(vct_native, m) {
             return r.in_flight.valid() && r.in_flight.wait_for(std::chrono::seconds(0)) == std::future_status::ready;
           },
           "Whether render_async's frame is done (poll() returns it without waiting).")
+      .def_property(
+          "count_samples",
+          [](PyRenderer& r) {
+            py::gil_scoped_release release;
+            return r.thread->run([&] { return r.renderer->count_samples(); });
+          },
+          [](PyRenderer& r, bool on) {
+            py::gil_scoped_release release;
+            r.thread->run([&] { r.renderer->set_count_samples(on); });
+          },
+          "Benchmarks: the cone-tracing passes' VCT_COUNT_SAMPLES shaders (slower); stats['samples']\n"
+          "then holds the 3D texture samples of the frame per pass (docs/native-api.md \"Read-back\").")
       .def_property(
           "debug_poison",
           [](PyRenderer&) { return py::none(); },

@@ -98,6 +98,7 @@ class Renderer {
   void set_debug_poison(std::vector<Poison> rects) { poison_ = std::move(rects); }
   // vct_bench: the cone-tracing passes' VCT_COUNT_SAMPLES variants (slower: atomics) on or off.
   void set_count_samples(bool on);
+  bool count_samples() const { return count_samples_; }
   // vct_bench: the GPU's sustained rate of trilinear-mip textureLod from a 3D texture of
   // `dims` (the packed grid's: 6X x Y x Z) with `levels` mips in `format` (shaders/texel_rate.comp).
   struct TexelRate {

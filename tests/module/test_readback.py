@@ -150,3 +150,36 @@ def test_async_errors_raise_from_wait(renderer):
     with pytest.raises(ValueError):
         renderer.wait()
     assert not renderer.in_flight
+
+
+def test_sample_counts_follow_the_settings(renderer):
+    """vct_bench's texel-rate count (VCT_COUNT_SAMPLES shaders): the image is the normal shaders'
+    one, each anisotropic lookup is three samples (one per face, spec Listing 15), every traced
+    surface pixel issues at least one lookup per cone, and passes that do not run count nothing."""
+    scene = lit_plane()
+    base = dict(voxel_resolution=16, shadow_map_size=256, diffuse_cones=5)
+    st = settings(bounces=1, indirect_specular=False, **base)
+    plain, plain_stats = renderer.render(scene, st, SIZE, SIZE, ["depth"])
+    assert "samples" not in plain_stats
+    renderer.count_samples = True
+    try:
+        img, stats = renderer.render(scene, st, SIZE, SIZE, ["depth"])
+        spec = renderer.render(scene, settings(bounces=1, indirect_specular=True, **base), SIZE, SIZE)[1]
+        bounce = renderer.render(scene, settings(bounces=2, **base), SIZE, SIZE)[1]  # voxels for 2 bounces
+        reused = renderer.render(scene, settings(bounces=2, **base), SIZE, SIZE)[1]  # converged: reused
+        sub = renderer.render(scene, settings(bounces=1, gi_subsample=2, **base), SIZE, SIZE)[1]
+    finally:
+        renderer.count_samples = False
+    np.testing.assert_allclose(img, plain, rtol=1e-5, atol=1e-6)
+    n = stats["samples"]
+    surface_pixels = int((stats["passes"]["depth"][..., 0] < 1e9).sum())
+    assert surface_pixels > 0
+    assert n["deferred_diffuse"] >= 3 * 5 * surface_pixels
+    assert n["deferred_specular"] == 0 and n["gather_diffuse"] == 0 and n["bounce"] == 0
+    assert spec["samples"]["deferred_specular"] >= 3 * surface_pixels
+    assert sub["samples"]["deferred_diffuse"] == 0 and sub["samples"]["gather_diffuse"] > 0
+    # a still runs its bounce pass when its voxels are new, and none once they have converged
+    assert bounce["voxelized"] and bounce["samples"]["bounce"] > 0
+    assert not reused["voxelized"] and reused["samples"]["bounce"] == 0
+    for s in (n, spec["samples"], bounce["samples"], sub["samples"]):
+        assert all(v % 3 == 0 for v in s.values()), s
