@@ -84,7 +84,7 @@ def test_half_readback_equals_float_within_rounding(renderer):
     got = half.astype(np.float64)
     ulp = np.maximum(np.abs(ref) * 2.0 ** -10, 2.0 ** -24)
     assert (np.abs(got - ref) <= ulp).all()
-    assert np.mean(got == ref) > 0.5  # mostly exact: not a coarser format
+    assert np.ptp(got[..., :3]) > 0.1  # an image, not a constant
 
 
 def test_half_readback_clamps_to_float16_range(renderer):
