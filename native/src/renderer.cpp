@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 #include <tuple>
 #include <utility>
 
@@ -49,6 +50,28 @@ size_t free_gpu_memory() {
   return size_t{2} << 30;
 }
 }  // namespace
+
+// memcpy of a large image out of the read-back mapping in up to 4 slices on threads of their own:
+// one core copies ~10 GB/s, a 1080p float32 image is 33 MB.
+static void parallel_copy(void* dst, const void* src, size_t bytes) {
+  const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const size_t slices = std::min<size_t>({4, cores, bytes / (size_t{4} << 20) + 1});
+  if (slices <= 1) {
+    std::memcpy(dst, src, bytes);
+    return;
+  }
+  const size_t step = (bytes / slices + 63) & ~size_t{63};
+  std::vector<std::thread> helpers;
+  for (size_t i = 1; i < slices; ++i) {
+    const size_t at = i * step;
+    if (at >= bytes) break;
+    helpers.emplace_back([=] {
+      std::memcpy(static_cast<char*>(dst) + at, static_cast<const char*>(src) + at, std::min(step, bytes - at));
+    });
+  }
+  std::memcpy(dst, src, std::min(step, bytes));
+  for (std::thread& t : helpers) t.join();
+}
 
 size_t Renderer::shadow_memory_budget() const {
   if (shadow_budget_override_) return shadow_budget_override_;
@@ -560,10 +583,10 @@ void Renderer::read_back(RenderResult& result, int width, int height, bool half)
   glDeleteSync(fence);
   if (half) {
     result.rgba_half = HostPool<uint16_t>::instance().take(count);
-    std::memcpy(result.rgba_half.data(), pack_map_, bytes);
+    parallel_copy(result.rgba_half.data(), pack_map_, bytes);
   } else {
     result.rgba = HostPool<float>::instance().take(count);
-    std::memcpy(result.rgba.data(), pack_map_, bytes);
+    parallel_copy(result.rgba.data(), pack_map_, bytes);
   }
   GLuint bad = 0;
   glGetNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(bad), &bad);
