@@ -31,6 +31,8 @@ using uvec4 = glm::uvec4;
 #define VCT_SSBO_HDR_SUMS 2
 #define VCT_SSBO_PROBES 3
 #define VCT_SSBO_INSTANCES 4
+#define VCT_SSBO_NONFINITE 5     // resolve.comp: count of pixels with a non-finite channel
+#define VCT_SSBO_SAMPLES 6       // VCT_COUNT_SAMPLES variants: 3D texture samples per pass
 // uniform location of the instance index in the vertex shaders that draw the scene (instance.glsl)
 #define VCT_LOC_INSTANCE 7
 

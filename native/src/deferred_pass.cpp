@@ -52,6 +52,15 @@ void DeferredPass::dispatch_bands(int width, int height, const std::function<voi
   }
 }
 
+void DeferredPass::set_defines(const std::string& defines) {
+  if (defines == defines_) return;
+  defines_ = defines;
+  program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_));
+  indirect_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}}, defines_));
+  passes_program_.reset();
+  lo_key_.clear();
+}
+
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
                            GLuint target, int width, int height, int gi_subsample,
                            const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands,
@@ -107,7 +116,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
   }
   pass_mask_ = passes;
   if (passes && !passes_program_)
-    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, "#define VCT_PASSES\n"));
+    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_ + "#define VCT_PASSES\n"));
   glUseProgram(passes ? passes_program_.get() : program_.get());
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
@@ -126,9 +135,7 @@ std::vector<float> DeferredPass::read_pass(int id, int channels) const {
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glGetTextureSubImage(pass_array_.get(), 0, 0, 0, layer, pass_w_, pass_h_, 1, channels == 1 ? GL_RED : GL_RGB,
                        GL_FLOAT, static_cast<GLsizei>(out.size() * sizeof(float)), out.data());
-  check_gl("render pass read back");
-  for (float& v : out)  // last line of defence, as for the image
-    if (!std::isfinite(v)) v = 0.0f;
+  check_gl("render pass read back");  // finite already: store_pass (deferred.comp) cleans them
   return out;
 }
 

@@ -1,10 +1,16 @@
 #include "renderer.h"
 
+#include "host_pool.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <stdexcept>
+#include <thread>
+#include <tuple>
+#include <utility>
 
 #include <unistd.h>
 
@@ -45,6 +51,28 @@ size_t free_gpu_memory() {
 }
 }  // namespace
 
+// memcpy of a large image out of the read-back mapping in up to 4 slices on threads of their own:
+// one core copies ~10 GB/s, a 1080p float32 image is 33 MB.
+static void parallel_copy(void* dst, const void* src, size_t bytes) {
+  const size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const size_t slices = std::min<size_t>({4, cores, bytes / (size_t{4} << 20) + 1});
+  if (slices <= 1) {
+    std::memcpy(dst, src, bytes);
+    return;
+  }
+  const size_t step = (bytes / slices + 63) & ~size_t{63};
+  std::vector<std::thread> helpers;
+  for (size_t i = 1; i < slices; ++i) {
+    const size_t at = i * step;
+    if (at >= bytes) break;
+    helpers.emplace_back([=] {
+      std::memcpy(static_cast<char*>(dst) + at, static_cast<const char*>(src) + at, std::min(step, bytes - at));
+    });
+  }
+  std::memcpy(dst, src, std::min(step, bytes));
+  for (std::thread& t : helpers) t.join();
+}
+
 size_t Renderer::shadow_memory_budget() const {
   if (shadow_budget_override_) return shadow_budget_override_;
   // Half of what is free when the renderer first asks: the voxel grids, G-buffer and textures
@@ -66,7 +94,9 @@ Renderer::Renderer()
       voxel_debug_pass_(shaders_),
       probes_(compute_programs_),
       frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)),
-      debug_fbo_(make_framebuffer()) {
+      debug_fbo_(make_framebuffer()),
+      resolve_program_(shaders_.build_program({{GL_COMPUTE_SHADER, "resolve.comp"}})),
+      nonfinite_counter_(make_buffer(sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT)) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   check_gl("renderer setup");
@@ -188,10 +218,10 @@ uint32_t render_pass_mask(const std::vector<std::string>& names) {
 }
 
 RenderResult Renderer::render(const Scene& scene, const Settings& settings, int width, int height,
-                              uint32_t passes) {
+                              uint32_t passes, bool half) {
   cancel_.store(false);
   try {
-    return render_frame(scene, settings, width, height, passes);
+    return render_frame(scene, settings, width, height, passes, half);
   } catch (const Cancelled&) {
     // Passes may have stopped half-way: nothing of this frame is reused.
     voxels_.invalidate();
@@ -204,7 +234,7 @@ RenderResult Renderer::render(const Scene& scene, const Settings& settings, int 
 }
 
 RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings, int width, int height,
-                                    uint32_t passes) {
+                                    uint32_t passes, bool half) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
   if (width < 1 || height < 1 || width > max_size || height > max_size)
@@ -286,6 +316,10 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_MATERIALS, gpu_scene_.material_buffer.get());
 
+  if (count_samples_) {
+    glClearNamedBufferData(sample_counts_.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, nullptr);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_SAMPLES, sample_counts_.get());
+  }
   auto t1 = Clock::now();
   const uint64_t scene_key = (scene.id << 32) ^ scene.revision;  // geometry and materials
   // Stills wait for the GPU at each check so that a cancel stops the frame within a pass; the
@@ -387,6 +421,9 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
       voxel_debug_pass_.execute(voxels_, settings);
       geometry_pass_.invalidate();  // its depth is the G-buffer's
     });
+  // The non-finite clean-up runs on the GPU, timed with the frame's passes; after the HUD when
+  // there is one (the HUD shows this frame's medians, so it draws after timers_.resolve()).
+  if (!settings.hud) timed("resolve", [&] { resolve_image(width, height, half); });
   timers_.resolve();
   result.cpu_ms["passes"] = ms_since(t1);
   result.median_gpu_ms = timers_.median_ms();
@@ -396,26 +433,168 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     if (!hud_pass_) hud_pass_ = std::make_unique<HudPass>(shaders_);
     hud_pass_->execute(color_fbo_.get(), width, height, hud_lines(result));
     if (!HudPass::available()) result.warnings.push_back("HUD: built without Dear ImGui");
+    resolve_image(width, height, half);
   }
 
   auto t2 = Clock::now();
   result.width = width;
   result.height = height;
-  result.rgba.resize(static_cast<size_t>(width) * height * 4);
-  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, result.rgba.data());
-  check_gl("read back");
-  // Last line of defence: nothing non-finite leaves the renderer.
-  for (float& v : result.rgba)
-    if (!std::isfinite(v)) v = 0.0f;
+  read_back(result, width, height, half);
+  // The passes are finite already (deferred.comp's store_pass clamps them, as resolve.comp the image).
   for (const RenderPassInfo& info : kRenderPasses)
     if (passes & (1u << info.id)) result.passes[info.name] = deferred_pass_.read_pass(info.id, info.channels);
   result.cpu_ms["readback"] = ms_since(t2);
+  if (count_samples_) {
+    GLuint c[12] = {};
+    glMemoryBarrier(GL_BUFFER_UPDATE_BARRIER_BIT);
+    glGetNamedBufferSubData(sample_counts_.get(), 0, sizeof(c), c);
+    auto count = [&](int i) { return static_cast<uint64_t>(c[i]) | (static_cast<uint64_t>(c[i + 1]) << 32); };
+    result.samples = {{"deferred_diffuse", count(0)}, {"deferred_specular", count(2)},
+                      {"gather_diffuse", count(4)},   {"gather_specular", count(6)},
+                      {"bounce", count(8) + count(10)}};
+  }
 
   last_frame_ms_ = ms_since(t0);
   return result;
+}
+
+void Renderer::set_count_samples(bool on) {
+  if (on == count_samples_) return;
+  count_samples_ = on;
+  const std::string defines = on ? "#define VCT_COUNT_SAMPLES\n" : "";
+  deferred_pass_.set_defines(defines);
+  bounce_pass_.set_defines(defines);
+  if (on && !sample_counts_) sample_counts_ = make_buffer(12 * sizeof(GLuint), nullptr);
+}
+
+Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GLenum format) {
+  GlTexture tex = make_texture(GL_TEXTURE_3D);
+  glTextureStorage3D(tex.get(), levels, format, dims.x, dims.y, dims.z);
+  const float value[4] = {0.25f, 0.5f, 0.75f, 0.5f};
+  for (int l = 0; l < levels; ++l) glClearTexImage(tex.get(), l, GL_RGBA, GL_FLOAT, value);
+  GlSampler sampler = make_voxel_trace_sampler();
+  GlProgram program(shaders_.build_program({{GL_COMPUTE_SHADER, "texel_rate.comp"}}));
+  GlBuffer sink = make_buffer(64 * 16, nullptr);
+  check_gl("texel rate setup");
+  glUseProgram(program.get());
+  glBindTextureUnit(0, tex.get());
+  glBindSampler(0, sampler.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, sink.get());
+  const int steps = 64;
+  glUniform1i(0, steps);
+  glUniform1f(1, static_cast<float>(levels - 1));
+  GLuint q[2];
+  glGenQueries(2, q);
+  // Times one dispatch of groups^2 work groups: {GPU timestamps, wall clock around it with the
+  // GPU idle before and after}.
+  auto timed_dispatch = [&](int groups) {
+    glFinish();
+    auto t0 = Clock::now();
+    glQueryCounter(q[0], GL_TIMESTAMP);
+    glDispatchCompute(static_cast<GLuint>(groups), static_cast<GLuint>(groups), 1);
+    glQueryCounter(q[1], GL_TIMESTAMP);
+    GLuint64 a = 0, b = 0;
+    glGetQueryObjectui64v(q[0], GL_QUERY_RESULT, &a);
+    glGetQueryObjectui64v(q[1], GL_QUERY_RESULT, &b);
+    glFinish();
+    return std::pair<double, double>((b - a) * 1e-6, ms_since(t0));
+  };
+  timed_dispatch(8);  // warm-up (first use of the program and texture)
+  // Grow the dispatch until it takes >= 20 ms by either clock; there the wall clock's own
+  // overhead is small. llvmpipe runs compute outside its timestamps (they read ~0): where they
+  // show less than half the wall time, the wall clock times the lone dispatch.
+  int groups = 8;
+  auto [gpu, wall] = timed_dispatch(groups);
+  while (std::max(gpu, wall) < 20.0 && groups < 4096) {
+    const double seen = std::max({gpu, wall, 1e-3});
+    groups = std::min(4096, static_cast<int>(groups * std::clamp(std::sqrt(25.0 / seen), 1.2, 8.0)));
+    std::tie(gpu, wall) = timed_dispatch(groups);
+  }
+  const bool use_wall = gpu < 0.5 * wall;
+  double ms = use_wall ? wall : gpu;
+  for (int i = 0; i < 2; ++i) {
+    auto [g, w] = timed_dispatch(groups);
+    ms = std::min(ms, use_wall ? w : g);
+  }
+  glDeleteQueries(2, q);
+  glBindSampler(0, 0);
+  check_gl("texel rate");
+  TexelRate r;
+  r.samples = static_cast<uint64_t>(groups) * groups * 64 * steps;
+  r.gpu_ms = ms;
+  r.samples_per_s = ms > 0.0 ? r.samples / (ms * 1e-3) : 0.0;
+  r.wall_clock = use_wall;
+  return r;
+}
+
+void Renderer::resolve_image(int width, int height, bool half) {
+  for (const Poison& p : poison_) {
+    int x0 = std::clamp(p.x, 0, width), y0 = std::clamp(p.y, 0, height);
+    int x1 = std::clamp(p.x + p.w, 0, width), y1 = std::clamp(p.y + p.h, 0, height);
+    if (x1 <= x0 || y1 <= y0) continue;
+    const float v[4] = {p.value, p.value, p.value, p.value};
+    glClearTexSubImage(color_.get(), 0, x0, y0, 0, x1 - x0, y1 - y0, 1, GL_RGBA, GL_FLOAT, v);
+  }
+  const GLuint zero = 0;
+  glNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(zero), &zero);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  glUseProgram(resolve_program_.get());
+  glUniform1i(0, half ? 1 : 0);
+  glBindImageTexture(0, color_.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_NONFINITE, nonfinite_counter_.get());
+  glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
+  glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
+                  GL_BUFFER_UPDATE_BARRIER_BIT);
+  check_gl("resolve");
+}
+
+void Renderer::read_back(RenderResult& result, int width, int height, bool half) {
+  const size_t count = static_cast<size_t>(width) * height * 4;
+  const size_t bytes = count * (half ? sizeof(uint16_t) : sizeof(float));
+  if (bytes > pack_bytes_ || bytes < pack_bytes_ / 4) {  // grows, and shrinks after a much larger frame
+    pack_buffer_.reset();
+    pack_map_ = nullptr;
+    pack_bytes_ = 0;
+    const GLbitfield flags = GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT | GL_CLIENT_STORAGE_BIT;
+    GlBuffer buf;
+    GLuint id = 0;
+    glCreateBuffers(1, &id);
+    buf.reset(id);
+    glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes), nullptr, flags);
+    check_gl("read-back buffer");
+    pack_map_ = glMapNamedBufferRange(id, 0, static_cast<GLsizeiptr>(bytes),
+                                      GL_MAP_READ_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT);
+    if (!pack_map_) throw std::runtime_error("read back: cannot map the pixel-pack buffer");
+    pack_buffer_ = std::move(buf);
+    pack_bytes_ = bytes;
+  }
+  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_.get());
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glReadPixels(0, 0, width, height, GL_RGBA, half ? GL_HALF_FLOAT : GL_FLOAT, nullptr);
+  glBindBuffer(GL_PIXEL_PACK_BUFFER, 0);
+  GLsync fence = glFenceSync(GL_SYNC_GPU_COMMANDS_COMPLETE, 0);
+  check_gl("read back");
+  for (GLbitfield flags = GL_SYNC_FLUSH_COMMANDS_BIT;; flags = 0) {
+    GLenum r = glClientWaitSync(fence, flags, 1000000000ull);
+    if (r == GL_ALREADY_SIGNALED || r == GL_CONDITION_SATISFIED) break;
+    if (r == GL_WAIT_FAILED) {
+      glDeleteSync(fence);
+      throw std::runtime_error("read back: waiting for the GPU failed");
+    }
+  }
+  glDeleteSync(fence);
+  if (half) {
+    result.rgba_half = HostPool<uint16_t>::instance().take(count);
+    parallel_copy(result.rgba_half.data(), pack_map_, bytes);
+  } else {
+    result.rgba = HostPool<float>::instance().take(count);
+    parallel_copy(result.rgba.data(), pack_map_, bytes);
+  }
+  GLuint bad = 0;
+  glGetNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(bad), &bad);
+  result.nonfinite_pixels = bad;
 }
 
 }  // namespace vct
