@@ -120,6 +120,7 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         except ValueError as ex:
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return
+        exported.release_pixels()   # the native scene holds its own copy of every texture
         t_export = time.perf_counter() - t0
         self.update_progress(0.3)
         self._check_break()

@@ -51,6 +51,7 @@ exported = export_scene(bpy.context.evaluated_depsgraph_get())
 native_scene, settings = to_native(vn, exported)
 t_export = time.perf_counter() - t0
 shape = list(exported.materials[1].base_color_texture.shape)
+exported.release_pixels()  # as the F12 path does (addon/engine.py)
 del exported
 from vct.engine import native_renderer
 t1 = time.perf_counter()

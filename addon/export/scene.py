@@ -72,6 +72,16 @@ class SceneExport:
     def triangle_count(self):
         return self.geometry.triangle_count
 
+    def release_pixels(self):
+        """Drops the texture and environment pixels once ``to_native`` has copied them into the
+        native scene: a 16k RGBA8 texture is 1 GiB, held twice over otherwise while the renderer
+        uploads it (docs/performance.md, "Large textures")."""
+        for desc in self.materials:
+            for name in ("base_color_texture", "specular_texture", "normal_texture", "params_texture"):
+                if getattr(desc, name, None) is not None:
+                    setattr(desc, name, None)
+        self.environment_pixels = None
+
 
 class NoCamera(Exception):
     pass
