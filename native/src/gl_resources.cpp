@@ -41,7 +41,7 @@ GlSampler make_sampler() {
 void upload_buffer(GlBuffer& buf, std::size_t& capacity, const void* data, std::size_t bytes) {
   if (!buf || capacity < bytes) {
     std::size_t cap = bytes > 0 ? bytes : 16;
-    buf = make_buffer(cap, data);
+    buf = make_buffer(cap, bytes > 0 ? data : nullptr);  // (never read past `bytes`)
     capacity = cap;
     return;
   }
