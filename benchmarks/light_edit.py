@@ -36,26 +36,8 @@ def light_copy(vn, l, **kw):
 
 
 def bench(snap, preset, w, h, repeat):
-    vn = gi_vct.vct_native()
-    r = vn.Renderer()
-
-    def load():
-        scene, st = vn.Scene.load(snap)
-        for k, v in gi_vct.PRESETS[preset].items():
-            setattr(st, k, v)
-        st.progressive = True
-        return scene, st
-
-    def converge(scene, st):
-        for _ in range(12):
-            if r.render(scene, st, w, h)[1]['converged']:
-                return
-        raise RuntimeError('no convergence')
-
-    def frame(scene, st):
-        t0 = time.perf_counter()
-        _, s = r.render(scene, st, w, h)
-        return 1000.0 * (time.perf_counter() - t0), s
+    frames = gi_vct.ProgressiveFrames(snap, preset, w, h)
+    vn, load, converge, frame = frames.vn, frames.load, frames.converge, frames.frame
 
     scene, st = load()
     converge(scene, st)

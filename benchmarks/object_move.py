@@ -33,26 +33,8 @@ FLAGS = ('uploaded', 'rasterized', 'relit', 'gbuffer_drawn', 'shadows_drawn')
 
 
 def bench(snap, preset, w, h, repeat, instance):
-    vn = gi_vct.vct_native()
-    r = vn.Renderer()
-
-    def load():
-        scene, st = vn.Scene.load(snap)
-        for k, v in gi_vct.PRESETS[preset].items():
-            setattr(st, k, v)
-        st.progressive = True
-        return scene, st
-
-    def converge(scene, st):
-        for _ in range(12):
-            if r.render(scene, st, w, h)[1]['converged']:
-                return
-        raise RuntimeError('no convergence')
-
-    def frame(scene, st):
-        t0 = time.perf_counter()
-        _, s = r.render(scene, st, w, h)
-        return 1000.0 * (time.perf_counter() - t0), s
+    frames = gi_vct.ProgressiveFrames(snap, preset, w, h)
+    load, converge, frame = frames.load, frames.converge, frames.frame
 
     def record(rows, ms, s):
         rows.append((ms, s['timings_ms'], s['cpu_ms'].get('upload', 0.0),

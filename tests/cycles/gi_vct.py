@@ -124,6 +124,52 @@ def reference_is_current(name, ref_dir=REF_DIR):
     return info.get('scene_scripts_sha256_16') == gi_reference.scene_hash(name)
 
 
+def check_reference(name, ref_dir=REF_DIR):
+    """Asserts that the committed reference of ``name`` is usable: the scene's size, finite and
+    non-negative, at least 4096 samples with Cycles' own noise negligible next to any threshold
+    (relMSE < 1e-3), rendered from the current scene scripts. Returns (image, info)."""
+    ref, info = load_reference(name, ref_dir)
+    w, h = SCENES[name]
+    assert ref.shape == (h, w, 3)
+    assert np.isfinite(ref).all() and ref.min() >= 0.0
+    assert info['samples'] >= 4096
+    assert info['noise_relmse'] < 1e-3, info['noise_relmse']
+    assert reference_is_current(name, ref_dir), (
+        'blender_scenes scripts of %s changed since its Cycles reference was rendered: '
+        'regenerate it with `/usr/bin/python3 tests/cycles/gi_reference.py --scenes %s --samples 4096`'
+        % (name, name))
+    return ref, info
+
+
+class ProgressiveFrames:
+    """Viewport-like (progressive) renders of a snapshot with a preset, for the edit benchmarks
+    (benchmarks/light_edit.py, benchmarks/object_move.py): one renderer, scenes loaded afresh."""
+
+    def __init__(self, snapshot, preset, width, height):
+        self.vn = vct_native()
+        self.renderer = self.vn.Renderer()
+        self.snapshot, self.preset, self.width, self.height = snapshot, preset, width, height
+
+    def load(self):
+        scene, st = self.vn.Scene.load(self.snapshot)
+        for k, v in PRESETS[self.preset].items():
+            setattr(st, k, v)
+        st.progressive = True
+        return scene, st
+
+    def converge(self, scene, st, frames=12):
+        for _ in range(frames):
+            if self.renderer.render(scene, st, self.width, self.height)[1]['converged']:
+                return
+        raise RuntimeError('no convergence')
+
+    def frame(self, scene, st):
+        """(wall ms of one render, its stats)."""
+        t0 = time.perf_counter()
+        _, s = self.renderer.render(scene, st, self.width, self.height)
+        return 1000.0 * (time.perf_counter() - t0), s
+
+
 class Render:
     """One cold VCT render of a snapshot: the scene is loaded afresh, so everything is uploaded
     and voxelized again (what pressing F12 on a changed scene costs).

@@ -97,16 +97,9 @@ def results(tmp_path_factory):
 
 @pytest.mark.parametrize('name', SCENES)
 def test_reference_is_committed_and_current(name):
-    ref, info = gi_vct.load_reference(name)
-    w, h = gi_vct.SCENES[name]
-    assert ref.shape == (h, w, 3)
-    assert np.isfinite(ref).all() and ref.min() >= 0.0
-    assert info['bounces']['max'] >= 8 and info['samples'] >= 4096
-    # Cycles' own noise must be negligible next to the thresholds (measured 4e-5 .. 3e-4).
-    assert info['noise_relmse'] < 1e-3, info['noise_relmse']
-    assert gi_vct.reference_is_current(name), (
-        'blender_scenes scripts of %s changed since its Cycles reference was rendered: '
-        'regenerate it with `/usr/bin/python3 tests/cycles/gi_reference.py --scenes %s`' % (name, name))
+    # (Cycles' own noise must be negligible next to the thresholds: measured 4e-5 .. 3e-4)
+    _ref, info = gi_vct.check_reference(name)
+    assert info['bounces']['max'] >= 8
 
 
 def test_references_are_compact():

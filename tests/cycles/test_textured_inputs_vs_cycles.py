@@ -58,13 +58,7 @@ def regions(ref):
 
 
 def test_reference_is_committed_and_current():
-    ref, info = gi_vct.load_reference(NAME)
-    w, h = gi_vct.SCENES[NAME]
-    assert ref.shape == (h, w, 3) and np.isfinite(ref).all() and ref.min() >= 0.0
-    assert info['samples'] >= 4096 and info['noise_relmse'] < 1e-3
-    assert gi_vct.reference_is_current(NAME), (
-        'blender_scenes/%s.py changed since its Cycles reference: regenerate it with '
-        '`/usr/bin/python3 tests/cycles/gi_reference.py --scenes %s --samples 4096`' % (NAME, NAME))
+    ref, _info = gi_vct.check_reference(NAME)
     masks = regions(ref)
     assert all(m.sum() >= 100 for m in masks.values()), {k: int(m.sum()) for k, m in masks.items()}
 
