@@ -1,5 +1,6 @@
 #include "gl_resources.h"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -19,10 +20,15 @@ GlTexture make_texture(GLenum target) {
 }
 
 GlBuffer make_buffer(std::size_t bytes, const void* data, GLbitfield flags) {
+  // At least 16 bytes (GL refuses empty buffers, and std140/std430 blocks want a vec4), but
+  // never more than `bytes` read from `data`: a one-triangle index buffer is 12 bytes.
   GLuint id = 0;
   glCreateBuffers(1, &id);
-  glNamedBufferStorage(id, static_cast<GLsizeiptr>(bytes > 0 ? bytes : 16), data,
+  const std::size_t size = std::max<std::size_t>(bytes, 16);
+  glNamedBufferStorage(id, static_cast<GLsizeiptr>(size), size == bytes ? data : nullptr,
                        flags | GL_DYNAMIC_STORAGE_BIT);
+  if (size != bytes && bytes > 0 && data != nullptr)
+    glNamedBufferSubData(id, 0, static_cast<GLsizeiptr>(bytes), data);
   return GlBuffer(id);
 }
 
@@ -40,9 +46,8 @@ GlSampler make_sampler() {
 
 void upload_buffer(GlBuffer& buf, std::size_t& capacity, const void* data, std::size_t bytes) {
   if (!buf || capacity < bytes) {
-    std::size_t cap = bytes > 0 ? bytes : 16;
-    buf = make_buffer(cap, bytes > 0 ? data : nullptr);  // (never read past `bytes`)
-    capacity = cap;
+    buf = make_buffer(bytes, data);
+    capacity = std::max<std::size_t>(bytes, 16);
     return;
   }
   if (bytes > 0) glNamedBufferSubData(buf.get(), 0, static_cast<GLsizeiptr>(bytes), data);

@@ -209,15 +209,6 @@ void GpuScene::upload_materials(const Scene& scene) {
   last_upload.bytes += texture_bytes + materials.size() * sizeof(interop::GpuMaterial);
 }
 
-// A buffer of at least 16 bytes (GL refuses empty ones) holding `bytes` of `data`: the data is
-// copied for its own size only (a one-triangle index buffer is 12 bytes; reading 16 from it
-// overran the vector, found by AddressSanitizer).
-static GlBuffer make_padded_buffer(size_t bytes, const void* data) {
-  GlBuffer b = make_buffer(std::max<size_t>(bytes, 16), nullptr);
-  if (bytes > 0 && data != nullptr) glNamedBufferSubData(b.get(), 0, static_cast<GLsizeiptr>(bytes), data);
-  return b;
-}
-
 void GpuScene::upload_mesh(const Mesh& m, GpuMesh& g) {
   // One vertex buffer; triangles bucketed by material so each material is one draw.
   std::vector<Vertex> verts;
@@ -291,8 +282,8 @@ void GpuScene::upload_mesh(const Mesh& m, GpuMesh& g) {
   g.buckets = std::move(buckets);
   g.vertex_bytes = verts.size() * sizeof(Vertex);
   g.index_bytes = index_data.size() * sizeof(uint32_t);
-  g.vertices = make_padded_buffer(g.vertex_bytes, verts.data());
-  g.indices = make_padded_buffer(g.index_bytes, index_data.data());
+  g.vertices = make_buffer(g.vertex_bytes, verts.data());
+  g.indices = make_buffer(g.index_bytes, index_data.data());
   g.vao = make_vertex_array(g.vertices.get(), g.indices.get());
   g.lod_error = -1.0f;  // built again for the new geometry
   g.lod_vao.reset();
@@ -522,8 +513,8 @@ void GpuScene::build_lod(GpuMesh& g, float max_error) {
   }
   g.lod_triangles = lod_indices.size() / 3;
   if (!lod_indices.empty()) {
-    g.lod_vertices = make_padded_buffer(lod_vertices.size() * sizeof(float), lod_vertices.data());
-    g.lod_indices = make_padded_buffer(lod_indices.size() * sizeof(uint32_t), lod_indices.data());
+    g.lod_vertices = make_buffer(lod_vertices.size() * sizeof(float), lod_vertices.data());
+    g.lod_indices = make_buffer(lod_indices.size() * sizeof(uint32_t), lod_indices.data());
     g.lod_vao = make_vertex_array(g.lod_vertices.get(), g.lod_indices.get());
   }
 }
