@@ -196,10 +196,14 @@ VCT_BEGIN_UBO(VoxelUniforms, VCT_UBO_VOXEL)
   vec4 trace;              // x: step scale, y: opacity threshold, z: mip bias, w: max distance (m)
   vec4 trace2;             // x: widest specular aperture (rad), y: AO distance (m), z: HDR fixed-point scale, w: debug mip
   ivec4 pass;              // x: mip level being written / bounce index, y: face count, zw: unused
+  // The part of the grid that holds the scene (mip-0 voxel units, 0 <= lo <= hi <= dims): cones
+  // leave the grid there, and mips read nothing beyond it (docs/gi.md "Content box").
+  vec4 content_lo;         // xyz: min corner, w: unused
+  vec4 content_hi;         // xyz: max corner, w: unused
 VCT_END_UBO(voxel)
 
 #ifdef __cplusplus
-static_assert(sizeof(VoxelUniforms) == 7 * 16, "VoxelUniforms layout");
+static_assert(sizeof(VoxelUniforms) == 9 * 16, "VoxelUniforms layout");
 static_assert(sizeof(GpuLight) == 64 + 10 * 16, "GpuLight layout");
 static_assert(sizeof(GpuMaterial) == 7 * 16, "GpuMaterial layout");
 static_assert(sizeof(GpuInstance) == 2 * 64, "GpuInstance layout");

@@ -57,15 +57,34 @@ int voxel_linear_index(ivec3 tc) {
   return (tc.z * voxel.dims.y + tc.y) * (6 * voxel.dims.x) + tc.x;
 }
 
+// The content box (interop.h) at mip `level`: the cells that hold any of it, lo and hi inclusive
+// (a side within 1/1000 voxel of a cell boundary, float rounding, cuts no cell: the voxelization
+// puts what lies on it inside).
+ivec3 voxel_content_cell_lo(int level) {
+  return ivec3(floor((voxel.content_lo.xyz + 1e-3) / exp2(float(level))));
+}
+ivec3 voxel_content_cell_hi(int level) {
+  return max(ivec3(ceil((voxel.content_hi.xyz - 1e-3) / exp2(float(level)))) - 1, voxel_content_cell_lo(level));
+}
+
+// Share of mip-0 voxel v's cross-section across `axis` (the face a trace along that axis reads)
+// that lies inside the content box: 1 inside, less in the voxels the box's sides cut.
+float voxel_content_share(ivec3 v, int axis) {
+  vec3 o = clamp(min(vec3(v + 1), voxel.content_hi.xyz) - max(vec3(v), voxel.content_lo.xyz), 0.0, 1.0);
+  o[axis] = 1.0;
+  return o.x * o.y * o.z;
+}
+
 // One mip of a packed anisotropic texture (Listing 15): the three faces facing the trace's
 // origin, each trilinear, coordinates clamped to each face's box shrunk by half a voxel so that
-// faces never bleed into each other. Faces are weighted by |d_k| / sum |d| — the share of the
+// faces never bleed into each other — the box of the cells that hold the content box, so that
+// nothing is read from the padding beyond the scene. Faces are weighted by |d_k| / sum |d| — the share of the
 // cube's projected area along d that face k's axis covers (a sheet across the voxel blocks that
 // share of the rays crossing it) — not Listing 15's d_k^2 (docs/gi.md).
 vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   ivec3 d = max(voxel.dims.xyz >> int(lod), ivec3(1));
-  vec3 h = 0.5 / vec3(d);
-  vec3 c = clamp(tc, h, 1.0 - h);
+  vec3 c = clamp(tc, (vec3(voxel_content_cell_lo(int(lod))) + 0.5) / vec3(d),
+                 (vec3(voxel_content_cell_hi(int(lod))) + 0.5) / vec3(d));
   vec3 w = abs(dir) / max(abs(dir.x) + abs(dir.y) + abs(dir.z), 1e-6);
   vec3 face = vec3(dir.x >= 0.0 ? 0.0 : 1.0, dir.y >= 0.0 ? 2.0 : 3.0, dir.z >= 0.0 ? 4.0 : 5.0);
   vec4 sx = textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod);
@@ -106,9 +125,23 @@ struct ConeResult {
   bool escaped;      // left the grid with transparency left: the rest sees the sky
 };
 
-// Distance along dir at which a ray from origin (inside the grid) leaves it.
+// Distance along dir at which a ray from origin (inside the content box) leaves it: cones leave
+// the scene there, not at the grid's padded border.
 float voxel_grid_exit(vec3 origin, vec3 dir) {
-  vec3 lo = voxel.origin_voxel.xyz, hi = lo + voxel.extent.xyz;
+  vec3 lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * voxel.origin_voxel.w;
+  vec3 hi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * voxel.origin_voxel.w;
+  vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
+  vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
+  return max(min(t.x, min(t.y, t.z)), 0.0);
+}
+
+// The same for the content box rounded out to the cells of mip `level` that hold it: those cells
+// reach past the box, and what they hold (a wall on the box's side, spread over the cell) is
+// crossed whole only at their far side.
+float voxel_content_exit(vec3 origin, vec3 dir, int level) {
+  float cell = voxel.origin_voxel.w * exp2(float(level));
+  vec3 lo = voxel.origin_voxel.xyz + vec3(voxel_content_cell_lo(level)) * cell;
+  vec3 hi = voxel.origin_voxel.xyz + vec3(voxel_content_cell_hi(level) + 1) * cell;
   vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
   vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
   return max(min(t.x, min(t.y, t.z)), 0.0);
@@ -121,6 +154,17 @@ float voxel_grid_exit(vec3 origin, vec3 dir) {
 // segment is clipped at the grid's border or max_dist, so no surface near the border is skipped
 // and nothing jumps as a segment crosses it. The first voxel along the direction is skipped
 // (Listing 12). A trace that stops at the opacity threshold fills the rest with what it has seen.
+// The mip a cone of this ratio samples at distance `mid`: voxels the size of its diameter, moved
+// by the mip bias. A positive bias may coarsen the sample only up to voxels the size of the
+// distance travelled: a coarser voxel would contain the cone's origin and spread what lies ahead
+// of it over what lies behind (a wall 1.5 voxels away absorbed 93 % instead of all).
+float cone_lod(float mid, float cone_ratio, float max_lod) {
+  float v = voxel.origin_voxel.w;
+  float base_lod = log2(max(mid * cone_ratio, v) / v);
+  if (voxel.trace.z < 0.0) return clamp(base_lod + voxel.trace.z, 0.0, max_lod);
+  return clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
+}
+
 #ifndef VCT_SURFACE_CLEARANCE
 #define VCT_SURFACE_CLEARANCE 1.5
 #endif
@@ -131,8 +175,8 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float ao_range = max(voxel.trace2.y, 1e-6);
   vec3 inv_extent = 1.0 / voxel.extent.xyz;
   ConeResult r = ConeResult(vec3(0.0), 0.0, 0.0, false);
-  vec3 tc0 = (origin - voxel.origin_voxel.xyz) * inv_extent;
-  if (any(lessThan(tc0, vec3(0.0))) || any(greaterThan(tc0, vec3(1.0)))) {
+  vec3 vc0 = (origin - voxel.origin_voxel.xyz) / v;
+  if (any(lessThan(vc0, voxel.content_lo.xyz)) || any(greaterThan(vc0, voxel.content_hi.xyz))) {
     r.escaped = true;
     return r;
   }
@@ -140,15 +184,16 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float end = min(exit_dist, max_dist);
   float dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
   for (int i = 0; i < 512 && dist < end && r.opacity < voxel.trace.y; ++i) {
-    float seg = min(max(dist * cone_ratio, v) * voxel.trace.x, end - dist);
+    // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
+    // the walls its midpoint sample cannot see)
+    float seg = clamp(dist * cone_ratio, v, v * exp2(max_lod)) * voxel.trace.x;
+    // The content box's side, as the cells of this sample's coarser mip hold it (they only grow
+    // along the cone, so the end only moves out).
+    exit_dist = max(exit_dist, voxel_content_exit(origin, dir, int(ceil(cone_lod(dist + 0.5 * seg, cone_ratio, max_lod)))));
+    end = min(exit_dist, max_dist);
+    seg = min(seg, end - dist);
     float mid = dist + 0.5 * seg;
-    float diameter = max(mid * cone_ratio, v);
-    // A positive mip bias may coarsen the sample only up to voxels the size of the distance
-    // travelled: a coarser voxel would contain the cone's origin and spread what lies ahead of it
-    // over what lies behind (a wall 1.5 voxels away absorbed 93 % instead of all).
-    float base_lod = log2(diameter / v);
-    float lod = clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
-    if (voxel.trace.z < 0.0) lod = clamp(base_lod + voxel.trace.z, 0.0, max_lod);
+    float lod = cone_lod(mid, cone_ratio, max_lod);
     vec3 q = origin + dir * mid;
     // Samples whose filter footprint would reach the voxel of the sampled lod that holds the
     // surface the cone starts from are lifted off it along its normal: that voxel also holds the

@@ -29,6 +29,14 @@ void main() {
   if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
   // Opacity from the summed coverage of the surfaces in the face, in extinction form.
   float coverage = min(float(imageLoad(coverage_img, tc).r) / VCT_COVERAGE_ONE, 1.0);
+  // A voxel that the content box's side cuts holds surfaces only over the part inside: coverage
+  // is of that part (a wall ending at the box's side covers it whole), else the box's edges
+  // would be partly open at every mip (docs/gi.md "Content box").
+  {
+    int face = tc.x / voxel.dims.x;
+    float share = voxel_content_share(ivec3(tc.x - face * voxel.dims.x, tc.y, tc.z), face / 2);
+    if (share > 0.0) coverage = min(coverage / share, 1.0);
+  }
   vec4 value;  // (radiance, 1) where a surface was voxelized, else 0
 #if defined(VCT_FIXUP_OPACITY)
   imageStore(opacity_img, tc, vec4(voxel_to_extinction(vec4(0.0, 0.0, 0.0, coverage)).a));

@@ -16,6 +16,10 @@ layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 #endif
 
 vec4 fetch(ivec3 v, int face, int dim_x, int level) {
+  // Children beyond the content box (the padding around the scene) are read as the nearest one
+  // inside it: a cell that holds the box's side is as opaque as the side, not diluted by the
+  // empty padding beside it (docs/gi.md "Content box").
+  v = clamp(v, voxel_content_cell_lo(level), voxel_content_cell_hi(level));
   // (the opacity grid is swizzled to read as (0, 0, 0, opacity))
   return voxel_to_coverage(texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level));
 }

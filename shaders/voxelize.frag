@@ -214,10 +214,14 @@ void main() {
   for (int k = k_lo; k <= k_hi; ++k) {
     vec3 cell = vec3(floor(view_pos.xy), float(k));
     ivec3 v = ivec3(gs_axis == 0 ? cell.zxy : (gs_axis == 1 ? cell.yzx : cell.xyz));
-    // geometry on the grid's border (the longest axis has no margin) belongs to the border
-    // voxels, on either side; what lies farther out (conservative expansion) is dropped
-    if (any(lessThan(gs_grid, vec3(-1e-3))) || any(greaterThan(gs_grid, vec3(voxel.dims.xyz) + 1e-3))) continue;
-    v = clamp(v, ivec3(0), voxel.dims.xyz - 1);
+    // geometry on the content box's side (the scene's bounds: walls of a closed room) belongs to
+    // the voxels inside it, whichever way rasterization rounds; what lies farther out
+    // (conservative expansion, geometry outside the fitted box) is dropped — the traces and the
+    // mips read nothing outside the box (docs/gi.md "Content box"). gs_grid is the pixel's
+    // centre: a pixel overlapping the box has it within half a voxel.
+    if (any(lessThan(gs_grid, voxel.content_lo.xyz - 0.501)) ||
+        any(greaterThan(gs_grid, voxel.content_hi.xyz + 0.501))) continue;
+    v = clamp(v, voxel_content_cell_lo(0), voxel_content_cell_hi(0));
     float share = z1 - z0 > 1e-4 ? (min(z1, float(k + 1)) - max(z0, float(k))) / (z1 - z0) : 1.0;
     if (share <= 0.0) continue;
     write_side(v, n, coverage * share, radiance, albedo, flags);

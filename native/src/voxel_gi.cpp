@@ -107,6 +107,8 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   GLint max3d = 0;
   glGetIntegerv(GL_MAX_3D_TEXTURE_SIZE, &max3d);
   VoxelGridLayout g = fit_voxel_grid(lo, hi, s.voxel_resolution, max3d, &warning_);
+  // A Manual Grid may be larger than the scene: the content box is the part the scene covers.
+  if (s.grid_override) set_content(g, glm::max(lo, scene.bounds_lo), glm::min(hi, scene.bounds_hi));
   if (s.raster_mode == RasterMode::Hardware && !hw_conservative) {
     if (!warning_.empty()) warning_ += "; ";
     warning_ += "hardware conservative rasterization is not available here: using software";

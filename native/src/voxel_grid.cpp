@@ -62,7 +62,14 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
   g.origin = centre - 0.5f * glm::vec3(g.dims) * g.voxel_size;
   int shortest = std::min(g.dims.x, std::min(g.dims.y, g.dims.z));
   g.levels = 1 + static_cast<int>(std::log2(static_cast<float>(shortest)) + 0.5f);
+  set_content(g, lo, hi);
   return g;
+}
+
+void set_content(VoxelGridLayout& g, const glm::vec3& lo, const glm::vec3& hi) {
+  glm::vec3 glo = g.origin, ghi = g.origin + g.extent();
+  g.content_lo = glm::clamp(glm::min(lo, hi), glo, ghi);
+  g.content_hi = glm::clamp(glm::max(lo, hi), g.content_lo, ghi);
 }
 
 }  // namespace vct

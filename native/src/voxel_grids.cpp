@@ -146,7 +146,9 @@ std::string allocate_with_fallback(VoxelGrids& grids, VoxelGridLayout g, const g
       }
       int longest = std::max(g.dims.x, std::max(g.dims.y, g.dims.z));
       if (longest <= 16 || std::string(e.what()).find("OUT_OF_MEMORY") == std::string::npos) throw;
+      glm::vec3 content_lo = g.content_lo, content_hi = g.content_hi;
       g = fit_voxel_grid(lo, hi, longest / 2, max_texture_size, nullptr);
+      set_content(g, content_lo, content_hi);
       if (!warning.empty()) warning += "; ";
       warning += "out of GPU memory for the voxel grid: using " + std::to_string(longest / 2);
     }
@@ -186,6 +188,18 @@ void VoxelUniformBuffer::set(const Settings& s, const VoxelGrids& grids, bool hw
   u.trace2 = glm::vec4(s.specular_aperture_max, s.ao_distance_scale * longest, kHdrScale,
                        static_cast<float>(s.voxel_debug_mip));
   u.pass = glm::ivec4(0, 6, 0, 0);
+  // (an axis thinner than a voxel, a flat scene's, spans one voxel around its middle)
+  glm::vec3 dims(g.dims);
+  glm::vec3 clo = glm::clamp((g.content_lo - g.origin) / g.voxel_size, glm::vec3(0.0f), dims);
+  glm::vec3 chi = glm::clamp((g.content_hi - g.origin) / g.voxel_size, clo, dims);
+  for (int a = 0; a < 3; ++a)
+    if (chi[a] - clo[a] < 1.0f) {
+      float mid = 0.5f * (clo[a] + chi[a]);
+      clo[a] = std::clamp(mid - 0.5f, 0.0f, std::max(dims[a] - 1.0f, 0.0f));
+      chi[a] = std::min(clo[a] + 1.0f, dims[a]);
+    }
+  u.content_lo = glm::vec4(clo, 0.0f);
+  u.content_hi = glm::vec4(chi, 0.0f);
   u_ = u;
   upload();
   bind();

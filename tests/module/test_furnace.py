@@ -130,23 +130,50 @@ def test_open_furnace_plane_under_a_uniform_sky(renderer, cones):
     assert img[..., 0].min() > 0.98, img[..., 0].min()
 
 
-@pytest.mark.xfail(strict=True, reason="coarse mips average the empty rows outside a closed box "
-                   "into the cells holding its walls: wide cones leave the grid (docs/accuracy.md, "
-                   "'Walls inside the grid lose light at coarse mips')")
-@pytest.mark.parametrize("cones", [5, 16])
-def test_closed_furnace_with_walls_inside_the_grid(renderer, cones):
-    """The closed furnace with the grid 1.5 voxels larger than the box on every side (a Manual
-    Grid): the walls are inside the grid, as every wall of a real scene that is not on the
-    grid's border. The answer is still L."""
+@pytest.mark.parametrize("margin", [0.3, 1.5, 3.0])
+@pytest.mark.parametrize("cones", [1, 5, 9, 16])
+def test_closed_furnace_with_walls_inside_the_grid(renderer, cones, margin):
+    """The closed furnace with the grid `margin` voxels larger than the box on every side (a
+    Manual Grid): the walls are inside the grid, as every wall of a real scene that is not on the
+    grid's border. The answer is still L (before the content box, docs/gi.md: 0.72-0.95 L at
+    the worst probe, falling with the margin)."""
     res = 64
-    margin = 1.5 * 2.0 / (res - 3.0)  # in metres: 1.5 of the grid's voxels
+    size = 2.0 * res / (res - 2.0 * margin)  # the grid's side: `margin` of its voxels each side
+    m = 0.5 * size - 1.0
     st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
                   indirect_specular=False)
     st.grid_override = True
-    st.grid_min = (-1.0 - margin,) * 3
-    st.grid_max = (1.0 + margin,) * 3
+    st.grid_min = (-1.0 - m,) * 3
+    st.grid_max = (1.0 + m,) * 3
     renderer.render(closed_box(), st, 8, 8)
     points, normals = interior_probes(renderer.voxel_grid()["voxel_size"])
     ratio = renderer.gather_diffuse(points, normals)[:, :3] / L
+    assert np.isfinite(ratio).all()
+    assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
+
+
+@pytest.mark.parametrize("cones", [1, 5, 9, 16])
+def test_closed_furnace_in_an_elongated_room(renderer, cones):
+    """A closed 4 x 1.4 x 0.9 m room (the automatic fit: 64 voxels along x, the short axes padded
+    to 32 and 16 voxels, so that their walls lie inside the grid): the gather is L."""
+    s = vn.Scene()
+    mat = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(L,) * 3))
+    half = np.array([2.0, 0.7, 0.45])
+    box(s, tuple(-half), tuple(half), mat, inward=True)
+    s.world_color = (0.0, 0.0, 0.0)
+    s.camera = ortho_top_camera(0.4, height=0.2, near=0.01, far=1.0)
+    st = settings(voxel_resolution=64, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
+                  indirect_specular=False)
+    renderer.render(s, st, 8, 8)
+    grid = renderer.voxel_grid()
+    v = grid["voxel_size"]
+    assert tuple(grid["dims"])[1:] != (round(1.4 / v), round(0.9 / v))  # the short axes are padded
+    pts, nrm = [], []
+    for t in np.linspace(0.0, 1.0, 6):
+        inner = half - 1.5 * v
+        pts += [(t * inner[0], 0.0, 0.0), (0.3, t * inner[1], 0.1), (-0.5, 0.1, t * inner[2]),
+                (t * inner[0], -t * inner[1], t * inner[2])]
+        nrm += [(-1, 0, 0), (0, -1, 0), (0, 0, -1), (-0.577, 0.577, -0.577)]
+    ratio = renderer.gather_diffuse(np.array(pts, np.float32), np.array(nrm, np.float32))[:, :3] / L
     assert np.isfinite(ratio).all()
     assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
