@@ -54,7 +54,7 @@ TARGETS = {
 # leaks along concave seams); 128 voxels reach 0.039 / SSIM 0.928, but not within the 10 s
 # still at 1280 x 720. Strict: the test turns red
 # when the target is reached, so that the mark is removed.
-NOT_MET = {('atrium', 'final'): 'relMSE 0.051, SSIM 0.914 (targets 0.04, 0.93)'}
+NOT_MET = {('atrium', 'final'): 'relMSE 0.050, SSIM 0.915 (targets 0.04, 0.93)'}
 
 
 def _target_cases():
