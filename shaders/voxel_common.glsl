@@ -67,13 +67,14 @@ ivec3 voxel_content_cell_hi(int level) {
   return max(ivec3(ceil((voxel.content_hi.xyz - 1e-3) / exp2(float(level)))) - 1, voxel_content_cell_lo(level));
 }
 
-// Share of mip-0 voxel v's cross-section across `axis` (the face a trace along that axis reads)
-// that lies inside the content box: 1 inside, less in the voxels the box's sides cut.
-float voxel_content_share(ivec3 v, int axis) {
-  vec3 o = clamp(min(vec3(v + 1), voxel.content_hi.xyz) - max(vec3(v), voxel.content_lo.xyz), 0.0, 1.0);
-  o[axis] = 1.0;
-  return o.x * o.y * o.z;
+// How far mip-0 voxel v lies inside the content box along each axis (1: whole).
+vec3 voxel_content_overlap(ivec3 v) {
+  return clamp(min(vec3(v + 1), voxel.content_hi.xyz) - max(vec3(v), voxel.content_lo.xyz), 0.0, 1.0);
 }
+
+// The face that holds the surface closing the content box on the side of axis a that cell c
+// (of any mip) is cut or left by: its normal points into the box (+a on the low side).
+int voxel_closing_face(int a, bool low_side) { return low_side ? 2 * a + 1 : 2 * a; }
 
 // One mip of a packed anisotropic texture (Listing 15): the three faces facing the trace's
 // origin, each trilinear, coordinates clamped to each face's box shrunk by half a voxel so that
@@ -83,8 +84,8 @@ float voxel_content_share(ivec3 v, int axis) {
 // share of the rays crossing it) — not Listing 15's d_k^2 (docs/gi.md).
 vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
   ivec3 d = max(voxel.dims.xyz >> int(lod), ivec3(1));
-  vec3 c = clamp(tc, (vec3(voxel_content_cell_lo(int(lod))) + 0.5) / vec3(d),
-                 (vec3(voxel_content_cell_hi(int(lod))) + 0.5) / vec3(d));
+  vec3 h = 0.5 / vec3(d);
+  vec3 c = clamp(tc, h, 1.0 - h);
   vec3 w = abs(dir) / max(abs(dir.x) + abs(dir.y) + abs(dir.z), 1e-6);
   vec3 face = vec3(dir.x >= 0.0 ? 0.0 : 1.0, dir.y >= 0.0 ? 2.0 : 3.0, dir.z >= 0.0 ? 4.0 : 5.0);
   vec4 sx = textureLod(tex, vec3((c.x + face.x) / 6.0, c.y, c.z), lod);
@@ -138,10 +139,15 @@ float voxel_grid_exit(vec3 origin, vec3 dir) {
 // The same for the content box rounded out to the cells of mip `level` that hold it: those cells
 // reach past the box, and what they hold (a wall on the box's side, spread over the cell) is
 // crossed whole only at their far side.
+// Trilinear filtering spreads a cell's content half a cell beyond it, so the box reaches half a
+// cell farther still (within the grid): a cone stopped short of that misses the filtered edge
+// of what lies on the box's side (the top of a card on the scene's top: its reflection in a
+// metal lost 18 %).
 float voxel_content_exit(vec3 origin, vec3 dir, int level) {
   float cell = voxel.origin_voxel.w * exp2(float(level));
-  vec3 lo = voxel.origin_voxel.xyz + vec3(voxel_content_cell_lo(level)) * cell;
-  vec3 hi = voxel.origin_voxel.xyz + vec3(voxel_content_cell_hi(level) + 1) * cell;
+  vec3 glo = voxel.origin_voxel.xyz, ghi = glo + voxel.extent.xyz;
+  vec3 lo = max(glo + (vec3(voxel_content_cell_lo(level)) - 0.5) * cell, glo);
+  vec3 hi = min(glo + (vec3(voxel_content_cell_hi(level) + 1) + 0.5) * cell, ghi);
   vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
   vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
   return max(min(t.x, min(t.y, t.z)), 0.0);
@@ -180,7 +186,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     r.escaped = true;
     return r;
   }
-  float exit_dist = voxel_grid_exit(origin, dir);
+  float exit_dist = voxel_content_exit(origin, dir, 0);
   float end = min(exit_dist, max_dist);
   float dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
   for (int i = 0; i < 512 && dist < end && r.opacity < voxel.trace.y; ++i) {

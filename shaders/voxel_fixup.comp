@@ -23,6 +23,11 @@ layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_s
 #ifndef VCT_FIXUP_OPACITY
 layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
 #endif
+#ifdef VCT_FIXUP_LIST
+// the faces that hold a surface, for the bounce pass (VoxelGrids::occupied)
+layout(std430, binding = VCT_SSBO_OCCUPIED) writeonly buffer Occupied { uint occupied[]; };
+layout(std430, binding = VCT_SSBO_OCCUPIED_ARGS) buffer OccupiedArgs { uint groups_x, groups_y, groups_z, count; } list;
+#endif
 
 void main() {
   ivec3 tc = ivec3(gl_GlobalInvocationID);
@@ -32,10 +37,23 @@ void main() {
   // A voxel that the content box's side cuts holds surfaces only over the part inside: coverage
   // is of that part (a wall ending at the box's side covers it whole), else the box's edges
   // would be partly open at every mip (docs/gi.md "Content box").
+  // Only where the box is closed there (a surface on its side: a wall of a closed room, not the
+  // open top of a card), else rays do pass the cut part.
   {
     int face = tc.x / voxel.dims.x;
-    float share = voxel_content_share(ivec3(tc.x - face * voxel.dims.x, tc.y, tc.z), face / 2);
-    if (share > 0.0) coverage = min(coverage / share, 1.0);
+    ivec3 v = ivec3(tc.x - face * voxel.dims.x, tc.y, tc.z);
+    vec3 o = voxel_content_overlap(v);
+    float share = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      if (a == face / 2 || o[a] >= 1.0 || o[a] <= 0.0) continue;
+      bool low = voxel.content_lo[a] > float(v[a]);
+      float closing = float(imageLoad(coverage_img, voxel_texel(v, voxel_closing_face(a, low))).r) / VCT_COVERAGE_ONE;
+      vec3 across = o;
+      across[a] = 1.0;  // the closing face's own cross-section share
+      closing = min(closing / max(across.x * across.y * across.z, 1e-6), 1.0);
+      share *= mix(1.0, o[a], closing);
+    }
+    coverage = min(coverage / share, 1.0);
   }
   vec4 value;  // (radiance, 1) where a surface was voxelized, else 0
 #if defined(VCT_FIXUP_OPACITY)
@@ -65,5 +83,12 @@ void main() {
   value = value.a > 0.0 && coverage > 0.0 ? voxel_to_extinction(vec4(value.rgb * coverage, coverage)) : vec4(0.0);
   imageStore(radiance_img, tc, value);
   if ((voxel.modes.z & VCT_GI_NORMALS) != 0) imageStore(direct_img, tc, value);
+#ifdef VCT_FIXUP_LIST
+  if (value.a > 0.0) {
+    uint i = atomicAdd(list.count, 1u);
+    occupied[i] = uint(voxel_linear_index(tc));
+    atomicMax(list.groups_x, i / 64u + 1u);
+  }
+#endif
 #endif
 }

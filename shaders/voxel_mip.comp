@@ -15,13 +15,22 @@ layout(binding = VCT_IMG_MIP_DST, r16f) uniform writeonly image3D dst;
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 #endif
 
+// (the opacity grid is swizzled to read as (0, 0, 0, opacity))
+vec4 fetch_cell(ivec3 v, int face, int dim_x, int level) {
+  return voxel_to_coverage(texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level));
+}
+
 vec4 fetch(ivec3 v, int face, int dim_x, int level) {
   // Children beyond the content box (the padding around the scene) are read as the nearest one
-  // inside it: a cell that holds the box's side is as opaque as the side, not diluted by the
-  // empty padding beside it (docs/gi.md "Content box").
-  v = clamp(v, voxel_content_cell_lo(level), voxel_content_cell_hi(level));
-  // (the opacity grid is swizzled to read as (0, 0, 0, opacity))
-  return voxel_to_coverage(texelFetch(src, ivec3(v.x + face * dim_x, v.y, v.z), level));
+  // inside it, as far as the box is closed there (the coverage of the surface on its side): a
+  // cell that holds a closed room's wall is as opaque as the wall, not diluted by the empty
+  // padding beside it, while the padding above an open scene stays empty (docs/gi.md
+  // "Content box").
+  ivec3 c = clamp(v, voxel_content_cell_lo(level), voxel_content_cell_hi(level));
+  float closed = 1.0;
+  for (int a = 0; a < 3; ++a)
+    if (v[a] != c[a]) closed *= fetch_cell(c, voxel_closing_face(a, v[a] < c[a]), dim_x, level).a;
+  return closed > 0.0 ? fetch_cell(c, face, dim_x, level) * closed : vec4(0.0);
 }
 
 void main() {

@@ -538,9 +538,19 @@ void Renderer::resolve_image(int width, int height, bool half) {
   const GLuint zero = 0;
   glNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(zero), &zero);
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
+  if (half && (width != half_w_ || height != half_h_ || !color_half_)) {
+    color_half_ = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(color_half_.get(), 1, GL_RGBA16F, width, height);
+    color_half_fbo_ = make_framebuffer();
+    glNamedFramebufferTexture(color_half_fbo_.get(), GL_COLOR_ATTACHMENT0, color_half_.get(), 0);
+    half_w_ = width;
+    half_h_ = height;
+    check_gl("half-float output allocation");
+  }
   glUseProgram(resolve_program_.get());
   glUniform1i(0, half ? 1 : 0);
   glBindImageTexture(0, color_.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  if (half) glBindImageTexture(1, color_half_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_NONFINITE, nonfinite_counter_.get());
   glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
   glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
@@ -568,8 +578,9 @@ void Renderer::read_back(RenderResult& result, int width, int height, bool half)
     pack_buffer_ = std::move(buf);
     pack_bytes_ = bytes;
   }
-  glNamedFramebufferReadBuffer(color_fbo_.get(), GL_COLOR_ATTACHMENT0);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, color_fbo_.get());
+  GLuint fbo = half ? color_half_fbo_.get() : color_fbo_.get();
+  glNamedFramebufferReadBuffer(fbo, GL_COLOR_ATTACHMENT0);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_.get());
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glReadPixels(0, 0, width, height, GL_RGBA, half ? GL_HALF_FLOAT : GL_FLOAT, nullptr);

@@ -151,6 +151,12 @@ class Renderer {
   GlTexture color_;
   GlFramebuffer color_fbo_;
   int color_w_ = 0, color_h_ = 0;
+  // The half-float read-back's copy of color_ (RGBA16F, written by the resolve pass): read back
+  // in its own format, so that no driver converts float32 to float16 on the CPU (NVIDIA did:
+  // 50 ms at 1920x1080 against 2 ms for float32, docs/performance.md).
+  GlTexture color_half_;
+  GlFramebuffer color_half_fbo_;
+  int half_w_ = 0, half_h_ = 0;
   GlBuffer frame_ubo_;
   GlFramebuffer debug_fbo_;
   GlProgram resolve_program_;

@@ -117,7 +117,16 @@ void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s)
     glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
   if (g.direct) glBindImageTexture(VCT_IMG_DIRECT, g.direct.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  if (g.occupied) {  // the list of surface faces for the bounce pass, rebuilt with the radiance
+    const GLuint args[4] = {0, 1, 1, 0};
+    glNamedBufferSubData(g.occupied_args.get(), 0, sizeof(args), args);
+    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get(), 0,
+                      static_cast<GLsizeiptr>(6ll * g.layout.dims.x * g.layout.dims.y * g.layout.dims.z * 4));
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
+    glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) + "#define VCT_FIXUP_LIST\n"));
+  }
   dispatch_faces(g.layout);
+  if (g.occupied) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 }
 
 void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLayout& layout,
@@ -140,14 +149,33 @@ VoxelBouncePass::VoxelBouncePass(ComputePrograms& programs)
     : programs_(programs), trace_sampler_(make_voxel_trace_sampler()) {}
 
 void VoxelBouncePass::execute(const VoxelGrids& g, int from, int to) {
-  glUseProgram(programs_.get("voxel_bounce.comp", defines_));
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, g.radiance[from].get());
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, g.direct.get());
   glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, g.albedo.get());
+  // One invocation per surface face (the fix-up's list, an indirect dispatch): the faces
+  // without a surface, most of the grid, are cleared instead of each running an invocation
+  // that returns at once (it left most lanes of a warp idle: 0.17-0.20 of the texel rate on
+  // an H200, docs/performance.md).
+  if (!g.occupied) {  // no list (a grid past the largest storage block): every face
+    glUseProgram(programs_.get("voxel_bounce.comp", defines_));
+    glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    dispatch_faces(g.layout);
+    glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+    return;
+  }
+  glUseProgram(programs_.get("voxel_bounce.comp", defines_ + "#define VCT_BOUNCE_LIST\n"));
+  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearTexImage(g.radiance[to].get(), 0, GL_RGBA, GL_FLOAT, zero);
+  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  dispatch_faces(g.layout);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
+  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, g.occupied_args.get());
+  glDispatchComputeIndirect(0);
+  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
 }
 
