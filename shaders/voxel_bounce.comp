@@ -46,8 +46,12 @@ void main() {
     n /= len;
   }
   vec3 albedo = texelFetch(albedo_tex, tc, 0).rgb;
-  vec3 p = voxel.origin_voxel.xyz + (vec3(v) + 0.5) * voxel.origin_voxel.w;
-  // The same gather as the final one, from the voxel centre (one voxel off along the normal).
+  // The same gather as the final one, from the centre of the voxel's part inside the content box
+  // (one voxel off along the normal): a voxel that the box's side cuts holds its surfaces there,
+  // and its own centre may lie outside the box (a cone from there sees nothing) or behind the wall.
+  vec3 part_lo = max(vec3(v), voxel.content_lo.xyz), part_hi = min(vec3(v + 1), voxel.content_hi.xyz);
+  vec3 centre = mix(vec3(v) + 0.5, 0.5 * (part_lo + part_hi), lessThanEqual(part_lo, part_hi));
+  vec3 p = voxel.origin_voxel.xyz + centre * voxel.origin_voxel.w;
   vec3 gathered = gather_diffuse(previous, true, p, n, frame.world_color.rgb).radiance;
   // Mip 0 is in extinction form (radiance * a, a): the face's own radiance is rgb / a.
   vec3 own = direct.rgb / direct.a;

@@ -189,6 +189,10 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float exit_dist = voxel_content_exit(origin, dir, 0);
   float end = min(exit_dist, max_dist);
   float dist = v / max(max(abs(dir.x), abs(dir.y)), max(abs(dir.z), 1e-6));
+  // A skip that would leave the scene (the origin is less than a voxel from the box's side, in
+  // a room's corner: the wall beside it) starts halfway to the side instead, so the cone still
+  // crosses the voxel that holds that wall.
+  if (dist >= exit_dist) dist = 0.5 * exit_dist;
   for (int i = 0; i < 512 && dist < end && r.opacity < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
     // the walls its midpoint sample cannot see)

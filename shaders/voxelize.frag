@@ -75,14 +75,20 @@ void atomic_add_fixed(uint word, float value) {
 // pixel square (Sutherland-Hodgman, four planes; at most 7 vertices). The surface's area in
 // voxel v, as a share of the voxel's face along the dominant axis; the other axes' faces get it
 // scaled by |n_k| / |n_dom| (the patch's projected areas), in write_side.
-float pixel_coverage() {
+// `cov_centre`: the centre of the covered part (pixel units), where the surface's textures are
+// read: the pixel's centre may lie off the triangle, where its UVs run past the texture's edge.
+float pixel_coverage(out vec2 cov_centre) {
   vec2 lo = floor(gl_FragCoord.xy), hi = lo + 1.0;
+  cov_centre = lo + 0.5;
   vec2 a = gs_tri[0], b = gs_tri[1], c = gs_tri[2];
   // Fast paths: a triangle inside the pixel (most triangles of a dense mesh) covers its own area;
   // a pixel inside the triangle (most pixels of a large one) is covered whole.
   vec2 tmin = min(a, min(b, c)), tmax = max(a, max(b, c));
   float twice_area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
-  if (all(greaterThanEqual(tmin, lo)) && all(lessThanEqual(tmax, hi))) return min(0.5 * abs(twice_area), 1.0);
+  if (all(greaterThanEqual(tmin, lo)) && all(lessThanEqual(tmax, hi))) {
+    cov_centre = (a + b + c) / 3.0;
+    return min(0.5 * abs(twice_area), 1.0);
+  }
   float sgn = twice_area >= 0.0 ? 1.0 : -1.0;
   bool whole = true;
   for (int k = 0; k < 4 && whole; ++k) {
@@ -113,10 +119,14 @@ float pixel_coverage() {
     if (count < 3) return 0.0;
   }
   float area = 0.0;
+  vec2 moment = vec2(0.0);
   for (int i = 0; i < count; ++i) {
     vec2 p0 = poly[i], p1 = poly[(i + 1) % count];
-    area += p0.x * p1.y - p1.x * p0.y;
+    float w = p0.x * p1.y - p1.x * p0.y;
+    area += w;
+    moment += (p0 + p1) * w;
   }
+  if (abs(area) > 1e-12) cov_centre = clamp(moment / (3.0 * area), lo, hi);
   return clamp(0.5 * abs(area), 0.0, 1.0);
 }
 
@@ -176,10 +186,13 @@ void main() {
   float z0 = min(clamp(view_pos.z - gs_depth_slope, gs_depth_range.x, gs_depth_range.y), view_pos.z);
   float z1 = max(clamp(view_pos.z + gs_depth_slope, gs_depth_range.x, gs_depth_range.y), view_pos.z);
   int k_lo = int(floor(z0)), k_hi = min(int(floor(z1)), k_lo + 2);
-  float coverage = pixel_coverage();
+  vec2 cov_centre;
+  float coverage = pixel_coverage(cov_centre);
   if (coverage <= 0.0) return;
   GpuMaterial m = materials.items[material_index];
-  vec2 uv = material_uv(m.uv_u.xyz, m.uv_v.xyz, gs_uv);
+  // (UVs are affine across the pixel: an orthographic projection)
+  vec2 mesh_uv = gs_uv + mesh_dx * (cov_centre.x - gl_FragCoord.x) + mesh_dy * (cov_centre.y - gl_FragCoord.y);
+  vec2 uv = material_uv(m.uv_u.xyz, m.uv_v.xyz, mesh_uv);
   vec2 uv_dx = material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dx);
   vec2 uv_dy = material_duv(m.uv_u.xyz, m.uv_v.xyz, mesh_dy);
   vec4 params = vec4(0.0, 0.0, 0.0, 1.0);

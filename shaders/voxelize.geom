@@ -84,12 +84,24 @@ void main() {
       q[order[i]] = vec3(xy, v2[0].z + dot(g, xy - v2[0].xy));
     }
   }
+  // (twice the signed area of the original triangle in NDC, for barycentrics)
+  float tri_area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[2].x - p[0].x) * (p[1].y - p[0].y);
   for (int i = 0; i < 3; ++i) {
     // Grid position of the (possibly moved) vertex, for lighting and voxel addressing.
     vec3 v = vec3((q[i].xy + 1.0) * 0.5 * vdims.xy, q[i].z * vdims.z);
     gs_grid = from_view(v, axis);
     gs_normal = lod_face_normals ? face_side : vs_normal[i];
+    // UVs at the moved vertex, extrapolated across the original triangle's plane: the enlarged
+    // triangle given the original vertices' UVs would squeeze the texture into the triangle
+    // (an alpha cut-out's edge moved by up to half a voxel).
     gs_uv = vs_uv[i];
+    if (abs(tri_area) > 1e-20) {
+      vec2 x = q[i].xy;
+      vec2 d = x - p[0].xy, e1 = p[1].xy - p[0].xy, e2 = p[2].xy - p[0].xy;
+      float w1 = (d.x * e2.y - e2.x * d.y) / tri_area;
+      float w2 = (e1.x * d.y - d.x * e1.y) / tri_area;
+      gs_uv = vs_uv[0] + w1 * (vs_uv[1] - vs_uv[0]) + w2 * (vs_uv[2] - vs_uv[0]);
+    }
     gs_aabb = aabb;
     gs_axis = axis;
     gs_depth_range = depth_range;

@@ -855,6 +855,8 @@ PYBIND11_MODULE(vct_native, m) {
             d["origin"] = from_vec3(g.origin);
             d["voxel_size"] = g.voxel_size;
             d["levels"] = g.levels;
+            d["content_lo"] = from_vec3(g.content_lo);  // the part of the grid the scene covers
+            d["content_hi"] = from_vec3(g.content_hi);
             return d;
           })
       .def(

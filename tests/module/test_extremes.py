@@ -186,9 +186,10 @@ def series(emission, rho, n):
 @pytest.mark.parametrize("bounces", [0, 16])
 def test_bounces_at_their_bounds_follow_the_furnace_series_without_blowing_up(renderer, bounces, rho):
     """Bounce furnace (emission 0.1, albedo rho): 0 bounces show the emission alone, exactly;
-    16 bounces stay below the series (nothing is gained) and, at rho 0.5, within issue 7's 5 %.
-    At rho 0.8 each gather loses ~4.5 % on a 16^3 grid, which 16 bounces compound to 13 % under
-    the series (docs/reliability.md): asserted only to exceed 4 exact bounces' worth."""
+    16 bounces stay below the series (nothing is gained) and within issue 7's 5 % at both albedos
+    (each bounce gather loses < 0.3 % on this 16^3 grid; it lost 4.5 %, 13 % after 16 bounces at
+    rho 0.8, while the voxels at the room's edges gathered from their centres, whose cones toward
+    the wall beside them skipped past it: docs/gi.md "Content box")."""
     emission = 0.1
     st = settings(voxel_resolution=16, diffuse_cones=9, emittance_mode="hdr", bounces=bounces,
                   indirect_specular=False, ambient_occlusion=False)
@@ -202,10 +203,7 @@ def test_bounces_at_their_bounds_follow_the_furnace_series_without_blowing_up(re
         assert np.abs(floor / emission - 1.0).max() < 1e-5, (floor.min(), floor.max())
         return
     assert floor.max() <= 1.03 * expected, (floor.max(), expected)
-    if rho == 0.5:
-        assert abs(got / expected - 1.0) <= 0.05, (got, expected)
-    else:
-        assert got > series(emission, rho, 4), (got, series(emission, rho, 4))
+    assert abs(got / expected - 1.0) <= 0.05, (got, expected)
     assert floor.max() / floor.min() < 1.05, "a furnace is uniform"
 
 

@@ -176,9 +176,11 @@ def test_constant_alpha_below_the_threshold_removes_the_surface_everywhere():
     assert relmse(img, ground_only) < 1e-4
 
 
-def card_coverage(scene):
+def card_coverage(scene, edge=False):
     """(coverage of the card's hole half, of its opaque half) in the voxel grid: the voxels of
-    the layer holding the card, any face."""
+    the layer holding the card wholly inside each half, any face (a voxel may straddle the hole's
+    edge at x = 0). edge: also (the coverage of the
+    voxels holding x = 0 along y, the share of their width on the opaque side x > 0)."""
     scene.camera = ortho_top_camera(HALF)
     r = vn.Renderer()
     r.render(scene, settings(voxel_resolution=32), 8, 8)
@@ -187,19 +189,29 @@ def card_coverage(scene):
     alpha = grid[..., 3].max(axis=0)
     z = min(int((1.0 - origin[2]) / size), alpha.shape[0] - 1)
     def cells(lo, hi):
-        i0, i1 = (int(math.floor((v - origin[0]) / size)) for v in (lo, hi))
+        i0, i1 = int(math.ceil((lo - origin[0]) / size)), int(math.floor((hi - origin[0]) / size))
         j0, j1 = (int(math.floor((v - origin[1]) / size)) for v in (-0.9, 0.9))
         return alpha[z, j0:j1, i0:i1]
-    return cells(-0.9, -0.1).mean(), cells(0.1, 0.9).mean()
+    halves = cells(-0.9, -0.1).mean(), cells(0.1, 0.9).mean()
+    if not edge:
+        return halves
+    i = int(math.floor((0.0 - origin[0]) / size))
+    j0, j1 = (int(math.floor((v - origin[1]) / size)) for v in (-0.9, 0.9))
+    share = (origin[0] + (i + 1) * size) / size
+    return halves + (alpha[z, j0:j1, i], share)
 
 
 def test_alpha_hole_in_the_voxels():
     """Voxelization weighs coverage by alpha: the card's hole is empty in the grid, its opaque half
     full, as the card without alpha is everywhere."""
-    hole, opaque = card_coverage(alpha_scene(True))
+    hole, opaque, edge, share = card_coverage(alpha_scene(True), edge=True)
     solid_left, solid_right = card_coverage(alpha_scene(True, threshold=-1.0))
     assert solid_left > 0.9 and solid_right > 0.9 and opaque > 0.9, (solid_left, solid_right, opaque)
     assert hole < 0.05, hole
+    # the voxel that holds the hole's edge holds the opaque share of it (its alpha read at the
+    # centre of the part the card covers, its UVs extrapolated past the triangle's conservative
+    # enlargement: they were squeezed into it, 0.07 for a half)
+    assert np.abs(edge - share).max() < 0.1, (edge, share)
 
 
 # --- Mapping ----------------------------------------------------------------------------------
