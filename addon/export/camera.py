@@ -4,6 +4,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .unsupported import text
+
 
 @dataclass
 class CameraDesc:
@@ -66,9 +68,7 @@ def ortho_depth_problem(desc, bounds):
     step = (desc.far - desc.near) * 2.0 ** -24
     if not (size > 0.0) or step <= 1e-4 * size:
         return None
-    return ("orthographic clip range %.3g m gives depth steps of %.3g m, %.2g of the scene's size: "
-            "surfaces closer than that may show through each other; shorten Clip Start/End"
-            % (desc.far - desc.near, step, step / size))
+    return text('camera_ortho_depth', desc.far - desc.near, step, step / size)
 
 
 def export_camera(camera_object, depsgraph, render):
@@ -78,8 +78,7 @@ def export_camera(camera_object, depsgraph, render):
     # with the default lens, and say so.
     cam = camera_object.data if camera_object.type == 'CAMERA' else None
     if cam is None:
-        problems.append("the scene camera is a %s object, not a camera: rendered through its transform "
-                        "with Blender's default lens (50 mm, clip 0.1-100 m)" % camera_object.type)
+        problems.append(text('camera_not_a_camera', camera_object.type))
     width, height = resolution(render)
     # calc_matrix_camera applies sensor fit, shift, pixel aspect and the orthographic scale.
     projection = camera_object.calc_matrix_camera(
@@ -87,9 +86,9 @@ def export_camera(camera_object, depsgraph, render):
         scale_x=render.pixel_aspect_x, scale_y=render.pixel_aspect_y)
     ortho = cam is not None and cam.type == 'ORTHO'
     if cam is not None and cam.type == 'PANO':
-        problems.append("panoramic cameras are not supported: rendered as perspective")
+        problems.append(text('camera_panoramic'))
     if cam is not None and cam.dof.use_dof:
-        problems.append("depth of field is not supported")
+        problems.append(text('camera_dof'))
     near, far = (float(cam.clip_start), float(cam.clip_end)) if cam is not None else DEFAULT_CLIP
     desc = CameraDesc(
         view=view_matrix(camera_object.matrix_world, camera_object.name),

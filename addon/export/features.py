@@ -7,18 +7,21 @@ scene differently without a word, the export lists what it left out (docs/mappin
 to nothing is not.
 """
 
-# Object types that reach render engines but not VCT (only MESH geometry is exported).
+from .unsupported import named
+
+# Object types that reach render engines but not VCT (only MESH geometry is exported): their
+# warning (unsupported.WARNED).
 SKIPPED_OBJECT_TYPES = {
-    'CURVES': "Hair curves",
-    'POINTCLOUD': "Point cloud",
-    'VOLUME': "Volume object",
+    'CURVES': 'hair_curves',
+    'POINTCLOUD': 'point_cloud',
+    'VOLUME': 'volume_object',
 }
 
 
 def check_render(render, issues):
     """Render settings: motion blur."""
     if render.use_motion_blur:
-        issues.add("feature", "Motion blur", "rendered without")
+        issues.add("feature", *named('motion_blur'))
 
 
 def _layer_collections(layer_collection):
@@ -35,10 +38,9 @@ def check_view_layer(view_layer, issues):
         if not lc.collection.all_objects:
             continue
         if lc.holdout:
-            issues.add("feature", "Holdout", "collection '%s' renders normally" % lc.name)
+            issues.add("feature", *named('holdout_collection', lc.name))
         if getattr(lc, "indirect_only", False):
-            issues.add("feature", "Indirect Only",
-                       "collection '%s' renders directly visible" % lc.name)
+            issues.add("feature", *named('indirect_only', lc.name))
 
 
 def check_objects(depsgraph, issues):
@@ -50,26 +52,24 @@ def check_objects(depsgraph, issues):
         if name in seen:
             continue
         seen.add(name)
-        label = SKIPPED_OBJECT_TYPES.get(obj.type)
-        if label is not None:
-            issues.add("feature", label, "'%s' not rendered" % name)
+        skipped = SKIPPED_OBJECT_TYPES.get(obj.type)
+        if skipped is not None:
+            issues.add("feature", *named(skipped, name))
             continue
         if obj.type != 'MESH':
             continue
         if getattr(obj, "is_holdout", False):
-            issues.add("feature", "Holdout", "object '%s' renders normally" % name)
+            issues.add("feature", *named('holdout_object', name))
         if getattr(obj, "is_shadow_catcher", False):
-            issues.add("feature", "Shadow Catcher", "object '%s' renders normally" % name)
+            issues.add("feature", *named('shadow_catcher', name))
         hidden = [ray for ray in ("camera", "shadow")
                   if not getattr(obj, "visible_" + ray, True)]
         if hidden:
-            issues.add("feature", "Ray visibility",
-                       "'%s' (%s off) renders as if visible" % (name, ", ".join(hidden)))
+            issues.add("feature", *named('ray_visibility', name, ", ".join(hidden)))
         for psys in obj.particle_systems:
             settings = psys.settings
             if settings.type == 'HAIR' and settings.render_type == 'PATH':
-                issues.add("feature", "Hair particles",
-                           "'%s' on '%s' not rendered" % (psys.name, name))
+                issues.add("feature", *named('hair_particles', psys.name, name))
 
 
 def check_scene(depsgraph, issues):

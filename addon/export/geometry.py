@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import mesh as mesh_export
+from .unsupported import text
 
 
 def geometry_key(obj):
@@ -179,16 +180,16 @@ class GeometryCache:
             lut = tuple(slot_lut(obj))
             layer, others = uv_layer_of(lut) if uv_layer_of is not None else (None, [])
             if others:
-                issues.add("uv", obj.name, "materials name UV Maps %s: '%s' used"
-                           % (", ".join("'%s'" % n for n in [layer] + others), layer))
+                issues.add("uv", obj.name, text('uv_maps_differ',
+                                                ", ".join("'%s'" % n for n in [layer] + others), layer))
             if layer:
                 gkey = gkey + (layer,)
             self.owners[owner].add(gkey)
             local, dropped, missing = self._export(obj, gkey, layer)
             if dropped:
-                issues.add("nonfinite", obj.name, "%d triangles" % dropped)
+                issues.add("nonfinite", obj.name, text('nonfinite_triangles', dropped))
             if missing:
-                issues.add("uv", obj.name, "no UV Map '%s': the active one used" % layer)
+                issues.add("uv", obj.name, text('uv_map_missing', layer))
             if local is None:
                 continue  # no faces (empty mesh, curve without bevel/fill, ...)
             meshes[gkey] = local
@@ -325,7 +326,7 @@ class NativeGeometry:
                     self.scene.set_instance_visible(ni.instance_id, True)
                     ni.visible = True
             except ValueError as ex:  # a transform that takes the mesh past the float range
-                issues.add("nonfinite", desc.name, str(ex))
+                issues.add("nonfinite", desc.name, text('nonfinite_instance', ex))
                 if ni is not None and ni.visible:
                     self.scene.set_instance_visible(ni.instance_id, False)
                     ni.visible = False

@@ -17,6 +17,7 @@ import math
 import numpy as np
 
 from .. import compat
+from .unsupported import text
 
 HALF_PI = 0.5 * math.pi
 
@@ -207,8 +208,7 @@ def export_lights(depsgraph, scene_bounds, check_break=None, issues=None):
         if obj.data.energy < 0.0:
             if issues is not None:
                 unit = "W/m^2" if obj.data.type == 'SUN' else "W"
-                issues.add("light", obj.name, "negative power %g %s: VCT cannot subtract light"
-                           % (obj.data.energy, unit))
+                issues.add("light", obj.name, text('negative_power', obj.data.energy, unit))
             continue
         descs.extend(export_light(obj.data, np.array(inst.matrix_world, dtype=np.float64),
                                   scene_bounds, obj.name))

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from .. import compat
+from .unsupported import text
 
 HALF_MAX = 65504.0  # largest finite float16: the renderer may store textures and radiance as half
 
@@ -397,8 +398,7 @@ class _Inputs:
         through a Mapping node; what is not expressible is reported (plain UVs used)."""
         transform, layer = IDENTITY_UV, None
         if getattr(node, 'projection', 'FLAT') != 'FLAT':
-            self.problems.append("%s: Image Texture projection %s not supported: flat" %
-                                 (label, node.projection.title()))
+            self.problems.append(text('texture_projection', label, node.projection.title()))
         vector = node.inputs.get('Vector')
         src, out = _linked_from(vector) if vector is not None else (None, None)
         if src is not None and src.type == 'MAPPING':
@@ -407,24 +407,23 @@ class _Inputs:
                       if n in mapping.inputs and mapping.inputs[n].is_linked]
             affine = None
             if linked:
-                self.problems.append("Mapping: linked %s not supported: ignored" % ", ".join(linked))
+                self.problems.append(text('mapping_linked', ", ".join(linked)))
             else:
                 affine = mapping_uv_transform(
                     mapping.vector_type, mapping.inputs['Location'].default_value if 'Location' in mapping.inputs else (0, 0, 0),
                     mapping.inputs['Rotation'].default_value, mapping.inputs['Scale'].default_value)
                 if affine is None:
-                    self.problems.append("Mapping: type %s not supported: ignored" %
-                                         mapping.vector_type.title())
+                    self.problems.append(text('mapping_type', mapping.vector_type.title()))
             transform = affine or IDENTITY_UV
             src, out = _linked_from(mapping.inputs['Vector'])
             if src is None:
-                self.problems.append("Mapping: unlinked Vector not supported: UV used")
+                self.problems.append(text('mapping_unlinked_vector'))
         if src is not None:
             if src.type == 'UVMAP':
                 layer = src.uv_map or None
             elif not (src.type == 'TEX_COORD' and out.name == 'UV'):
-                self.problems.append("%s: '%s' texture coordinates not supported: UV used" %
-                                     (label, src.bl_label if out is None else "%s %s" % (src.bl_label, out.name)))
+                self.problems.append(text('texture_coordinates', label,
+                                              src.bl_label if out is None else "%s %s" % (src.bl_label, out.name)))
         self.coords.append((transform, layer, label))
 
     def image(self, socket, keep_srgb=False):
@@ -438,11 +437,11 @@ class _Inputs:
     def node_image(self, node, label, keep_srgb=False):
         """(pixels, srgb) of Image Texture ``node`` (its coordinates recorded), or (None, False)."""
         if node.image is None:
-            self.problems.append("%s: Image Texture without an image" % label)
+            self.problems.append(text('texture_no_image', label))
             return None, False
         pixels, srgb = self.textures.pixels(node.image, keep_srgb)
         if pixels is None:
-            self.problems.append("%s: image '%s' has no pixels" % (label, node.image.name))
+            self.problems.append(text('texture_no_pixels', label, node.image.name))
             return None, False
         self.texture_coords(node, label)
         return pixels, srgb
@@ -467,8 +466,7 @@ class _Inputs:
             return default, channel_values(pixels, 'A' if out.name == 'Alpha' else 'L')
         if node.type in ('SEPRGB', 'SEPARATE_COLOR', 'SEPXYZ'):
             if node.type == 'SEPARATE_COLOR' and getattr(node, 'mode', 'RGB') != 'RGB':
-                self.problems.append("%s: Separate Color in %s mode not supported: ignored" %
-                                     (socket.name, node.mode))
+                self.problems.append(text('separate_color_mode', socket.name, node.mode))
                 return default, None
             index = _CHANNEL_INDEX.get(out.name)
             src, src_out = _linked_from(node.inputs[0])
@@ -479,9 +477,9 @@ class _Inputs:
                 if pixels is None:
                     return default, None
                 return default, channel_values(pixels, 'RGB'[index])
-            self.problems.append("%s: '%s' node ignored" % (socket.name, (src or node).bl_label))
+            self.problems.append(text('node_ignored', socket.name, (src or node).bl_label))
             return default, None
-        self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
+        self.problems.append(text('node_ignored', socket.name, node.bl_label))
         return default, None
 
     def shared_coords(self):
@@ -491,8 +489,7 @@ class _Inputs:
             return None, None
         transform, layer, label = self.coords[0]
         if any((t, l) != (transform, layer) for t, l, _ in self.coords[1:]):
-            self.problems.append("textures with different Mappings or UV Maps not supported: "
-                                 "all use those of %s" % label)
+            self.problems.append(text('mixed_coordinates', label))
         return (None if transform == IDENTITY_UV else transform), layer
 
     def color(self, socket, keep_srgb=False):
@@ -507,7 +504,7 @@ class _Inputs:
             if pixels is not None:
                 return (1.0, 1.0, 1.0), pixels, srgb
             if node.type != 'TEX_IMAGE':
-                self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
+                self.problems.append(text('node_ignored', socket.name, node.bl_label))
         return _rgb(socket.default_value), None, False
 
     def value(self, socket):
@@ -518,7 +515,7 @@ class _Inputs:
                 return float(socket.default_value), None
             if node.type == 'VALUE':
                 return float(out.default_value), None
-            self.problems.append("%s: '%s' node ignored" % (socket.name, node.bl_label))
+            self.problems.append(text('node_ignored', socket.name, node.bl_label))
         return float(socket.default_value), None
 
     def normal_map(self, socket):
@@ -527,17 +524,17 @@ class _Inputs:
         if node is None:
             return None, 1.0
         if node.type != 'NORMAL_MAP':
-            self.problems.append("Normal: '%s' node ignored" % node.bl_label)
+            self.problems.append(text('node_ignored', "Normal", node.bl_label))
             return None, 1.0
         if node.space != 'TANGENT':
-            self.problems.append("Normal Map: %s space not supported" % node.space.title())
+            self.problems.append(text('normal_map_space', node.space.title()))
             return None, 1.0
         strength, _ = self.value(node.inputs['Strength'])
         pixels, _srgb = self.image(node.inputs['Color'])
         if pixels is None and node.inputs['Color'].is_linked:
             src, _ = _linked_from(node.inputs['Color'])
             if src is not None and src.type != 'TEX_IMAGE':
-                self.problems.append("Normal Map: '%s' node ignored" % src.bl_label)
+                self.problems.append(text('node_ignored', "Normal Map", src.bl_label))
         return pixels, strength
 
 
@@ -560,7 +557,7 @@ def principled(node, inputs):
     for socket_name, label, consequence in compat.principled_unsupported_layers():
         socket = node.inputs.get(socket_name)
         if socket is not None and (socket.is_linked or float(socket.default_value) != 0.0):
-            inputs.problems.append("%s not supported: %s" % (label, consequence))
+            inputs.problems.append(text('principled_layer', label, consequence))
     alpha_socket = node.inputs.get('Alpha')   # same name in 3.x and 4.x
     alpha, alpha_tex = (1.0, None) if alpha_socket is None else inputs.scalar(alpha_socket)
 
@@ -628,7 +625,7 @@ def with_alpha(desc, alpha, values, inputs):
     threshold, approximated = compat.alpha_mode(inputs.material)
     effective = values * np.float32(alpha) if values is not None else np.float32(alpha)
     if approximated and bool(np.any((effective > 1.0 / 255.0) & (effective < 254.0 / 255.0))):
-        inputs.problems.append("Alpha: %s approximated: alpha-tested at %.2f" % (approximated, threshold))
+        inputs.problems.append(text('alpha_approximated', approximated, threshold))
     params, sources = desc.params_texture, {}
     if values is not None:
         for bit, index in ((PARAM_ROUGHNESS, 0), (PARAM_METALLIC, 1)):
@@ -676,7 +673,7 @@ def transparent_mix(node, inputs):
         return None
     color = transparent.inputs['Color']
     if color.is_linked or any(abs(float(c) - 1.0) > 1e-3 for c in color.default_value[:3]):
-        inputs.problems.append("Transparent BSDF: tinted colour not supported: white")
+        inputs.problems.append(text('transparent_tint'))
     fac, fac_values = inputs.scalar(node.inputs['Fac'])
     desc = SHADERS[other.type](other, inputs)
     if is_transparent[0]:   # (1 - Fac) transparent + Fac other
@@ -722,11 +719,10 @@ def export_material(material, textures=None):
     volume, _ = _linked_from(out.inputs['Volume'])
     if node is None:
         if volume is not None:
-            problems.append("'%s' volume shader not supported: renders as an opaque black "
-                            "surface" % volume.bl_label)
+            problems.append(text('volume_only', volume.bl_label))
         return BLACK_MATERIAL, problems
     if volume is not None:
-        problems.append("'%s' volume shader not supported: ignored" % volume.bl_label)
+        problems.append(text('volume_beside', volume.bl_label))
     inputs = _Inputs(textures, problems)
     inputs.material = material
     if node.type == 'MIX_SHADER':
@@ -735,7 +731,7 @@ def export_material(material, textures=None):
             return desc, problems
     shader = SHADERS.get(node.type)
     if shader is None:
-        problems.append("'%s' shader not supported: default grey" % node.bl_label)
+        problems.append(text('shader', node.bl_label))
         return DEFAULT_MATERIAL, problems
     return shader(node, inputs), problems
 
@@ -761,7 +757,7 @@ class MaterialTable:
             for p in problems:
                 self._issues.add("material", material.name, p)
             for name, (before, after) in self._textures.downscaled.items():
-                self._issues.add("texture", name, "%d x %d -> %d x %d" % (before + after))
+                self._issues.add("texture", name, text('texture_downscaled', *(before + after)))
             self._index[key] = len(self.descs)
             self.descs.append(desc)
             self.names.append(material.name)

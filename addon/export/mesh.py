@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import compat
+from .unsupported import text
 
 # Since Blender 3.0 curves, surfaces, text and metaballs reach render engines as extra instances
 # of type MESH holding their evaluated geometry (the object itself is listed too, and must be
@@ -193,7 +194,7 @@ def export_meshes(depsgraph, material_lut, issues, check_break=None, uv_layer_of
     for inst in geometry.instances:
         data, dropped = to_world(geometry.meshes[inst.geometry], inst.matrix, inst.lut, inst.name)
         if dropped:
-            issues.add("nonfinite", inst.name, "%d triangles" % dropped)
+            issues.add("nonfinite", inst.name, text('nonfinite_triangles', dropped))
         if data is not None:
             meshes.append(data)
     return meshes

@@ -10,6 +10,7 @@ from . import light as light_export
 from . import material as material_export
 from . import settings as settings_export
 from . import world as world_export
+from .unsupported import text
 
 
 class Issues:
@@ -130,9 +131,9 @@ def export_scene(depsgraph, check_break=None, cache=None):
     if clipping:
         mode, radiance, limit, what = clipping
         issues.add("emittance" if mode == "ldr" else "emittance_chdr",
-                   "strongest %s at %.3g" % (what, radiance),
-                   "indirect light up to %.3g times too dark; use %s"
-                   % (radiance / limit, "Compressed HDR or HDR" if mode == "ldr" else "HDR"))
+                   text('emittance_clips', what, radiance),
+                   text('emittance_clips_detail', radiance / limit,
+                        "Compressed HDR or HDR" if mode == "ldr" else "HDR"))
 
     return SceneExport(width=width, height=height, camera=cam, geometry=geometry,
                        materials=materials.descs, lights=lights, world_color=world.color,

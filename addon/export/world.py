@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from .. import compat
+from .unsupported import text
 
 HALF_MAX = 65504.0
 
@@ -58,10 +59,10 @@ def mapping_matrix(vector_type, location, rotation, scale, problems):
     r = _euler_xyz(*rotation)
     s = np.array(scale, dtype=np.float64)
     if not np.all(np.isfinite(s)) or np.any(np.abs(s) < 1e-12):
-        problems.append("Mapping scale %s ignored (zero or not finite)" % (tuple(round(float(v), 4) for v in s),))
+        problems.append(text('env_mapping_scale', tuple(round(float(v), 4) for v in s)))
         s = np.ones(3)
     if vector_type in ('POINT', 'TEXTURE') and any(abs(v) > 1e-9 for v in location):
-        problems.append("Mapping location ignored (the environment is infinitely far)")
+        problems.append(text('env_mapping_location'))
     if vector_type == 'TEXTURE':
         return np.diag(1.0 / s) @ r.T
     if vector_type == 'NORMAL':
@@ -72,7 +73,7 @@ def mapping_matrix(vector_type, location, rotation, scale, problems):
 def _socket_value(node, name, problems):
     socket = node.inputs[name]
     if socket.is_linked:
-        problems.append("Mapping %s: '%s' node ignored" % (name, socket.links[0].from_node.bl_label))
+        problems.append(text('env_mapping_node', name, socket.links[0].from_node.bl_label))
     return tuple(float(v) for v in socket.default_value)
 
 
@@ -90,15 +91,15 @@ def _environment_rotation(env_node, problems):
                                 problems)
         source = _from_node(node.inputs['Vector'])
         if source is None:
-            problems.append("Mapping without a vector input: the view direction used")
+            problems.append(text('env_mapping_no_vector'))
             return matrix
         node_in = node.inputs['Vector'].links[0].from_socket
     else:
         source, node_in = node, env_node.inputs['Vector'].links[0].from_socket
     if source.type == 'TEX_COORD' and node_in.name == 'Generated':
         return matrix
-    problems.append("Environment Texture vector from '%s' ignored: the view direction used"
-                    % (source.bl_label if source.type != 'TEX_COORD' else 'Texture Coordinate ' + node_in.name))
+    problems.append(text('env_vector', source.bl_label if source.type != 'TEX_COORD'
+                         else 'Texture Coordinate ' + node_in.name))
     return matrix
 
 
@@ -110,11 +111,10 @@ def image_key(image):
 def _environment(node, strength, problems):
     """EnvironmentDesc of an Environment Texture node, or None (reported) where it cannot be used."""
     if node.image is None:
-        problems.append("Environment Texture without an image ignored")
+        problems.append(text('env_no_image'))
         return None
     if node.projection != 'EQUIRECTANGULAR':
-        problems.append("Environment Texture '%s': %s projection not supported (only Equirectangular): "
-                        "ignored" % (node.image.name, node.projection.replace('_', ' ').title()))
+        problems.append(text('env_projection', node.image.name, node.projection.replace('_', ' ').title()))
         return None
     rotation = _environment_rotation(node, problems)
     return EnvironmentDesc(image=node.image, key=image_key(node.image), rotation=rotation,
@@ -129,18 +129,16 @@ def environment_pixels(desc, max_size, problems):
     try:
         pixels, _srgb, before = material.image_pixels(image, keep_srgb=False, max_size=max_size)
     except (RuntimeError, OSError, ValueError) as ex:
-        problems.append("Environment Texture image '%s' unreadable (%s): ignored" % (image.name, ex))
+        problems.append(text('env_unreadable', image.name, ex))
         return None
     if pixels is None or pixels.size == 0:
-        problems.append("Environment Texture image '%s' has no pixels (missing file?): ignored" % image.name)
+        problems.append(text('env_no_pixels', image.name))
         return None
     h, w = pixels.shape[:2]
     if before is not None:
-        problems.append("Environment Texture image '%s' downscaled from %dx%d to %dx%d (Max Texture Size)"
-                        % (image.name, before[0], before[1], w, h))
+        problems.append(text('env_downscaled', image.name, before[0], before[1], w, h))
     if abs(w - 2 * h) > 1:
-        problems.append("Environment Texture image '%s' is %dx%d, not 2:1: read as equirectangular anyway"
-                        % (image.name, w, h))
+        problems.append(text('env_aspect', image.name, w, h))
     return np.ascontiguousarray(pixels, dtype=np.float32)
 
 
@@ -161,13 +159,12 @@ def export_world_lighting(world):
         return WorldDesc(), problems
     node = _from_node(out.inputs['Surface'])
     if node is None or node.type != 'BACKGROUND':
-        problems.append("'%s' world shader not supported: world colour used"
-                        % (node.bl_label if node is not None else 'Reroute'))
+        problems.append(text('world_shader', node.bl_label if node is not None else 'Reroute'))
         return WorldDesc(_clamp(tuple(world.color[:3]))), problems
 
     color_socket, strength_socket = node.inputs['Color'], node.inputs['Strength']
     if strength_socket.is_linked:
-        problems.append("world Strength: '%s' node ignored" % strength_socket.links[0].from_node.bl_label)
+        problems.append(text('world_strength_node', strength_socket.links[0].from_node.bl_label))
     strength = float(strength_socket.default_value)
     if not math.isfinite(strength):
         strength = 0.0
@@ -177,10 +174,9 @@ def export_world_lighting(world):
         if source is not None and source.type == 'TEX_ENVIRONMENT':
             environment = _environment(source, strength, problems)
         elif source is not None and source.type == 'TEX_SKY':
-            problems.append("world Color: 'Sky Texture' not supported (only Environment Texture images; "
-                            "bake the sky to an image): its unlinked colour used")
+            problems.append(text('sky_texture'))
         else:
-            problems.append("world Color: '%s' node ignored" % color_socket.links[0].from_node.bl_label)
+            problems.append(text('world_color_node', color_socket.links[0].from_node.bl_label))
     color = _clamp(tuple(c * strength for c in color_socket.default_value[:3]))
     return WorldDesc(color, environment), problems
 

@@ -103,3 +103,12 @@ def test_camera_desc_is_accepted_by_the_native_module(default_scene, vn):
     cam = desc.to_native(vn)
     assert np.array(cam.projection) == pytest.approx(desc.projection, rel=1e-6)
     assert np.array(cam.view) == pytest.approx(desc.view, rel=1e-5, abs=1e-6)
+
+
+def test_depth_of_field_is_reported(default_scene):
+    default_scene.camera.data.dof.use_dof = True
+    desc, problems = export(default_scene)
+    assert problems == ["depth of field is not supported"], problems
+    assert not desc.ortho   # rendered as the pinhole camera it would be without
+    default_scene.camera.data.dof.use_dof = False
+    assert export(default_scene)[1] == []

@@ -741,3 +741,56 @@ def test_linked_alpha_ignores_the_sockets_own_value(empty_scene):
     desc, problems = export_material(mat)
     assert desc.alpha == pytest.approx(1.0) and desc.params_texture[0, 0, 3] == 255
     assert problems == [], problems
+
+
+def test_normal_map_in_object_space_is_reported_and_ignored(empty_scene):
+    mat, node = principled_material()
+    tree = mat.node_tree
+    normal_map = tree.nodes.new("ShaderNodeNormalMap")
+    normal_map.space = 'OBJECT'
+    image_node(mat, image("nrm", 2, 2, (0.5, 0.5, 1.0, 1.0)), normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], node.inputs["Normal"])
+    desc, problems = export_material(mat)
+    assert desc.normal_texture is None
+    assert problems == ["Normal Map: Object space not supported"], problems
+
+
+def test_separate_color_in_hsv_mode_is_reported(empty_scene):
+    if bpy.app.version < (3, 3, 0):
+        pytest.skip("Separate Color is Blender 3.3+")
+    mat, node = principled_material(Roughness=0.3)
+    tree = mat.node_tree
+    sep = tree.nodes.new("ShaderNodeSeparateColor")
+    sep.mode = 'HSV'
+    image_node(mat, image("hsv", 2, 2, (0.2, 0.4, 0.6, 1.0)), sep.inputs[0])
+    tree.links.new(sep.outputs[1], node.inputs["Roughness"])
+    desc, problems = export_material(mat)
+    assert desc.ns == pytest.approx(phong_exponent(0.3)) and desc.params_texture is None
+    assert "Roughness: Separate Color in HSV mode not supported: ignored" in problems, problems
+
+
+def test_image_texture_without_an_image_or_pixels_is_reported(empty_scene, tmp_path):
+    mat, node = principled_material(**{"Base Color": (0.1, 0.2, 0.3, 1.0)})
+    tex = image_node(mat, None, node.inputs["Base Color"])
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is None and desc.kd == pytest.approx((0.1, 0.2, 0.3))
+    assert problems == ["Base Color: Image Texture without an image"], problems
+    gone = bpy.data.images.new("gone", 4, 4)
+    gone.source = 'FILE'
+    gone.filepath = str(tmp_path / "does_not_exist.png")
+    tex.image = gone
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is None and desc.kd == pytest.approx((0.1, 0.2, 0.3))
+    assert problems == ["Base Color: image 'gone' has no pixels"], problems
+
+
+def test_box_projection_and_unlinked_mapping_vector_are_reported(empty_scene):
+    mat, node = principled_material()
+    tex = image_node(mat, image("box", 2, 2, (1, 1, 1, 1)), node.inputs["Base Color"])
+    tex.projection = 'BOX'
+    mapping = mat.node_tree.nodes.new("ShaderNodeMapping")
+    mat.node_tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is not None and desc.uv_transform is None   # plain UVs
+    assert problems == ["Base Color: Image Texture projection Box not supported: flat",
+                        "Mapping: unlinked Vector not supported: UV used"], problems

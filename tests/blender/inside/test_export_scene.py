@@ -326,3 +326,39 @@ def test_ortho_camera_with_a_huge_clip_range_is_warned(default_scene, clip_end, 
     if warned:
         assert lines[0].startswith("Camera: Camera (orthographic clip range 1e+09 m gives depth steps of 59.6 m")
         assert "shorten Clip Start/End" in lines[0]
+
+
+def test_shadow_catcher_and_ray_visibility_are_reported(default_scene):
+    cube = bpy.data.objects["Cube"]
+    cube.is_shadow_catcher = True
+    cube.visible_shadow = False
+    line, = feature_lines(default_scene)
+    assert "Shadow Catcher (object 'Cube' renders normally)" in line, line
+    assert "Ray visibility ('Cube' (shadow off) renders as if visible)" in line, line
+    exported = export_scene(depsgraph())
+    assert len(exported.geometry.instances) == 1   # the cube is still drawn
+
+
+@pytest.mark.parametrize("collection, label", [("volumes", "Volume object"),
+                                               ("hair_curves", "Hair curves"),
+                                               ("pointclouds", "Point cloud")])
+def test_objects_vct_does_not_draw_are_reported(default_scene, collection, label):
+    datablocks = getattr(bpy.data, collection, None)
+    if datablocks is None:
+        pytest.skip("this Blender has no bpy.data.%s" % collection)
+    obj = bpy.data.objects.new("Thing", datablocks.new("Thing"))
+    default_scene.collection.objects.link(obj)
+    line, = feature_lines(default_scene)
+    assert "%s ('Thing' not rendered)" % label in line, line
+
+
+def test_every_unsupported_pass_checkbox_is_named(default_scene):
+    """Each checkbox of passes.UNSUPPORTED is a real ViewLayer property (a misspelt one would
+    never warn) and, switched on, is named by passes.unsupported."""
+    from vct.export import passes
+    layer = bpy.context.view_layer
+    assert passes.unsupported(layer) == []
+    for prop, _label in passes.UNSUPPORTED:
+        assert hasattr(layer, prop), prop
+        setattr(layer, prop, True)
+    assert passes.unsupported(layer) == [label for _prop, label in passes.UNSUPPORTED]

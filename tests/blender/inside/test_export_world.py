@@ -134,3 +134,46 @@ def test_viewport_sync_sends_the_environment_and_progressive_frames_render(defau
         img, stats = r.render(sync.scene, st, 32, 18)
         assert np.isfinite(img).all() and img[..., :3].max() > 0.0
     assert stats["memory_bytes"]["environment"] > 0
+
+
+def test_other_world_shader_and_nodes_on_the_background_are_reported(default_scene):
+    world = default_scene.world
+    world.color = (0.25, 0.5, 0.75)
+    tree = world.node_tree
+    bg = tree.nodes["Background"]
+    bg.inputs["Color"].default_value = (0.1, 0.2, 0.3, 1.0)
+    value = tree.nodes.new("ShaderNodeValue")
+    tree.links.new(value.outputs[0], bg.inputs["Strength"])
+    noise = tree.nodes.new("ShaderNodeTexNoise")
+    tree.links.new(noise.outputs["Color"], bg.inputs["Color"])
+    desc, problems = world_export.export_world_lighting(world)
+    assert desc.color == pytest.approx((0.1, 0.2, 0.3))   # Strength's own value, 1
+    assert problems == ["world Strength: 'Value' node ignored",
+                        "world Color: 'Noise Texture' node ignored"], problems
+    emission = tree.nodes.new("ShaderNodeEmission")
+    tree.links.new(emission.outputs[0], tree.nodes["World Output"].inputs["Surface"])
+    desc, problems = world_export.export_world_lighting(world)
+    assert desc.color == pytest.approx((0.25, 0.5, 0.75))
+    assert problems == ["'Emission' world shader not supported: world colour used"], problems
+
+
+def test_environment_mapping_location_and_zero_scale_are_reported(default_scene):
+    world = env_world(default_scene, float_image("loc"), rotation=(0.0, 0.0, 0.5))
+    mapping = next(n for n in world.node_tree.nodes if n.type == 'MAPPING')
+    mapping.inputs["Location"].default_value = (1.0, 0.0, 0.0)
+    mapping.inputs["Scale"].default_value = (0.0, 1.0, 1.0)
+    desc, problems = world_export.export_world_lighting(world)
+    c, s = math.cos(0.5), math.sin(0.5)
+    np.testing.assert_allclose(desc.environment.rotation, [[c, -s, 0], [s, c, 0], [0, 0, 1]], atol=1e-6)
+    assert problems == ["Mapping scale (0.0, 1.0, 1.0) ignored (zero or not finite)",
+                        "Mapping location ignored (the environment is infinitely far)"], problems
+
+
+def test_environment_image_not_2_to_1_is_reported(default_scene):
+    world = env_world(default_scene, float_image("square", w=16, h=16))
+    desc, problems = world_export.export_world_lighting(world)
+    assert problems == []
+    pixels = world_export.environment_pixels(desc.environment, 4096, problems)
+    assert pixels.shape == (16, 16, 4)
+    assert problems == ["Environment Texture image 'square' is 16x16, not 2:1: read as "
+                        "equirectangular anyway"], problems
