@@ -794,3 +794,30 @@ def test_box_projection_and_unlinked_mapping_vector_are_reported(empty_scene):
     assert desc.base_color_texture is not None and desc.uv_transform is None   # plain UVs
     assert problems == ["Base Color: Image Texture projection Box not supported: flat",
                         "Mapping: unlinked Vector not supported: UV used"], problems
+
+
+def test_value_node_gives_its_constant(empty_scene):
+    mat, node = principled_material(Roughness=0.9)
+    value = mat.node_tree.nodes.new("ShaderNodeValue")
+    value.outputs[0].default_value = 0.3
+    mat.node_tree.links.new(value.outputs[0], node.inputs["Roughness"])
+    desc, problems = export_material(mat)
+    assert problems == [] and desc.params_texture is None
+    assert desc.ns == pytest.approx(phong_exponent(0.3))
+
+
+def test_materials_of_one_object_naming_different_uv_maps_use_the_first(empty_scene):
+    from vct.export import export_scene
+    first, node = principled_material("First")
+    mapped_texture(first, node.inputs["Base Color"], uv_map="Second")
+    second, node = principled_material("Other")
+    mapped_texture(second, node.inputs["Base Color"], uv_map="UVMap")
+    obj = plane_with_two_uv_layers(empty_scene, first)
+    obj.data.materials.append(second)
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    empty_scene.collection.objects.link(cam)
+    empty_scene.camera = cam
+    exported = export_scene(depsgraph())
+    lines = [l for l in exported.issues.messages() if l.startswith("UV Maps")]
+    assert lines == ["UV Maps: Plane (materials name UV Maps 'Second', 'UVMap': 'Second' used)"], lines
+    assert np.allclose(only_mesh(exported).uvs, (0.25, 0.75))

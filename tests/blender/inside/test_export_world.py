@@ -177,3 +177,32 @@ def test_environment_image_not_2_to_1_is_reported(default_scene):
     assert pixels.shape == (16, 16, 4)
     assert problems == ["Environment Texture image 'square' is 16x16, not 2:1: read as "
                         "equirectangular anyway"], problems
+
+
+def test_nodes_on_environment_mapping_inputs_and_an_unlinked_mapping_vector_are_reported(default_scene):
+    world = env_world(default_scene, float_image("linked"), rotation=(0.0, 0.0, 0.5))
+    tree = world.node_tree
+    mapping = next(n for n in tree.nodes if n.type == 'MAPPING')
+    value = tree.nodes.new("ShaderNodeValue")
+    tree.links.new(value.outputs[0], mapping.inputs["Rotation"])
+    desc, problems = world_export.export_world_lighting(world)
+    c, s = math.cos(0.5), math.sin(0.5)   # the socket's own rotation is used
+    np.testing.assert_allclose(desc.environment.rotation, [[c, -s, 0], [s, c, 0], [0, 0, 1]], atol=1e-6)
+    assert problems == ["Mapping Rotation: 'Value' node ignored"], problems
+    tree.links.remove(mapping.inputs["Rotation"].links[0])
+    tree.links.remove(mapping.inputs["Vector"].links[0])
+    desc, problems = world_export.export_world_lighting(world)
+    assert desc.environment is not None
+    assert problems == ["Mapping without a vector input: the view direction used"], problems
+
+
+def test_environment_image_larger_than_max_texture_size_is_downscaled_and_reported(default_scene):
+    world = env_world(default_scene, float_image("big", w=32, h=16))
+    desc, problems = world_export.export_world_lighting(world)
+    pixels = world_export.environment_pixels(desc.environment, 16, problems)
+    assert pixels.shape == (8, 16, 4)
+    # box filter by 2: the lower half is (0.5, 0.25, 0.125), the upper red 2.0 (float_image)
+    np.testing.assert_allclose(pixels[0, 0, :3], (0.5, 0.25, 0.125), rtol=1e-6)
+    np.testing.assert_allclose(pixels[-1, 0, 0], 2.0, rtol=1e-6)
+    assert problems == ["Environment Texture image 'big' downscaled from 32x16 to 16x8 "
+                        "(Max Texture Size)"], problems
