@@ -178,3 +178,30 @@ def test_the_faces_of_one_light_share_an_orthonormal_frame_holding_their_axes(em
     vn = pytest.importorskip("vct_native")
     for d in descs:
         d.to_native(vn)  # the renderer accepts the frame
+
+
+# Settings VCT does not read (docs/mapping.md, "Lights": ignored, no warning): changing them
+# changes no exported light. Those this Blender lacks are left out.
+IGNORED_LIGHT_SETTINGS = {
+    'diffuse_factor': 0.2, 'specular_factor': 0.3, 'volume_factor': 0.4,
+    'use_custom_distance': True, 'cutoff_distance': 0.5, 'use_contact_shadow': True,
+    'shadow_buffer_bias': 5.0, 'spread': 0.5,
+}
+
+
+@pytest.mark.parametrize("kind", ['POINT', 'SPOT', 'AREA', 'SUN'])
+def test_light_settings_vct_does_not_read_change_nothing(empty_scene, kind):
+    obj = add_light(empty_scene, kind, energy=50.0, location=(0, 0, 2))
+    before = export()
+    changed = []
+    for name, value in IGNORED_LIGHT_SETTINGS.items():
+        if hasattr(obj.data, name):
+            setattr(obj.data, name, value)
+            changed.append(name)
+    if hasattr(obj.data, "use_nodes"):
+        obj.data.use_nodes = True
+        emission = next(n for n in obj.data.node_tree.nodes if n.type == 'EMISSION')
+        emission.inputs["Strength"].default_value = 7.0
+        changed.append("node tree")
+    assert changed
+    assert export() == before, changed

@@ -821,3 +821,44 @@ def test_materials_of_one_object_naming_different_uv_maps_use_the_first(empty_sc
     lines = [l for l in exported.issues.messages() if l.startswith("UV Maps")]
     assert lines == ["UV Maps: Plane (materials name UV Maps 'Second', 'UVMap': 'Second' used)"], lines
     assert np.allclose(only_mesh(exported).uvs, (0.25, 0.75))
+
+
+def _changed_inputs(node, values):
+    """Sets those of ``values`` (socket name: value) that ``node`` has; their names."""
+    done = []
+    for name, value in values.items():
+        socket = node.inputs.get(name)
+        if socket is not None:
+            socket.default_value = value
+            done.append(name)
+    return done
+
+
+def test_principled_inputs_vct_does_not_read_change_nothing(empty_scene):
+    """docs/mapping.md: Anisotropic, Clearcoat/Coat Normal, Tangent, and on 3.x Specular Tint and
+    IOR are ignored without a warning; EEVEE's Shadow Mode too."""
+    mat, node = principled_material()
+    before = export_material(mat)
+    ignored = {"Anisotropic": 0.8, "Anisotropic Rotation": 0.3, "Clearcoat Normal": (0, 1, 0),
+               "Coat Normal": (0, 1, 0), "Tangent": (1, 0, 0)}
+    if bpy.app.version < (4, 0, 0):
+        ignored.update({"Specular Tint": 0.7, "IOR": 2.2})
+    changed = _changed_inputs(node, ignored)
+    if hasattr(mat, "shadow_method"):
+        mat.shadow_method = 'NONE'
+        changed.append("shadow_method")
+    assert len(changed) >= 3, changed
+    assert export_material(mat) == before, changed
+
+
+def test_diffuse_roughness_and_image_sampling_change_nothing(empty_scene):
+    mat, node = shader_material("Rough", "ShaderNodeBsdfDiffuse")
+    tex = image_node(mat, image("tile", 2, 2, (0.2, 0.4, 0.6, 1.0)), node.inputs["Color"])
+    desc, problems = export_material(mat)
+    node.inputs["Roughness"].default_value = 1.0
+    tex.interpolation = 'Closest'
+    tex.extension = 'CLIP'
+    desc2, problems2 = export_material(mat)
+    assert problems == problems2 == []
+    assert np.array_equal(desc.base_color_texture, desc2.base_color_texture)
+    assert (desc.kd, desc.ks, desc.ns, desc.f0) == (desc2.kd, desc2.ks, desc2.ns, desc2.f0)

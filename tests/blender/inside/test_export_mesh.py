@@ -220,3 +220,20 @@ def test_mesh_data_is_accepted_by_the_native_module(default_scene, vn):
     for m in meshes:
         m.add_to(scene)
     assert scene.triangle_count == 12
+
+
+def test_instance_past_the_float_range_is_skipped_and_named(default_scene, vn):
+    """A transform that takes the mesh past float32 (the native module refuses it,
+    tests/module/test_instances.py) skips that instance and names it; the rest is drawn."""
+    from vct.export import export_scene, to_native
+    bpy.ops.mesh.primitive_cube_add()
+    far = bpy.context.active_object
+    far.name = "Far"
+    far.scale = (1e38, 1e38, 1e38)   # 3e38 + 1e38 overflows float
+    far.location = (3e38, 0.0, 0.0)   # (the operator clamps its location to 1e12)
+    exported = export_scene(depsgraph())
+    scene, _settings = to_native(vn, exported)
+    lines = [l for l in exported.issues.messages() if l.startswith("Triangles with non-finite")]
+    assert len(lines) == 1 and "Far (" in lines[0] and "float range" in lines[0], exported.issues.messages()
+    assert "Cube" not in lines[0]
+    assert scene.instance_count == 1   # the default cube

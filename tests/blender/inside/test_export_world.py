@@ -206,3 +206,15 @@ def test_environment_image_larger_than_max_texture_size_is_downscaled_and_report
     np.testing.assert_allclose(pixels[-1, 0, 0], 2.0, rtol=1e-6)
     assert problems == ["Environment Texture image 'big' downscaled from 32x16 to 16x8 "
                         "(Max Texture Size)"], problems
+
+
+def test_environment_interpolation_changes_nothing(default_scene):
+    world = env_world(default_scene, float_image("interp"), rotation=(0.0, 0.0, 0.5))
+    env = next(n for n in world.node_tree.nodes if n.type == 'TEX_ENVIRONMENT')
+    before, problems = world_export.export_world_lighting(world)
+    env.interpolation = 'Closest'
+    after, problems2 = world_export.export_world_lighting(world)
+    assert problems == problems2 == []
+    assert after.environment.key == before.environment.key
+    np.testing.assert_array_equal(after.environment.rotation, before.environment.rotation)
+    assert after.environment.strength == before.environment.strength
