@@ -741,3 +741,124 @@ def test_linked_alpha_ignores_the_sockets_own_value(empty_scene):
     desc, problems = export_material(mat)
     assert desc.alpha == pytest.approx(1.0) and desc.params_texture[0, 0, 3] == 255
     assert problems == [], problems
+
+
+def test_normal_map_in_object_space_is_reported_and_ignored(empty_scene):
+    mat, node = principled_material()
+    tree = mat.node_tree
+    normal_map = tree.nodes.new("ShaderNodeNormalMap")
+    normal_map.space = 'OBJECT'
+    image_node(mat, image("nrm", 2, 2, (0.5, 0.5, 1.0, 1.0)), normal_map.inputs["Color"])
+    tree.links.new(normal_map.outputs["Normal"], node.inputs["Normal"])
+    desc, problems = export_material(mat)
+    assert desc.normal_texture is None
+    assert problems == ["Normal Map: Object space not supported"], problems
+
+
+def test_separate_color_in_hsv_mode_is_reported(empty_scene):
+    if bpy.app.version < (3, 3, 0):
+        pytest.skip("Separate Color is Blender 3.3+")
+    mat, node = principled_material(Roughness=0.3)
+    tree = mat.node_tree
+    sep = tree.nodes.new("ShaderNodeSeparateColor")
+    sep.mode = 'HSV'
+    image_node(mat, image("hsv", 2, 2, (0.2, 0.4, 0.6, 1.0)), sep.inputs[0])
+    tree.links.new(sep.outputs[1], node.inputs["Roughness"])
+    desc, problems = export_material(mat)
+    assert desc.ns == pytest.approx(phong_exponent(0.3)) and desc.params_texture is None
+    assert "Roughness: Separate Color in HSV mode not supported: ignored" in problems, problems
+
+
+def test_image_texture_without_an_image_or_pixels_is_reported(empty_scene, tmp_path):
+    mat, node = principled_material(**{"Base Color": (0.1, 0.2, 0.3, 1.0)})
+    tex = image_node(mat, None, node.inputs["Base Color"])
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is None and desc.kd == pytest.approx((0.1, 0.2, 0.3))
+    assert problems == ["Base Color: Image Texture without an image"], problems
+    gone = bpy.data.images.new("gone", 4, 4)
+    gone.source = 'FILE'
+    gone.filepath = str(tmp_path / "does_not_exist.png")
+    tex.image = gone
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is None and desc.kd == pytest.approx((0.1, 0.2, 0.3))
+    assert problems == ["Base Color: image 'gone' has no pixels"], problems
+
+
+def test_box_projection_and_unlinked_mapping_vector_are_reported(empty_scene):
+    mat, node = principled_material()
+    tex = image_node(mat, image("box", 2, 2, (1, 1, 1, 1)), node.inputs["Base Color"])
+    tex.projection = 'BOX'
+    mapping = mat.node_tree.nodes.new("ShaderNodeMapping")
+    mat.node_tree.links.new(mapping.outputs["Vector"], tex.inputs["Vector"])
+    desc, problems = export_material(mat)
+    assert desc.base_color_texture is not None and desc.uv_transform is None   # plain UVs
+    assert problems == ["Base Color: Image Texture projection Box not supported: flat",
+                        "Mapping: unlinked Vector not supported: UV used"], problems
+
+
+def test_value_node_gives_its_constant(empty_scene):
+    mat, node = principled_material(Roughness=0.9)
+    value = mat.node_tree.nodes.new("ShaderNodeValue")
+    value.outputs[0].default_value = 0.3
+    mat.node_tree.links.new(value.outputs[0], node.inputs["Roughness"])
+    desc, problems = export_material(mat)
+    assert problems == [] and desc.params_texture is None
+    assert desc.ns == pytest.approx(phong_exponent(0.3))
+
+
+def test_materials_of_one_object_naming_different_uv_maps_use_the_first(empty_scene):
+    from vct.export import export_scene
+    first, node = principled_material("First")
+    mapped_texture(first, node.inputs["Base Color"], uv_map="Second")
+    second, node = principled_material("Other")
+    mapped_texture(second, node.inputs["Base Color"], uv_map="UVMap")
+    obj = plane_with_two_uv_layers(empty_scene, first)
+    obj.data.materials.append(second)
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    empty_scene.collection.objects.link(cam)
+    empty_scene.camera = cam
+    exported = export_scene(depsgraph())
+    lines = [l for l in exported.issues.messages() if l.startswith("UV Maps")]
+    assert lines == ["UV Maps: Plane (materials name UV Maps 'Second', 'UVMap': 'Second' used)"], lines
+    assert np.allclose(only_mesh(exported).uvs, (0.25, 0.75))
+
+
+def _changed_inputs(node, values):
+    """Sets those of ``values`` (socket name: value) that ``node`` has; their names."""
+    done = []
+    for name, value in values.items():
+        socket = node.inputs.get(name)
+        if socket is not None:
+            socket.default_value = value
+            done.append(name)
+    return done
+
+
+def test_principled_inputs_vct_does_not_read_change_nothing(empty_scene):
+    """docs/mapping.md: Anisotropic, Clearcoat/Coat Normal, Tangent, and on 3.x Specular Tint and
+    IOR are ignored without a warning; EEVEE's Shadow Mode too."""
+    mat, node = principled_material()
+    before = export_material(mat)
+    ignored = {"Anisotropic": 0.8, "Anisotropic Rotation": 0.3, "Clearcoat Normal": (0, 1, 0),
+               "Coat Normal": (0, 1, 0), "Tangent": (1, 0, 0)}
+    if bpy.app.version < (4, 0, 0):
+        ignored.update({"Specular Tint": 0.7, "IOR": 2.2})
+    changed = _changed_inputs(node, ignored)
+    if hasattr(mat, "shadow_method"):
+        mat.shadow_method = 'NONE'
+        changed.append("shadow_method")
+    assert len(changed) >= 3, changed
+    assert export_material(mat) == before, changed
+
+
+def test_diffuse_roughness_and_image_sampling_change_nothing(empty_scene):
+    mat, node = shader_material("Rough", "ShaderNodeBsdfDiffuse")
+    tex = image_node(mat, image("tile", 2, 2, (0.2, 0.4, 0.6, 1.0)), node.inputs["Color"])
+    desc, problems = export_material(mat)
+    node.inputs["Roughness"].default_value = 1.0
+    tex.interpolation = 'Closest'
+    tex.extension = 'CLIP'
+    desc2, problems2 = export_material(mat)
+    assert problems == problems2 == []
+    assert np.array_equal(desc.base_color_texture, desc2.base_color_texture)
+    assert (desc.kd, desc.ks, desc.ns, desc.f0) == (desc2.kd, desc2.ks, desc2.ns, desc2.f0)
