@@ -13,18 +13,23 @@ PRESETS = {
     # again); 5 cones, no specular cone and hardware PCF shadows (not PCSS's 32 taps per light
     # and pixel) make it the fastest, at a cost in accuracy
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
-                  indirect_specular=False, step_scale=0.5, gi_subsample=2, shadow_filter='pcf',
-                  shadow_map_size=512),
+                  indirect_specular=False, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=0,
+                  shadow_filter='pcf', shadow_map_size=512),
     # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
     # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9)
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
-                    indirect_specular=True, step_scale=1.0, gi_subsample=2, shadow_filter='pcss',
-                    shadow_map_size=1024),
-    # gather sub-sampled: at 1280 x 720 the full-rate 16-cone gather alone took 9.2 s of the
-    # 11.9 s still on llvmpipe (target 10 s); relMSE moved by -0.0004 / -0.0005 / +0.004
-    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=3, emittance_mode='hdr',
-                  indirect_specular=True, step_scale=0.5, gi_subsample=2, shadow_filter='pcss',
-                  shadow_map_size=1024),
+                    indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
+                    shadow_filter='pcss', shadow_map_size=1024),
+    # gather sub-sampled where the sub-sampled gather keeps 360 rows: at 1280 x 720 the
+    # full-rate 16-cone gather alone took 9.2 s of the 11.9 s still on llvmpipe (target 10 s),
+    # and sub-sampling it changes the atrium by relMSE 0.0005; at 192 x 108 it changed it by
+    # 0.0096 and costs little to avoid. 5 bounces (was 3): with the content box and the bounce
+    # fixes of 2026-12-15 (fourth session) bounces converge to the series, and the atrium's
+    # many-bounce sandstone light needs them (docs/accuracy.md: 3 bounces 0.0465, 4 0.0410,
+    # 5 0.0397 at full rate)
+    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
+                  indirect_specular=True, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=360,
+                  shadow_filter='pcss', shadow_map_size=1024),
 }
 # Every preset sets the same settings, so that switching presets leaves nothing of the last one
 # (tests/module/test_preset_table.py); shadow_filter / shadow_map_size / indirect_specular /
@@ -39,7 +44,7 @@ VIEWPORT = {
 DESCRIPTIONS = {
     'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces, no specular cones",
     'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces, long steps",
-    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 3 bounces, HDR emittance",
+    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 5 bounces, HDR emittance",
 }
 
 # Renderer values -> the add-on's property values (enum identifiers are strings, upper case).

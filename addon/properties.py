@@ -168,6 +168,13 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         items=GI_SUBSAMPLE_ITEMS,
         default='1',
     )
+    gi_subsample_min_rows: IntProperty(
+        name="Sub-sample Above",
+        description="Sub-sample the gather only while the sub-sampled gather keeps at least this "
+                    "many rows; smaller images trace every pixel, where sub-sampling would blur "
+                    "whole walls (0: always sub-sample)",
+        default=0, min=0, max=65536,
+    )
     diffuse_cones: EnumProperty(
         name="Diffuse Cones",
         description="Cones over the hemisphere for indirect diffuse light",

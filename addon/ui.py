@@ -91,6 +91,7 @@ class VCT_RENDER_PT_cones(VCTButtonsPanel, Panel):
         col = layout.column()
         col.prop(vct, "diffuse_cones")
         col.prop(vct, "gi_subsample")
+        col.prop(vct, "gi_subsample_min_rows")
         col.prop(vct, "step_scale")
         col.prop(vct, "opacity_threshold")
         col.prop(vct, "mip_bias")

@@ -6,8 +6,9 @@
 #include "voxel_common.glsl"
 
 #ifdef VCT_BOUNCE_LIST
-layout(local_size_x = 64) in;
-// one invocation per face that holds a surface (voxel_fixup.comp's list); the rest are cleared
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+// one work group per block of 4x4x4 faces that holds a surface (voxel_fixup.comp's list); the
+// other blocks are cleared
 layout(std430, binding = VCT_SSBO_OCCUPIED) readonly buffer Occupied { uint occupied[]; };
 layout(std430, binding = VCT_SSBO_OCCUPIED_ARGS) readonly buffer OccupiedArgs { uint groups_x, groups_y, groups_z, count; } list;
 #else
@@ -21,11 +22,14 @@ layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 
 void main() {
 #ifdef VCT_BOUNCE_LIST
-  uint index = gl_GlobalInvocationID.x;
+  uint index = gl_WorkGroupID.y * 65535u + gl_WorkGroupID.x;
   if (index >= list.count) return;
-  uint linear = occupied[index], row = uint(6 * voxel.dims.x);  // voxel_linear_index's inverse
-  ivec3 tc = ivec3(linear % row, (linear / row) % uint(voxel.dims.y), linear / (row * uint(voxel.dims.y)));
+  uint block = occupied[index];
+  uvec3 b = voxel_block_dims();
+  ivec3 tc = ivec3(uvec3(block % b.x, (block / b.x) % b.y, block / (b.x * b.y)) * 4u + gl_LocalInvocationID);
+  if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
   vec4 direct = texelFetch(direct_tex, tc, 0);
+  if (direct.a <= 0.0) return;  // (cleared)
 #else
   ivec3 tc = ivec3(gl_GlobalInvocationID);
   if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;

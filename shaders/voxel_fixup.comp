@@ -24,8 +24,9 @@ layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_s
 layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
 #endif
 #ifdef VCT_FIXUP_LIST
-// the faces that hold a surface, for the bounce pass (VoxelGrids::occupied)
-layout(std430, binding = VCT_SSBO_OCCUPIED) writeonly buffer Occupied { uint occupied[]; };
+// the blocks that hold a surface, for the bounce pass (VoxelGrids::occupied): the list, then one
+// flag per block (cleared before this pass) so that each block is listed once
+layout(std430, binding = VCT_SSBO_OCCUPIED) buffer Occupied { uint occupied[]; };
 layout(std430, binding = VCT_SSBO_OCCUPIED_ARGS) buffer OccupiedArgs { uint groups_x, groups_y, groups_z, count; } list;
 #endif
 
@@ -85,9 +86,15 @@ void main() {
   if ((voxel.modes.z & VCT_GI_NORMALS) != 0) imageStore(direct_img, tc, value);
 #ifdef VCT_FIXUP_LIST
   if (value.a > 0.0) {
-    uint i = atomicAdd(list.count, 1u);
-    occupied[i] = uint(voxel_linear_index(tc));
-    atomicMax(list.groups_x, i / 64u + 1u);
+    uvec3 b = voxel_block_dims();
+    uint block = (gl_WorkGroupID.z * b.y + gl_WorkGroupID.y) * b.x + gl_WorkGroupID.x;
+    if (atomicExchange(occupied[voxel_block_count() + block], 1u) == 0u) {
+      uint i = atomicAdd(list.count, 1u);
+      occupied[i] = block;
+      // (groups_x at most 65535, the least GL guarantees: the rest in y)
+      atomicMax(list.groups_x, min(i + 1u, 65535u));
+      atomicMax(list.groups_y, i / 65535u + 1u);
+    }
   }
 #endif
 #endif

@@ -31,6 +31,7 @@ def export_settings(scene, final=True):
         "ambient_occlusion": bool(vct.ambient_occlusion),
         "diffuse_cones": int(vct.diffuse_cones),
         "gi_subsample": int(vct.gi_subsample),
+        "gi_subsample_min_rows": int(vct.gi_subsample_min_rows),
         "bounces": int(vct.bounces),
         "progressive": bool(vct.progressive) and not final,
         "hud": bool(vct.show_hud) and not final,   # viewport only: never in a final render

@@ -493,6 +493,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("voxel_debug_mip", &Settings::voxel_debug_mip)
       .def_readwrite("progressive", &Settings::progressive)
       .def_readwrite("gi_subsample", &Settings::gi_subsample)
+      .def_readwrite("gi_subsample_min_rows", &Settings::gi_subsample_min_rows)
       .def_readwrite("voxel_lod_error", &Settings::voxel_lod_error)
       .def_readwrite("hud", &Settings::hud);
 

@@ -310,7 +310,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glm::vec3 extent = gpu_scene_.bounds_hi - gpu_scene_.bounds_lo;
   fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
                                static_cast<float>(width), static_cast<float>(height));
-  fu.gi = glm::ivec4(settings.gi_subsample, static_cast<int>(passes), 0, 0);
+  fu.gi = glm::ivec4(settings.effective_gi_subsample(height), static_cast<int>(passes), 0, 0);
   environment_.fill(scene, fu);
   glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
@@ -398,7 +398,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   }
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
-                                             voxels_.needs().any ? settings.gi_subsample : 1, gather_key,
+                                             voxels_.needs().any ? settings.effective_gi_subsample(height) : 1, gather_key,
                                              [&] { checkpoint(stills); }, passes);
   });
   if ((passes & (1u << VCT_PASS_AO)) && !voxels_.needs().any)

@@ -203,6 +203,8 @@ void validate(const Settings& s) {
     throw std::invalid_argument("settings: voxel_lod_error must be in [0, 4] voxels");
   if (s.gi_subsample != 1 && s.gi_subsample != 2 && s.gi_subsample != 4)
     throw std::invalid_argument("settings: gi_subsample must be 1, 2 or 4");
+  if (s.gi_subsample_min_rows < 0 || s.gi_subsample_min_rows > 65536)
+    throw std::invalid_argument("settings: gi_subsample_min_rows must be in 0..65536");
   if (s.voxel_debug_mip < 0 || s.voxel_debug_mip > 12)
     throw std::invalid_argument("settings: voxel_debug_mip must be in [0, 12]");
   if (s.grid_override) {

@@ -146,6 +146,17 @@ struct Settings {
   bool progressive = false;
   // Final gather traced for one pixel in gi_subsample^2 and upsampled (1 = every pixel; 2, 4).
   int gi_subsample = 1;
+  // ... but only while the sub-sampled gather keeps at least this many rows (the factor halves
+  // until it does; 0: always). A sub-sampled gather blurs features a few pixels wide, whole walls
+  // of a small image, and costs little there: the atrium at 192 x 108 moved by relMSE 0.0096 when
+  // sub-sampled, at 1280 x 720 by 0.0005 (docs/accuracy.md).
+  int gi_subsample_min_rows = 0;
+  // The factor the gather uses at this image height.
+  int effective_gi_subsample(int height) const {
+    int s = gi_subsample;
+    while (s > 1 && gi_subsample_min_rows > 0 && height / s < gi_subsample_min_rows) s /= 2;
+    return s;
+  }
   // Viewport: draw the profiler HUD (spec U2, U6) into the image before read-back.
   bool hud = false;
 };

@@ -120,8 +120,10 @@ void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s)
   if (g.occupied) {  // the list of surface faces for the bounce pass, rebuilt with the radiance
     const GLuint args[4] = {0, 1, 1, 0};
     glNamedBufferSubData(g.occupied_args.get(), 0, sizeof(args), args);
-    glBindBufferRange(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get(), 0,
-                      static_cast<GLsizeiptr>(6ll * g.layout.dims.x * g.layout.dims.y * g.layout.dims.z * 4));
+    const GLsizeiptr half = static_cast<GLsizeiptr>(g.occupied_bytes / 2);
+    const GLuint zero = 0;
+    glClearNamedBufferSubData(g.occupied.get(), GL_R32UI, half, half, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
     glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) + "#define VCT_FIXUP_LIST\n"));
   }

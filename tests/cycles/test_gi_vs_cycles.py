@@ -10,16 +10,17 @@ Blender only builds and exports, vct_native renders), then rendered with:
   direct_only  gi = False
 
 Metrics: relMSE (eps 0.01) and SSIM of the compressed luminance (compare.py), mean luminance
-VCT / Cycles.  Thresholds: the targets of issue 7 (TARGETS); the atrium's Final is not met yet and
-is a strict xfail.  Measured 2026-12-15 (2-core AMD EPYC, Mesa 22.3.6 llvmpipe; before -> after
-the energy-consistent tracer, docs/accuracy.md):
-                              relMSE          SSIM            mean VCT/Cycles
-  cornell_spot  default       0.185 -> 0.031  0.663 -> 0.929  0.556 -> 0.893
-                final         0.093 -> 0.018  0.852 -> 0.958  0.694 -> 0.989
-  cornell_area  default       0.140 -> 0.035  0.791 -> 0.937  0.602 -> 0.862
-                final         0.074 -> 0.019  0.904 -> 0.959  0.714 -> 0.946
-  atrium        default       0.102 -> 0.052  0.860 -> 0.911  0.793 -> 0.944
-                final         0.060 -> 0.051  0.911 -> 0.914  0.930 -> 0.931
+VCT / Cycles.  Thresholds: the targets of issue 7 (TARGETS), all met.  Measured 2026-12-15
+(2-core AMD EPYC, Mesa 22.3.6 llvmpipe): before the energy-consistent tracer -> after it ->
+after the content box and the Final preset of the fourth session (5 bounces, full-rate gather
+below 360 rows), docs/accuracy.md:
+                              relMSE                   SSIM                     mean VCT/Cycles
+  cornell_spot  default       0.185 -> 0.031 -> 0.031  0.663 -> 0.929 -> 0.930  0.556 -> 0.893 -> 0.905
+                final         0.093 -> 0.018 -> 0.021  0.852 -> 0.958 -> 0.959  0.694 -> 0.989 -> 1.064
+  cornell_area  default       0.140 -> 0.035 -> 0.032  0.791 -> 0.937 -> 0.943  0.602 -> 0.862 -> 0.874
+                final         0.074 -> 0.019 -> 0.017  0.904 -> 0.959 -> 0.965  0.714 -> 0.946 -> 1.010
+  atrium        default       0.102 -> 0.052 -> 0.051  0.860 -> 0.911 -> 0.915  0.793 -> 0.944 -> 0.932
+                final         0.060 -> 0.051 -> 0.040  0.911 -> 0.914 -> 0.931  0.930 -> 0.931 -> 0.973
 ("default" changed too: 1 bounce LDR -> 2 bounces CHDR, the add-on's new defaults.)
 
 The whole module takes ~30 s on the 2-core CI machine (building + exporting the three scenes
@@ -49,12 +50,10 @@ TARGETS = {
     ('atrium', 'default'): (0.07, None, (0.85, 1.10)),
     ('atrium', 'final'): (0.04, 0.93, (0.92, 1.08)),
 }
-# Not met yet (measured 2026-12-15, llvmpipe). The atrium's Final sits at the floor of its
-# direct light (sun relMSE 0.034 against Cycles direct-only, docs/cycles-comparison.md: light
-# leaks along concave seams); 128 voxels reach 0.039 / SSIM 0.928, but not within the 10 s
-# still at 1280 x 720. Strict: the test turns red
-# when the target is reached, so that the mark is removed.
-NOT_MET = {('atrium', 'final'): 'relMSE 0.050, SSIM 0.915 (targets 0.04, 0.93)'}
+# Not met yet: none. The atrium's Final met its target on 2026-12-15 (fourth session: the content
+# box, the bounce fixes, 5 bounces and a full-rate gather below 360 rows: relMSE 0.0397, SSIM
+# 0.931, mean 0.973). A case put here is a strict xfail: it turns red when the target is reached.
+NOT_MET = {}
 
 
 def _target_cases():

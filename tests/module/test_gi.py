@@ -339,3 +339,27 @@ def test_subsampled_gather_matches_the_full_gather(renderer, factor):
     assert abs(sub[..., :3].mean() - full[..., :3].mean()) < 0.01 * full[..., :3].mean()
     blocks = lambda im: im[..., :3].reshape(16, 4, 16, 4, 3).mean(axis=(1, 3))
     assert np.abs(blocks(sub) - blocks(full)).max() < 0.25 * ind_full.max()
+
+
+def test_subsampling_only_where_the_gather_keeps_its_minimum_rows(renderer):
+    """gi_subsample_min_rows: the factor halves until the sub-sampled gather keeps that many rows
+    (Final preset: 360). 64 rows with factor 4 and a minimum of 24: 64 / 4 = 16 < 24, 64 / 2 = 32:
+    the image is the factor-2 one, bit for bit; a minimum of 0 keeps factor 4."""
+    scene = cornell()
+    base = dict(voxel_resolution=32, bounces=1, emittance_mode="hdr")
+    img2, s2 = renderer.render(scene, settings(gi_subsample=2, **base), 48, 64)
+    img4, s4 = renderer.render(scene, settings(gi_subsample=4, **base), 48, 64)
+    got, sg = renderer.render(scene, settings(gi_subsample=4, gi_subsample_min_rows=24, **base), 48, 64)
+    assert not np.array_equal(img2, img4)
+    assert np.array_equal(got, img2)
+    assert sg["memory_bytes"]["indirect_subsampled"] == s2["memory_bytes"]["indirect_subsampled"]
+    full, _ = renderer.render(scene, settings(gi_subsample=1, **base), 48, 64)
+    got, _ = renderer.render(scene, settings(gi_subsample=2, gi_subsample_min_rows=65, **base), 48, 64)
+    assert np.array_equal(got, full)  # 64 rows < 65 even at full rate: every pixel is traced
+    got, _ = renderer.render(scene, settings(gi_subsample=4, gi_subsample_min_rows=0, **base), 48, 64)
+    assert np.array_equal(got, img4)
+    st = settings(**base)
+    for bad in (-1, 70000):
+        st.gi_subsample_min_rows = bad
+        with pytest.raises(ValueError):
+            renderer.render(scene, st, 8, 8)
