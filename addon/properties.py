@@ -90,6 +90,15 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
                     "1 GiB of GPU memory",
         default=4096, min=16, max=16384, soft_min=256,
     )
+    sun_from_world: BoolProperty(
+        name="Sun from World Image",
+        description="Turn the brightest region of the world's Environment Texture (a sun disc) "
+                    "into one distant light with shadows, aimed, sized and as bright as that "
+                    "region, and take its light out of the sky the cones see (the background "
+                    "still shows it). Costs one more shadow map per frame, a second copy of "
+                    "the environment cube map, and a scan of the image when it changes",
+        default=False,
+    )
     normal_mapping: BoolProperty(
         name="Normal Mapping",
         description="Use the materials' normal maps",

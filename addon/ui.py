@@ -120,6 +120,8 @@ class VCT_RENDER_PT_shadows(VCTButtonsPanel, Panel):
         layout = _split(self.layout)
         vct = context.scene.vct
         col = layout.column()
+        col.prop(vct, "sun_from_world")
+        col = layout.column()
         col.prop(vct, "shadow_map_size")
         col.prop(vct, "shadow_filter")
         sub = col.column()

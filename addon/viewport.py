@@ -141,23 +141,34 @@ class ViewportSync:
             if self._sync_geometry(depsgraph, "materials" in changed):
                 changed.add("world")   # a new scene object: the world goes in again
             changed.add("lights")      # the bounds may have changed (sun frusta)
+        if "world" in changed:
+            self._sync_world(depsgraph.scene)
+            changed.add("lights")      # the sun from the world image is a light
         if "lights" in changed:
             self._sync_lights(depsgraph)
-        if "world" in changed:
-            world, problems = world_export.export_world_lighting(depsgraph.scene.world)
-            self.scene.world_color = world.color
-            self.environment.send(self.scene, world, int(depsgraph.scene.vct.max_texture_size), problems)
-            COUNTERS["world_syncs"] += 1
         return changed
+
+    def _sync_world(self, scene):
+        world, problems = world_export.export_world_lighting(scene.world)
+        self.scene.world_color = world.color
+        self.environment.send(self.scene, world, int(scene.vct.max_texture_size), problems,
+                              sun=bool(scene.vct.sun_from_world),
+                              name=world_export.sun_name(scene.world) if scene.world else "")
+        COUNTERS["world_syncs"] += 1
 
     def update_settings(self, scene, hud=False):
         """Re-read the render settings; returns whether they changed. Also called from
         view_draw with the original scene: a change of a ``scene.vct`` property does not
         always reach the evaluated copy before the next draw."""
+        sun = bool(scene.vct.sun_from_world)
+        sun_turned = self.native is not None and sun != self.environment.sun_wanted
+        if sun_turned:   # the world image read again and the lights sent again
+            self._sync_world(scene)
+            self._send_lights()
         values = settings_export.export_settings(scene, final=False)
         values["hud"] = bool(hud)
         if values == self.settings_values:
-            return False
+            return sun_turned
         self.settings_values = values
         self.settings = settings_export.to_native(self.vn, values)
         return True
@@ -187,10 +198,14 @@ class ViewportSync:
 
     def _sync_lights(self, depsgraph):
         self.lights = light_export.export_lights(depsgraph, self.bounds)
-        self.scene.clear_lights()
-        for desc in self.lights:
-            self.scene.add_light(desc.to_native(self.vn), desc.name)
+        self._send_lights()
         COUNTERS["light_syncs"] += 1
+
+    def _send_lights(self):
+        """The Blender lights and the sun from the world image (Sun from World Image)."""
+        self.scene.clear_lights()
+        for desc in self.lights + self.environment.lights(self.bounds):
+            self.scene.add_light(desc.to_native(self.vn), desc.name)
 
 
 # -- the viewport camera ----------------------------------------------------------------------

@@ -156,7 +156,7 @@ vec3 background_radiance(vec2 v_ndc) {
     d1 = normalize(b.xyz / b.w - frame.camera_position.xyz);
   }
   float angle = max(acos(clamp(dot(d0, d1), -1.0, 1.0)), 1e-6);
-  return environment_radiance(d0, angle * angle);
+  return environment_background_radiance(d0, angle * angle);
 }
 
 // Cosine-weighted sky light around n for AO-only GI: the world colour, or the world's image

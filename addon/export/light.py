@@ -161,20 +161,29 @@ def area_radius(light, matrix):
     return math.sqrt(area / math.pi)
 
 
-def sun_lights(light, matrix, scene_bounds, name=""):
-    _pos, _x, _y, front = light_frame(matrix)
+def distant_light(front, irradiance, half_angle, scene_bounds, cast_shadow=True, name=""):
+    """A distant light (one orthographic frustum over the scene's bounding sphere) travelling
+    along ``front`` with RGB ``irradiance`` [W/m^2]; ``half_angle`` (the source's angular radius)
+    gives the PCSS penumbra (radius = tan(half_angle))."""
+    front = _unit(front)
     if scene_bounds is None:
         centre, extent = np.zeros(3), 1.0
     else:
         lo, hi = (np.asarray(b, dtype=np.float64) for b in scene_bounds)
         centre = 0.5 * (lo + hi)
         extent = max(0.5 * float(np.linalg.norm(hi - lo)), 1e-3)  # bounding-sphere radius
-    intensity = _t(np.array(light.color[:3]) * light.energy)
-    half_angle = min(0.5 * float(light.angle), math.radians(89.0))
-    return [LightDesc(position=_t(centre), direction=_t(front), intensity=intensity,
-                      fov=HALF_PI, cone_cos=NO_CONE, profile_axis=_t(front), profile_power=0.0,
-                      radius=math.tan(half_angle), distant=True, ortho_extent=extent,
-                      cast_shadow=bool(light.use_shadow), name=name)]
+    half_angle = min(max(float(half_angle), 0.0), math.radians(89.0))
+    return LightDesc(position=_t(centre), direction=_t(front), intensity=_t(irradiance),
+                     fov=HALF_PI, cone_cos=NO_CONE, profile_axis=_t(front), profile_power=0.0,
+                     radius=math.tan(half_angle), distant=True, ortho_extent=extent,
+                     cast_shadow=bool(cast_shadow), name=name)
+
+
+def sun_lights(light, matrix, scene_bounds, name=""):
+    _pos, _x, _y, front = light_frame(matrix)
+    intensity = np.array(light.color[:3]) * light.energy
+    return [distant_light(front, intensity, 0.5 * float(light.angle), scene_bounds,
+                          bool(light.use_shadow), name)]
 
 
 def export_light(light, matrix, scene_bounds=None, name=""):

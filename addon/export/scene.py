@@ -123,6 +123,11 @@ def export_scene(depsgraph, check_break=None, cache=None):
     if world.environment is not None:
         env_pixels = world_export.environment_pixels(world.environment, int(scene.vct.max_texture_size),
                                                      problems)
+        if env_pixels is not None and scene.vct.sun_from_world:
+            sun = world_export.take_out_sun(env_pixels, problems, world.environment.image.name)
+            if sun is not None:
+                lights = lights + world_export.sun_light(sun, world.environment, bounds,
+                                                         world_export.sun_name(scene.world))
     for p in problems:
         issues.add("world", scene.world.name, p)
 

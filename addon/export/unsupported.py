@@ -112,6 +112,9 @@ WARNED = {
     'env_aspect': ("Environment image not twice as wide as high",
                    "Environment Texture image '%s' is %dx%d, not 2:1: read as equirectangular "
                    "anyway"),
+    'env_no_sun': ("Sun from World Image without a compact bright region",
+                   "Sun from World Image: '%s' has no region brighter than %g x its median "
+                   "radiance (%s; peak %s) within 30 degrees: no light made"),
 
     # --- emittance (scene.py, emittance.py; kinds "emittance", "emittance_chdr") ---
     'emittance_clips': ("Radiance above the range of Emittance LDR or Compressed HDR",

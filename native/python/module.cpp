@@ -657,7 +657,9 @@ PYBIND11_MODULE(vct_native, m) {
             ++env.revision;  // the renderer rebuilds its cube map (rotation and strength do not)
           },
           "The World's equirectangular image: float [H, W, 3 or 4], linear, row 0 = bottom (Blender's\n"
-          "convention); None for none. Reads back as (width, height) or None.")
+          "convention); None for none. Reads back as (width, height) or None. Alpha in [0, 1): the\n"
+          "fraction of the texel's radiance the lighting (cones, AO) keeps, the rest being a light's\n"
+          "(the sun taken out of the image); the camera background shows the whole. Other alpha: 1.")
       .def_property(
           "environment_rotation",
           [](const PyScene& s) { return from_mat4(glm::mat4(s.scene->environment.rotation)); },

@@ -39,8 +39,18 @@ glm::vec3 face_to_dir(int face, float s, float t) {
 // A texel value as the cube map stores it: finite, >= 0, within half float's range.
 float clean(float v) { return std::isfinite(v) ? std::clamp(v, 0.0f, 65504.0f) : (v > 0.0f ? 65504.0f : 0.0f); }
 
+// The alpha channel: the fraction of the texel's radiance the lighting keeps (the rest is a
+// light's, the sun taken out of the image); anything but a number in [0, 1) keeps it all.
+float lighting_fraction(float a) { return a >= 0.0f && a < 1.0f ? a : 1.0f; }
+
+bool has_light_taken_out(const Texture& e) {
+  for (size_t i = 3; i < e.rgba.size(); i += 4)
+    if (lighting_fraction(e.rgba[i]) < 1.0f) return true;
+  return false;
+}
+
 // Bilinear sample of the equirect along a unit direction: wraps in u, clamps in v (the poles).
-glm::vec3 equirect_bilinear(const Texture& e, const glm::vec3& d) {
+glm::vec3 equirect_bilinear(const Texture& e, const glm::vec3& d, bool lighting) {
   float u = 0.5f - std::atan2(d.y, d.x) / (2.0f * kPi);
   float v = 0.5f + std::asin(std::clamp(d.z, -1.0f, 1.0f)) / kPi;
   float fx = u * e.width - 0.5f, fy = std::clamp(v * e.height - 0.5f, 0.0f, e.height - 1.0f);
@@ -50,7 +60,7 @@ glm::vec3 equirect_bilinear(const Texture& e, const glm::vec3& d) {
   auto at = [&](int x, int y) {
     x = ((x % e.width) + e.width) % e.width;
     const float* p = &e.rgba[(static_cast<size_t>(y) * e.width + x) * 4];
-    return glm::vec3(clean(p[0]), clean(p[1]), clean(p[2]));
+    return (lighting ? lighting_fraction(p[3]) : 1.0f) * glm::vec3(clean(p[0]), clean(p[1]), clean(p[2]));
   };
   return glm::mix(glm::mix(at(x0, y0), at(x0 + 1, y0), ax), glm::mix(at(x0, y1), at(x0 + 1, y1), ax), ay);
 }
@@ -62,7 +72,7 @@ int environment_face_size(int width) {
   return size;
 }
 
-std::vector<float> equirect_to_cube(const Texture& e, int size) {
+std::vector<float> equirect_to_cube(const Texture& e, int size, bool lighting) {
   if (e.empty() || e.rgba.size() != static_cast<size_t>(e.width) * e.height * 4)
     throw std::invalid_argument("environment: float RGBA image expected");
   const size_t face_texels = static_cast<size_t>(size) * size;
@@ -80,7 +90,8 @@ std::vector<float> equirect_to_cube(const Texture& e, int size) {
       int ix = std::min(static_cast<int>(s * size), size - 1), iy = std::min(static_cast<int>(t * size), size - 1);
       size_t i = face * face_texels + static_cast<size_t>(iy) * size + ix;
       const float* p = &e.rgba[(static_cast<size_t>(y) * e.width + x) * 4];
-      for (int k = 0; k < 3; ++k) out[i * 4 + k] += w * clean(p[k]);
+      const float keep = lighting ? lighting_fraction(p[3]) : 1.0f;
+      for (int k = 0; k < 3; ++k) out[i * 4 + k] += w * keep * clean(p[k]);
       weight[i] += w;
     }
   }
@@ -92,7 +103,8 @@ std::vector<float> equirect_to_cube(const Texture& e, int size) {
         if (weight[i] > 0.0f) {
           c = glm::vec3(out[i * 4], out[i * 4 + 1], out[i * 4 + 2]) / weight[i];
         } else {
-          c = equirect_bilinear(e, glm::normalize(face_to_dir(face, (ix + 0.5f) / size, (iy + 0.5f) / size)));
+          c = equirect_bilinear(e, glm::normalize(face_to_dir(face, (ix + 0.5f) / size, (iy + 0.5f) / size)),
+                                lighting);
         }
         for (int k = 0; k < 3; ++k) out[i * 4 + k] = std::min(c[k], 65504.0f);
         out[i * 4 + 3] = 1.0f;
@@ -114,6 +126,7 @@ void EnvironmentMap::update(const Scene& scene) {
   const Environment& env = scene.environment;
   if (env.empty()) {
     cube_.reset();
+    background_.reset();
     size_ = levels_ = 0;
     bytes_ = 0;
     scene_id_ = revision_ = 0;
@@ -121,17 +134,28 @@ void EnvironmentMap::update(const Scene& scene) {
   }
   if (cube_ && scene_id_ == scene.id && revision_ == env.revision) return;
   const int size = environment_face_size(env.image.width);
-  std::vector<float> texels = equirect_to_cube(env.image, size);
-  cube_ = make_texture(GL_TEXTURE_CUBE_MAP);
   levels_ = 1 + static_cast<int>(std::log2(size));
-  glTextureStorage2D(cube_.get(), levels_, GL_RGBA16F, size, size);
-  const size_t face_floats = static_cast<size_t>(size) * size * 4;
-  for (int face = 0; face < 6; ++face)
-    glTextureSubImage3D(cube_.get(), 0, 0, 0, face, size, size, 1, GL_RGBA, GL_FLOAT,
-                        texels.data() + face * face_floats);
-  glGenerateTextureMipmap(cube_.get());
+  const size_t cube_bytes = 6 * static_cast<size_t>(size) * size * 8 * 4 / 3;
+  auto upload = [&](bool lighting) {
+    std::vector<float> texels = equirect_to_cube(env.image, size, lighting);
+    GlTexture cube = make_texture(GL_TEXTURE_CUBE_MAP);
+    glTextureStorage2D(cube.get(), levels_, GL_RGBA16F, size, size);
+    const size_t face_floats = static_cast<size_t>(size) * size * 4;
+    for (int face = 0; face < 6; ++face)
+      glTextureSubImage3D(cube.get(), 0, 0, 0, face, size, size, 1, GL_RGBA, GL_FLOAT,
+                          texels.data() + face * face_floats);
+    glGenerateTextureMipmap(cube.get());
+    return cube;
+  };
+  cube_ = upload(true);
+  bytes_ = cube_bytes;
+  // A light taken out of the image (alpha < 1): the camera still sees the whole image.
+  background_.reset();
+  if (has_light_taken_out(env.image)) {
+    background_ = upload(false);
+    bytes_ += cube_bytes;
+  }
   size_ = size;
-  bytes_ = 6 * static_cast<size_t>(size) * size * 8 * 4 / 3;
   scene_id_ = scene.id;
   revision_ = env.revision;
   rebuilt_ = true;
@@ -141,6 +165,8 @@ void EnvironmentMap::update(const Scene& scene) {
 void EnvironmentMap::bind() const {
   glBindTextureUnit(VCT_TEX_ENVIRONMENT, cube_.get());
   glBindSampler(VCT_TEX_ENVIRONMENT, cube_ ? sampler_.get() : 0);
+  glBindTextureUnit(VCT_TEX_ENVIRONMENT_BACKGROUND, background_ ? background_.get() : cube_.get());
+  glBindSampler(VCT_TEX_ENVIRONMENT_BACKGROUND, cube_ ? sampler_.get() : 0);
 }
 
 void EnvironmentMap::fill(const Scene& scene, interop::FrameUniforms& fu) const {

@@ -17,8 +17,10 @@ namespace vct {
 // texels, RGBA (faces in GL order +X, -X, +Y, -Y, +Z, -Z; each row-major, row t = 0 first).
 // Source texels are averaged into the cube texel their direction falls in, weighted by their
 // solid angle (cos latitude); a cube texel that no source texel falls in (the source is coarser
-// there) takes the bilinear sample at its centre.
-std::vector<float> equirect_to_cube(const Texture& equirect, int size);
+// there) takes the bilinear sample at its centre. `lighting`: each texel's radiance scaled by its
+// alpha where that is in [0, 1) (the part a light took out of the image: the cones' sky);
+// otherwise the whole image (the camera background).
+std::vector<float> equirect_to_cube(const Texture& equirect, int size, bool lighting = false);
 // Face size for an equirect `width` texels wide: about as many texels per radian at the
 // equator (width / 4), a power of two in [16, 1024].
 int environment_face_size(int width);
@@ -29,7 +31,8 @@ class EnvironmentMap {
   // Follows the scene's image: builds the cube map when it is another image (or another scene),
   // releases it when the scene has none.
   void update(const Scene& scene);
-  // Binds the cube map (or nothing) to VCT_TEX_ENVIRONMENT.
+  // Binds the cube map (or nothing) to VCT_TEX_ENVIRONMENT, the camera's to
+  // VCT_TEX_ENVIRONMENT_BACKGROUND.
   void bind() const;
   // The frame uniforms' environment fields for this scene.
   void fill(const Scene& scene, interop::FrameUniforms& fu) const;
@@ -41,7 +44,8 @@ class EnvironmentMap {
   bool rebuilt() const { return rebuilt_; }  // in the last update()
 
  private:
-  GlTexture cube_;
+  GlTexture cube_;        // the lighting: radiance x alpha (VCT_TEX_ENVIRONMENT)
+  GlTexture background_;  // the whole image, only where some alpha < 1 (else cube_ serves)
   GlSampler sampler_;
   int size_ = 0, levels_ = 0;
   size_t bytes_ = 0;

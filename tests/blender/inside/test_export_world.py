@@ -218,3 +218,73 @@ def test_environment_interpolation_changes_nothing(default_scene):
     assert after.environment.key == before.environment.key
     np.testing.assert_array_equal(after.environment.rotation, before.environment.rotation)
     assert after.environment.strength == before.environment.strength
+
+
+def sun_image(name="sunsky", w=128, h=64, azimuth_deg=90.0, elevation_deg=30.0, radius_deg=8.0):
+    """A dim sky (0.2) with a disc of radiance 40 at image azimuth/elevation (Blender's equirect:
+    u = 1/2 - atan2(y, x) / 2 pi, row 0 = bottom), texel centres inside the disc."""
+    u = (np.arange(w) + 0.5) / w
+    v = (np.arange(h) + 0.5) / h
+    phi = math.pi * (1.0 - 2.0 * u)[None, :]
+    elev = (math.pi * (v - 0.5))[:, None]
+    a, e = math.radians(azimuth_deg), math.radians(elevation_deg)
+    s = (math.cos(e) * math.cos(a), math.cos(e) * math.sin(a), math.sin(e))
+    dot = np.cos(elev) * np.cos(phi) * s[0] + np.cos(elev) * np.sin(phi) * s[1] + np.sin(elev) * s[2]
+    px = np.full((h, w, 4), 0.2, np.float32)
+    px[..., 3] = 1.0
+    px[dot >= math.cos(math.radians(radius_deg)), :3] = 40.0
+    img = bpy.data.images.new(name, w, h, alpha=False, float_buffer=True)
+    img.pixels.foreach_set(px.ravel())
+    return img
+
+
+def test_sun_from_world_image_is_off_by_default_and_on_adds_one_shadowed_sun(default_scene):
+    """Off by default: no light beyond Blender's (the default point light, 6 frusta), the image
+    unchanged. On: one distant light along the disc's world direction (image azimuth 90 deg =
+    +Y, turned by the Mapping's -90 deg about Z: world +X ... the light travels towards -d), as
+    strong as the disc times the Strength, and the disc's alpha < 1 in the native scene."""
+    assert default_scene.vct.sun_from_world is False
+    env_world(default_scene, sun_image(), rotation=(0.0, 0.0, math.radians(90.0)), strength=2.0)
+    exp = export_scene(depsgraph())
+    assert len(exp.lights) == 6 and not any(d.distant for d in exp.lights)
+    assert (exp.environment_pixels[..., 3] == 1.0).all()
+    default_scene.vct.sun_from_world = True
+    exp = export_scene(depsgraph())
+    assert "world" not in exp.issues.kinds(), exp.issues.messages()
+    suns = [d for d in exp.lights if d.distant]
+    assert len(exp.lights) == 7 and len(suns) == 1
+    sun = suns[0]
+    # Image direction = R world direction, R = 90 deg about Z: image +Y is world +X.
+    elev = math.radians(30.0)
+    world_dir = np.array([math.cos(elev), 0.0, math.sin(elev)])
+    assert np.degrees(np.arccos(np.clip(-np.array(sun.direction) @ world_dir, -1, 1))) < 2.0
+    disc = 2.0 * math.pi * (1.0 - math.cos(math.radians(8.0)))
+    assert np.allclose(sun.intensity, 2.0 * (40.0 - 0.2) * disc, rtol=0.1)
+    assert sun.cast_shadow and sun.radius == pytest.approx(math.tan(math.radians(8.0)), rel=0.2)
+    assert (exp.environment_pixels[..., 3] < 1.0).any()
+    scene, _settings = to_native(_native.load(), exp)
+    assert scene.environment_image == (128, 64)
+
+
+def test_sun_from_world_image_without_a_bright_region_is_reported(default_scene):
+    default_scene.vct.sun_from_world = True
+    env_world(default_scene, float_image("flat"))
+    exp = export_scene(depsgraph())
+    assert not any(d.distant for d in exp.lights)
+    text = " ".join(exp.issues.messages())
+    assert "Sun from World Image" in text and "no light made" in text, text
+
+
+def test_viewport_honours_sun_from_world_image(default_scene):
+    from vct import viewport
+    env_world(default_scene, sun_image())
+    sync = viewport.ViewportSync(_native.load())
+    sync.update(depsgraph())
+    assert sync.environment.lights(sync.bounds) == []
+    default_scene.vct.sun_from_world = True
+    assert sync.update_settings(default_scene)   # as view_draw calls it
+    (sun,) = sync.environment.lights(sync.bounds)
+    assert sun.distant and max(sun.intensity) > 1.0
+    default_scene.vct.sun_from_world = False
+    assert sync.update_settings(default_scene)
+    assert sync.environment.lights(sync.bounds) == [] and (sync.environment.pixels[..., 3] == 1.0).all()
