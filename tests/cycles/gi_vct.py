@@ -91,14 +91,16 @@ def _run(cmd, log, env=None):
     return text
 
 
-def build_snapshot(name, work, width=None, height=None):
-    """Build blender_scenes/NAME.py and export it at the reference size -> path of the .vctb."""
+def build_snapshot(name, work, width=None, height=None, export_args=()):
+    """Build blender_scenes/NAME.py and export it at the reference size -> path of the .vctb.
+    ``export_args``: more arguments of vct_snapshot.py (e.g. '--sun-from-world')."""
     w, h = SCENES[name] if width is None else (width, height)
     blend = gi_reference.build_scene(name, work)
-    out = os.path.join(work, '%s_%dx%d.vctb' % (name, w, h))
+    out = os.path.join(work, '%s_%dx%d%s.vctb' % (name, w, h, ''.join(a.strip('-').replace('-', '_')
+                                                                     for a in export_args)))
     _run([os.path.join(ROOT, 'bin', 'vct-blender'), '-b', '--factory-startup', blend,
           '--python-exit-code', '1', '--python', os.path.join(HERE, 'vct_snapshot.py'), '--',
-          '--out', out, '--width', str(w), '--height', str(h)],
+          '--out', out, '--width', str(w), '--height', str(h)] + list(export_args),
          os.path.join(work, 'snapshot_%s.log' % name))
     if not os.path.exists(out):
         raise RuntimeError('no snapshot written for %s (log in %s)' % (name, work))

@@ -22,6 +22,7 @@ p = argparse.ArgumentParser()
 p.add_argument('--out', required=True)
 p.add_argument('--width', type=int, required=True)
 p.add_argument('--height', type=int, required=True)
+p.add_argument('--sun-from-world', action='store_true', help='turn on Sun from World Image')
 a = p.parse_args(argv)
 
 scene = bpy.context.scene
@@ -29,6 +30,8 @@ scene.render.resolution_x = a.width
 scene.render.resolution_y = a.height
 scene.render.resolution_percentage = 100
 scene.render.engine = 'VCT'
+if a.sun_from_world:
+    scene.vct.sun_from_world = True
 depsgraph = bpy.context.evaluated_depsgraph_get()
 vn = _native.load()
 t0 = time.perf_counter()
