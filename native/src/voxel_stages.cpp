@@ -117,18 +117,7 @@ void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s)
     glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
   if (g.direct) glBindImageTexture(VCT_IMG_DIRECT, g.direct.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  if (g.occupied) {  // the list of surface faces for the bounce pass, rebuilt with the radiance
-    const GLuint args[4] = {0, 1, 1, 0};
-    glNamedBufferSubData(g.occupied_args.get(), 0, sizeof(args), args);
-    const GLsizeiptr half = static_cast<GLsizeiptr>(g.occupied_bytes / 2);
-    const GLuint zero = 0;
-    glClearNamedBufferSubData(g.occupied.get(), GL_R32UI, half, half, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
-    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
-    glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) + "#define VCT_FIXUP_LIST\n"));
-  }
   dispatch_faces(g.layout);
-  if (g.occupied) glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT);
 }
 
 void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLayout& layout,
@@ -156,28 +145,14 @@ void VoxelBouncePass::execute(const VoxelGrids& g, int from, int to) {
   glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, g.direct.get());
   glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, g.albedo.get());
-  // One invocation per surface face (the fix-up's list, an indirect dispatch): the faces
-  // without a surface, most of the grid, are cleared instead of each running an invocation
-  // that returns at once (it left most lanes of a warp idle: 0.17-0.20 of the texel rate on
-  // an H200, docs/performance.md).
-  if (!g.occupied) {  // no list (a grid past the largest storage block): every face
-    glUseProgram(programs_.get("voxel_bounce.comp", defines_));
-    glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-    dispatch_faces(g.layout);
-    glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
-    return;
-  }
-  glUseProgram(programs_.get("voxel_bounce.comp", defines_ + "#define VCT_BOUNCE_LIST\n"));
-  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearTexImage(g.radiance[to].get(), 0, GL_RGBA, GL_FLOAT, zero);
-  glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  // Every face of the grid, one invocation each (an empty face writes 0 and returns). A list of
+  // the occupied faces or 4x4x4 blocks was measured and dropped: clearing the target's empty
+  // faces (glClearTexImage) cost 0.9 ms a pass on an H200, more than the list saved (0.97 ms
+  // against 1.08 ms without the clear), and a list of single faces lost the warps' locality
+  // (docs/performance.md).
+  glUseProgram(programs_.get("voxel_bounce.comp", defines_));
   glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
-  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, g.occupied_args.get());
-  glDispatchComputeIndirect(0);
-  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
-  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
+  dispatch_faces(g.layout);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
 }
 
