@@ -72,14 +72,13 @@ vec3 voxel_content_overlap(ivec3 v) {
   return clamp(min(vec3(v + 1), voxel.content_hi.xyz) - max(vec3(v), voxel.content_lo.xyz), 0.0, 1.0);
 }
 
-// The face that holds the surface closing the content box on the side of axis a that cell c
-// (of any mip) is cut or left by: its normal points into the box (+a on the low side).
+// The face that holds the surface closing the content box on the low or high side of axis a
+// (at any mip): its normal points into the box (+a on the low side).
 int voxel_closing_face(int a, bool low_side) { return low_side ? 2 * a + 1 : 2 * a; }
 
 // One mip of a packed anisotropic texture (Listing 15): the three faces facing the trace's
 // origin, each trilinear, coordinates clamped to each face's box shrunk by half a voxel so that
-// faces never bleed into each other — the box of the cells that hold the content box, so that
-// nothing is read from the padding beyond the scene. Faces are weighted by |d_k| / sum |d| — the share of the
+// faces never bleed into each other. Faces are weighted by |d_k| / sum |d| — the share of the
 // cube's projected area along d that face k's axis covers (a sheet across the voxel blocks that
 // share of the rays crossing it) — not Listing 15's d_k^2 (docs/gi.md).
 vec4 voxel_sample_mip(sampler3D tex, vec3 tc, vec3 dir, float lod) {
@@ -126,31 +125,25 @@ struct ConeResult {
   bool escaped;      // left the grid with transparency left: the rest sees the sky
 };
 
-// Distance along dir at which a ray from origin (inside the content box) leaves it: cones leave
-// the scene there, not at the grid's padded border.
-float voxel_grid_exit(vec3 origin, vec3 dir) {
-  vec3 lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * voxel.origin_voxel.w;
-  vec3 hi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * voxel.origin_voxel.w;
+// Distance along dir at which a ray from origin (inside the box [lo, hi]) leaves it.
+float ray_box_exit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
   vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
   vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
   return max(min(t.x, min(t.y, t.z)), 0.0);
 }
 
-// The same for the content box rounded out to the cells of mip `level` that hold it: those cells
-// reach past the box, and what they hold (a wall on the box's side, spread over the cell) is
-// crossed whole only at their far side.
-// Trilinear filtering spreads a cell's content half a cell beyond it, so the box reaches half a
-// cell farther still (within the grid): a cone stopped short of that misses the filtered edge
-// of what lies on the box's side (the top of a card on the scene's top: its reflection in a
-// metal lost 18 %).
+// Where a cone leaves the scene: the content box rounded out to the cells of mip `level` that
+// hold it, and half a cell beyond (within the grid). Those cells reach past the box, and what
+// they hold (a wall on the box's side, spread over the cell) is crossed whole only at their far
+// side; trilinear filtering spreads it half a cell farther still, and a cone stopped short of
+// that misses the filtered edge of what lies on the box's side (the top of a card on the
+// scene's top: its reflection in a metal lost 18 %).
 float voxel_content_exit(vec3 origin, vec3 dir, int level) {
   float cell = voxel.origin_voxel.w * exp2(float(level));
   vec3 glo = voxel.origin_voxel.xyz, ghi = glo + voxel.extent.xyz;
   vec3 lo = max(glo + (vec3(voxel_content_cell_lo(level)) - 0.5) * cell, glo);
   vec3 hi = min(glo + (vec3(voxel_content_cell_hi(level) + 1) + 0.5) * cell, ghi);
-  vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
-  vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
-  return max(min(t.x, min(t.y, t.z)), 0.0);
+  return ray_box_exit(origin, dir, lo, hi);
 }
 
 // Cone tracing (Listing 10) as a quadrature of an emission-absorption volume. The cone is cut

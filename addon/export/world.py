@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from .. import compat
+from .material import LUMINANCE  # Rec.709, Blender's scene-linear luminance (Cycles' gray)
 from .unsupported import text
 
 HALF_MAX = 65504.0
@@ -149,7 +150,6 @@ def environment_pixels(desc, max_size, problems):
 
 # --- Sun from World Image (docs/gi.md "Sun from the world image") ------------------------------
 
-LUMINANCE = (0.2126, 0.7152, 0.0722)   # Rec.709, Blender's scene-linear luminance
 SUN_MEDIAN_FACTOR = 10.0    # a texel of the sun: brighter than this x the sky's median radiance
 SUN_PEAK_FRACTION = 1e-4    # ... and than this x the peak (a black sky has median 0)
 SUN_MAX_HALF_ANGLE = math.radians(30.0)  # a wider region is no sun: no light

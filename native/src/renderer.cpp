@@ -282,15 +282,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glFinish();
   result.cpu_ms["upload"] = ms_since(t0);
 
-  if (width != color_w_ || height != color_h_ || !color_) {
-    color_ = make_texture(GL_TEXTURE_2D);
-    glTextureStorage2D(color_.get(), 1, GL_RGBA32F, width, height);
-    color_fbo_ = make_framebuffer();
-    glNamedFramebufferTexture(color_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
-    color_w_ = width;
-    color_h_ = height;
-    check_gl("output allocation");
-  }
+  color_.ensure(GL_RGBA32F, width, height, "output allocation");
   gbuffer_.resize(width, height);
 
   // Frame constants.
@@ -310,7 +302,8 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   glm::vec3 extent = gpu_scene_.bounds_hi - gpu_scene_.bounds_lo;
   fu.shadow_params = glm::vec4(settings.pcss_light_size_scale, glm::length(extent),
                                static_cast<float>(width), static_cast<float>(height));
-  fu.gi = glm::ivec4(settings.effective_gi_subsample(height), static_cast<int>(passes), 0, 0);
+  const int gi_subsample = settings.effective_gi_subsample(height);  // the gather's, at this size
+  fu.gi = glm::ivec4(gi_subsample, static_cast<int>(passes), 0, 0);
   environment_.fill(scene, fu);
   glNamedBufferSubData(frame_ubo_.get(), 0, sizeof(fu), &fu);
   glBindBufferBase(GL_UNIFORM_BUFFER, VCT_UBO_FRAME, frame_ubo_.get());
@@ -397,8 +390,8 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     gather_key.insert(gather_key.end(), sky.begin(), sky.end());
   }
   timed("deferred", [&] {
-    result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.get(), width, height,
-                                             voxels_.needs().any ? settings.effective_gi_subsample(height) : 1, gather_key,
+    result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.texture.get(), width, height,
+                                             voxels_.needs().any ? gi_subsample : 1, gather_key,
                                              [&] { checkpoint(stills); }, passes);
   });
   if ((passes & (1u << VCT_PASS_AO)) && !voxels_.needs().any)
@@ -411,7 +404,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     timed("voxel_debug", [&] {
       // Voxels drawn over the world colour with their own depth (the G-buffer's, cleared).
       glBindFramebuffer(GL_FRAMEBUFFER, debug_fbo_.get());
-      glNamedFramebufferTexture(debug_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.get(), 0);
+      glNamedFramebufferTexture(debug_fbo_.get(), GL_COLOR_ATTACHMENT0, color_.texture.get(), 0);
       glNamedFramebufferTexture(debug_fbo_.get(), GL_DEPTH_ATTACHMENT, gbuffer_.depth.get(), 0);
       glViewport(0, 0, width, height);
       const float far_depth = 0.0f;
@@ -431,7 +424,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   if (settings.hud) {
     // After resolve(): the medians include this frame; the HUD itself is not timed.
     if (!hud_pass_) hud_pass_ = std::make_unique<HudPass>(shaders_);
-    hud_pass_->execute(color_fbo_.get(), width, height, hud_lines(result));
+    hud_pass_->execute(color_.fbo.get(), width, height, hud_lines(result));
     if (!HudPass::available()) result.warnings.push_back("HUD: built without Dear ImGui");
     resolve_image(width, height, half);
   }
@@ -527,30 +520,33 @@ Renderer::TexelRate Renderer::measure_texel_rate(glm::ivec3 dims, int levels, GL
   return r;
 }
 
+void ColorTarget::ensure(GLenum format, int w, int h, const char* what) {
+  if (texture && w == width && h == height) return;
+  texture = make_texture(GL_TEXTURE_2D);
+  glTextureStorage2D(texture.get(), 1, format, w, h);
+  fbo = make_framebuffer();
+  glNamedFramebufferTexture(fbo.get(), GL_COLOR_ATTACHMENT0, texture.get(), 0);
+  width = w;
+  height = h;
+  check_gl(what);
+}
+
 void Renderer::resolve_image(int width, int height, bool half) {
   for (const Poison& p : poison_) {
     int x0 = std::clamp(p.x, 0, width), y0 = std::clamp(p.y, 0, height);
     int x1 = std::clamp(p.x + p.w, 0, width), y1 = std::clamp(p.y + p.h, 0, height);
     if (x1 <= x0 || y1 <= y0) continue;
     const float v[4] = {p.value, p.value, p.value, p.value};
-    glClearTexSubImage(color_.get(), 0, x0, y0, 0, x1 - x0, y1 - y0, 1, GL_RGBA, GL_FLOAT, v);
+    glClearTexSubImage(color_.texture.get(), 0, x0, y0, 0, x1 - x0, y1 - y0, 1, GL_RGBA, GL_FLOAT, v);
   }
   const GLuint zero = 0;
   glNamedBufferSubData(nonfinite_counter_.get(), 0, sizeof(zero), &zero);
   glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT);
-  if (half && (width != half_w_ || height != half_h_ || !color_half_)) {
-    color_half_ = make_texture(GL_TEXTURE_2D);
-    glTextureStorage2D(color_half_.get(), 1, GL_RGBA16F, width, height);
-    color_half_fbo_ = make_framebuffer();
-    glNamedFramebufferTexture(color_half_fbo_.get(), GL_COLOR_ATTACHMENT0, color_half_.get(), 0);
-    half_w_ = width;
-    half_h_ = height;
-    check_gl("half-float output allocation");
-  }
+  if (half) color_half_.ensure(GL_RGBA16F, width, height, "half-float output allocation");
   glUseProgram(resolve_program_.get());
   glUniform1i(0, half ? 1 : 0);
-  glBindImageTexture(0, color_.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
-  if (half) glBindImageTexture(1, color_half_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  glBindImageTexture(0, color_.texture.get(), 0, GL_FALSE, 0, GL_READ_WRITE, GL_RGBA32F);
+  if (half) glBindImageTexture(1, color_half_.texture.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_NONFINITE, nonfinite_counter_.get());
   glDispatchCompute(static_cast<GLuint>((width + 7) / 8), static_cast<GLuint>((height + 7) / 8), 1);
   glMemoryBarrier(GL_PIXEL_BUFFER_BARRIER_BIT | GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT |
@@ -578,7 +574,7 @@ void Renderer::read_back(RenderResult& result, int width, int height, bool half)
     pack_buffer_ = std::move(buf);
     pack_bytes_ = bytes;
   }
-  GLuint fbo = half ? color_half_fbo_.get() : color_fbo_.get();
+  GLuint fbo = half ? color_half_.fbo.get() : color_.fbo.get();
   glNamedFramebufferReadBuffer(fbo, GL_COLOR_ATTACHMENT0);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo);
   glBindBuffer(GL_PIXEL_PACK_BUFFER, pack_buffer_.get());

@@ -19,6 +19,14 @@
 namespace vct {
 
 // Thrown by Renderer::render when request_cancel() was called during the frame.
+// A 2D colour image and the framebuffer that reads it, re-created when the size changes.
+struct ColorTarget {
+  GlTexture texture;
+  GlFramebuffer fbo;
+  int width = 0, height = 0;
+  void ensure(GLenum format, int w, int h, const char* what);
+};
+
 struct Cancelled : std::runtime_error {
   Cancelled() : std::runtime_error("render cancelled") {}
 };
@@ -148,15 +156,11 @@ class Renderer {
   double last_frame_ms_ = 0.0;         // CPU wall time of the previous render()
   std::atomic<bool> cancel_{false};
   GBuffer gbuffer_;
-  GlTexture color_;
-  GlFramebuffer color_fbo_;
-  int color_w_ = 0, color_h_ = 0;
+  ColorTarget color_;  // RGBA32F: the frame
   // The half-float read-back's copy of color_ (RGBA16F, written by the resolve pass): read back
   // in its own format, so that no driver converts float32 to float16 on the CPU (NVIDIA did:
   // 50 ms at 1920x1080 against 2 ms for float32, docs/performance.md).
-  GlTexture color_half_;
-  GlFramebuffer color_half_fbo_;
-  int half_w_ = 0, half_h_ = 0;
+  ColorTarget color_half_;
   GlBuffer frame_ubo_;
   GlFramebuffer debug_fbo_;
   GlProgram resolve_program_;

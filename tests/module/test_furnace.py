@@ -20,13 +20,15 @@ from native_scene import box, ortho_top_camera, plane_scene, settings, vn
 L = 0.4
 
 
-def closed_box(emission=L, kd=0.0):
-    """A 2 m cube seen from inside; every wall emits `emission` and reflects `kd`; no lights."""
+def closed_box(emission=L, kd=0.0, half=(1.0, 1.0, 1.0)):
+    """A closed box of half-sizes `half` around the origin (a 2 m cube by default), seen from
+    inside; every wall emits `emission` and reflects `kd`; no lights."""
     s = vn.Scene()
     m = s.add_material(vn.Material(kd=(kd,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
-    box(s, (-1, -1, -1), (1, 1, 1), m, inward=True)
+    box(s, tuple(-h for h in half), tuple(half), m, inward=True)
     s.world_color = (0.0, 0.0, 0.0)
-    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)  # inside, over the floor 1.5 m below
+    # inside, over the floor (1.5 m below in the cube)
+    s.camera = ortho_top_camera(0.9 * min(half[:2]), height=0.5 * half[2], near=0.01, far=3.0 * half[2])
     return s
 
 
@@ -156,12 +158,8 @@ def test_closed_furnace_with_walls_inside_the_grid(renderer, cones, margin):
 def test_closed_furnace_in_an_elongated_room(renderer, cones):
     """A closed 4 x 1.4 x 0.9 m room (the automatic fit: 64 voxels along x, the short axes padded
     to 32 and 16 voxels, so that their walls lie inside the grid): the gather is L."""
-    s = vn.Scene()
-    mat = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(L,) * 3))
     half = np.array([2.0, 0.7, 0.45])
-    box(s, tuple(-half), tuple(half), mat, inward=True)
-    s.world_color = (0.0, 0.0, 0.0)
-    s.camera = ortho_top_camera(0.4, height=0.2, near=0.01, far=1.0)
+    s = closed_box(half=tuple(half))
     st = settings(voxel_resolution=64, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
                   indirect_specular=False)
     renderer.render(s, st, 8, 8)

@@ -179,8 +179,8 @@ def test_constant_alpha_below_the_threshold_removes_the_surface_everywhere():
 def card_coverage(scene, edge=False):
     """(coverage of the card's hole half, of its opaque half) in the voxel grid: the voxels of
     the layer holding the card wholly inside each half, any face (a voxel may straddle the hole's
-    edge at x = 0). edge: also (the coverage of the
-    voxels holding x = 0 along y, the share of their width on the opaque side x > 0)."""
+    edge at x = 0). edge: also (the coverage of the voxels holding x = 0 along y, the share of
+    their width on the opaque side x > 0)."""
     scene.camera = ortho_top_camera(HALF)
     r = vn.Renderer()
     r.render(scene, settings(voxel_resolution=32), 8, 8)
@@ -188,15 +188,14 @@ def card_coverage(scene, edge=False):
     origin, size = np.array(info["origin"]), info["voxel_size"]
     alpha = grid[..., 3].max(axis=0)
     z = min(int((1.0 - origin[2]) / size), alpha.shape[0] - 1)
+    j0, j1 = (int(math.floor((v - origin[1]) / size)) for v in (-0.9, 0.9))
     def cells(lo, hi):
         i0, i1 = int(math.ceil((lo - origin[0]) / size)), int(math.floor((hi - origin[0]) / size))
-        j0, j1 = (int(math.floor((v - origin[1]) / size)) for v in (-0.9, 0.9))
         return alpha[z, j0:j1, i0:i1]
     halves = cells(-0.9, -0.1).mean(), cells(0.1, 0.9).mean()
     if not edge:
         return halves
     i = int(math.floor((0.0 - origin[0]) / size))
-    j0, j1 = (int(math.floor((v - origin[1]) / size)) for v in (-0.9, 0.9))
     share = (origin[0] + (i + 1) * size) / size
     return halves + (alpha[z, j0:j1, i], share)
 
