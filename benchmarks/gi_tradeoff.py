@@ -69,6 +69,13 @@ CONFIGS = [
     ('res 128, cones 9, bounces 3, hdr', {'voxel_resolution': 128, 'bounces': 3, 'emittance_mode': 'hdr'}),
     ('res 128, cones 16, bounces 3, hdr', {'voxel_resolution': 128, 'diffuse_cones': 16,
                                            'bounces': 3, 'emittance_mode': 'hdr'}),
+    # the Final preset's family (16 cones, HDR) by bounces, and 9 cones with many bounces
+    ('cones 16, bounces 3, hdr', {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'}),
+    ('cones 16, bounces 4, hdr', {'diffuse_cones': 16, 'bounces': 4, 'emittance_mode': 'hdr'}),
+    ('cones 16, bounces 6, hdr', {'diffuse_cones': 16, 'bounces': 6, 'emittance_mode': 'hdr'}),
+    ('cones 9, bounces 5, hdr', {'bounces': 5, 'emittance_mode': 'hdr'}),
+    ('cones 9, bounces 5, hdr, step 1.0', {'bounces': 5, 'emittance_mode': 'hdr', 'step_scale': 1.0}),
+    ('cones 5, bounces 3, step 1.0', {'diffuse_cones': 5, 'bounces': 3, 'step_scale': 1.0}),
 ] + [('preset %s' % k, v) for k, v in gi_vct.PRESETS.items() if k not in ('default', 'direct_only')]
 
 SCENE_NAMES = ('cornell_spot', 'cornell_area', 'atrium')

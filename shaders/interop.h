@@ -125,8 +125,11 @@ using uvec4 = glm::uvec4;
 
 // Traced grids store extinction, not coverage (docs/gi.md): alpha = optical depth across one voxel
 // of that level / VCT_SIGMA_MAX, rgb = radiance * alpha. A full voxel (coverage 1) has optical
-// depth VCT_SIGMA_MAX (transmittance e^-24 = 4e-11). Mip 0 is written as (radiance, 0 or 1).
-#define VCT_SIGMA_MAX 24.0
+// depth VCT_SIGMA_MAX: it transmits e^-6 = 0.25 % of a ray that crosses it. Not more: filtering
+// spreads that depth over the samples beside a wall, and a cone that passes a wall without
+// crossing it absorbs a share of it (24, e^-24, made the open Cornell box 4-8 % too bright per
+// bounce; docs/accuracy.md "Fifth session"). Mip 0 is written as (radiance, 0 or 1).
+#define VCT_SIGMA_MAX 6.0
 
 #define VCT_COVERAGE_ONE 65536.0
 

@@ -216,6 +216,32 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     dist += seg;
   }
   r.escaped = dist >= exit_dist && exit_dist <= max_dist;
+  if (r.escaped && r.opacity < 1.0) {
+    // Leaving the scene through a side of the content box that a surface closes (a room's wall
+    // on the grid's border): the rays left meet that surface. The segments cross only the part
+    // of its coarse cell that lies inside the grid, and with VCT_SIGMA_MAX not infinite that
+    // would let a share through. The closing face's coverage (and light) where the cone
+    // leaves, at the mip it samples there, takes the rest; where nothing closes the side (an
+    // open front, a courtyard under the sky) it is 0 and the cone sees the sky.
+    vec3 lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v;
+    vec3 hi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * v;
+    vec3 tb = mix(origin - lo, hi - origin, step(0.0, dir)) / max(abs(dir), vec3(1e-8));
+    int a = tb.x <= tb.y && tb.x <= tb.z ? 0 : (tb.y <= tb.z ? 1 : 2);
+    float t_side = max(tb[a], 0.0);
+    float lod = floor(cone_lod(t_side, cone_ratio, max_lod));
+    int face = voxel_closing_face(a, dir[a] < 0.0);
+    ivec3 d = max(voxel.dims.xyz >> int(lod), ivec3(1));
+    // cell coordinates of the side's point, kept within the cells of this mip that hold the box
+    vec3 cell = (origin + dir * t_side - voxel.origin_voxel.xyz) / (v * exp2(lod));
+    vec3 c = clamp(cell, vec3(voxel_content_cell_lo(int(lod))) + 0.5, vec3(voxel_content_cell_hi(int(lod))) + 0.5);
+    c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
+    vec4 closing = voxel_to_coverage(textureLod(tex, vec3((c.x + float(face)) / 6.0, c.y, c.z), lod));
+    VCT_COUNT_SAMPLES_ADD(1);
+    float t = 1.0 - r.opacity;
+    r.radiance += t * closing.rgb;
+    r.occlusion += t * closing.a / (1.0 + t_side / ao_range);
+    r.opacity += t * closing.a;
+  }
   if (dist < end && r.opacity > 0.0) {
     // Stopped before the grid's border and max_dist (opacity threshold, or out of steps): the
     // unseen rest is assumed to look like what was seen.

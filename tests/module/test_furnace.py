@@ -8,6 +8,9 @@ form, independent of the shader code.
 - Bounce furnace: the same box with albedo rho; a camera inside sees the walls at
   L (1 - rho^(n+1)) / (1 - rho) after n bounces (`bounces` = n: the final gather is the last).
 - Open furnace: a plane under a uniform sky and nothing else: indirect light = rho * L_sky, AO = 1.
+- Open box: the closed box with one wall left out and a black world: the gather at a point is
+  L (1 - F), F the cosine-weighted form factor from the point to the opening (Lambert's polygon
+  formula, the opening clipped to the point's hemisphere).
 
 Tolerances are the goals of issue 7: 3 % (closed), 5 % (bounces), 2 % (open).
 """
@@ -15,7 +18,8 @@ import itertools
 
 import numpy as np
 import pytest
-from native_scene import box, ortho_top_camera, plane_scene, settings, vn
+import voxel_raymarch
+from native_scene import box, ortho_top_camera, plane_scene, quad, settings, vn
 
 L = 0.4
 
@@ -30,6 +34,73 @@ def closed_box(emission=L, kd=0.0, half=(1.0, 1.0, 1.0)):
     # inside, over the floor (1.5 m below in the cube)
     s.camera = ortho_top_camera(0.9 * min(half[:2]), height=0.5 * half[2], near=0.01, far=3.0 * half[2])
     return s
+
+
+def open_box(missing_axis=1, emission=L):
+    """closed_box without its +`missing_axis` wall (a 2 m cube open on that side), world black."""
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            if axis == missing_axis and sign > 0:
+                continue
+            corners = []
+            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                c = [0.0, 0.0, 0.0]
+                c[axis], c[(axis + 1) % 3], c[(axis + 2) % 3] = sign, a, b
+                corners.append(c)
+            n = [0.0, 0.0, 0.0]
+            n[axis] = -sign  # facing into the box
+            # winding counter-clockwise seen from inside
+            if np.dot(np.cross(np.subtract(corners[1], corners[0]), np.subtract(corners[2], corners[0])), n) < 0:
+                corners = corners[::-1]
+            quad(s, corners, n, m)
+    s.world_color = (0.0, 0.0, 0.0)
+    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)
+    return s
+
+
+def form_factor_to_polygon(p, n, corners):
+    """Cosine-weighted share of the hemisphere around n at p that the planar polygon covers
+    (Lambert: F = 1/(2 pi) sum_i gamma_i n . (R_i x R_i+1) / |R_i x R_i+1|), the polygon first
+    clipped to the half-space in front of p (Sutherland-Hodgman)."""
+    n = np.asarray(n, float)
+    pts = [np.asarray(c, float) - p for c in corners]
+    clipped = []
+    for i, a in enumerate(pts):
+        b = pts[(i + 1) % len(pts)]
+        da, db = a @ n, b @ n
+        if da >= 0.0:
+            clipped.append(a)
+        if (da >= 0.0) != (db >= 0.0):
+            clipped.append(a + (b - a) * (da / (da - db)))
+    if len(clipped) < 3:
+        return 0.0
+    f = 0.0
+    for i, a in enumerate(clipped):
+        b = clipped[(i + 1) % len(clipped)]
+        c = np.cross(a, b)
+        if np.linalg.norm(c) < 1e-12:
+            continue
+        gamma = np.arccos(np.clip(a @ b / (np.linalg.norm(a) * np.linalg.norm(b)), -1.0, 1.0))
+        f += gamma * (n @ c) / np.linalg.norm(c)
+    return abs(f) / (2.0 * np.pi)
+
+
+OPENING = [(-1.0, 1.0, -1.0), (-1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (1.0, 1.0, -1.0)]  # the +y side
+# (point, normal): on the floor, on a side wall, and free points facing the opening, from the
+# far wall to 5 cm from the opening
+OPEN_BOX_PROBES = [((0.0, y, -0.97), (0, 0, 1)) for y in (-0.5, 0.0, 0.5, 0.8)] + \
+                  [((0.9, y, 0.0), (-1, 0, 0)) for y in (-0.5, 0.0, 0.5, 0.8)] + \
+                  [((0.0, y, 0.0), (0, 1, 0)) for y in (-0.5, 0.0, 0.5, 0.8, 0.95)]
+# facing away from the opening: the hemisphere holds walls only
+OPEN_BOX_AWAY = [((0.0, y, 0.0), (0, -1, 0)) for y in (-0.5, 0.0, 0.5, 0.8, 0.95)]
+
+
+def open_box_truth(probes, offset):
+    """L (1 - F) from where the gather starts: `offset` (one voxel) off the point along n."""
+    return np.array([L * (1.0 - form_factor_to_polygon(np.asarray(p, float) + offset * np.asarray(nn, float),
+                                                       nn, OPENING)) for p, nn in probes])
 
 
 def interior_probes(voxel):
@@ -175,3 +246,60 @@ def test_closed_furnace_in_an_elongated_room(renderer, cones):
     ratio = renderer.gather_diffuse(np.array(pts, np.float32), np.array(nrm, np.float32))[:, :3] / L
     assert np.isfinite(ratio).all()
     assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
+
+
+def _open_box_gather(renderer, cones, probes, res=64):
+    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
+                  indirect_specular=False)
+    renderer.render(open_box(), st, 8, 8)
+    pts = np.array([p for p, _ in probes], np.float32)
+    nrm = np.array([n for _, n in probes], np.float32)
+    return renderer.gather_diffuse(pts, nrm)[:, 0], renderer.voxel_grid()["voxel_size"]
+
+
+def test_open_box_form_factors_are_right():
+    """The closed form against a Monte Carlo estimate (cosine-weighted rays that leave through
+    the opening), so that the open-box tests below rest on a checked answer."""
+    rng = np.random.default_rng(3)
+    for p, n in OPEN_BOX_PROBES:
+        p = np.asarray(p, float)
+        d = voxel_raymarch.cosine_directions(n, 4096, seed=int(rng.integers(1 << 30)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (1.0 - p[1]) / d[:, 1]
+            hit = (d[:, 1] > 0) & (np.abs(p[0] + t * d[:, 0]) <= 1.0) & (np.abs(p[2] + t * d[:, 2]) <= 1.0)
+        f = form_factor_to_polygon(p, n, OPENING)
+        assert abs(hit.mean() - f) < 0.02, (p, n, hit.mean(), f)
+
+
+def test_open_box_voxels_hold_the_answer(renderer):
+    """The ray marcher through the open box's mip-0 voxels gathers L (1 - F): the voxels are
+    right, so what the cone tests below miss is the error of the cones."""
+    renderer.render(open_box(), settings(voxel_resolution=64, emittance_mode="hdr", bounces=1,
+                                         indirect_specular=False), 8, 8)
+    info, grid = renderer.voxel_grid(), renderer.read_voxels("radiance", 0)
+    got = np.array([voxel_raymarch.gather(grid, info, np.asarray(p, np.float32), np.asarray(n, np.float32), 1024)[0]
+                    for p, n in OPEN_BOX_PROBES])
+    truth = open_box_truth(OPEN_BOX_PROBES, info["voxel_size"])
+    assert np.abs(got - truth).max() <= 0.03 * L, np.round(got / truth, 3).tolist()
+
+
+@pytest.mark.parametrize("cones", [5, 9, 16])
+def test_open_box_gather_away_from_the_opening(renderer, cones):
+    """Hemispheres that hold only walls: L, as in the closed box."""
+    ratio = _open_box_gather(renderer, cones, OPEN_BOX_AWAY)[0] / L
+    assert np.abs(ratio - 1.0).max() <= 0.03, ratio
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "cones see walls they do not reach: extinction is filtered (trilinear and mips), and a "
+    "wall's optical depth spread over the cells beside it absorbs part of a cone that passes the "
+    "wall without crossing it (docs/accuracy.md, 'Fifth session'). Measured 2026-12-20 at 64 "
+    "voxels, 16 cones: gather / L (1 - F) 1.06-1.53 where the hemisphere holds the opening, 1.11 "
+    "on the floor at the box's centre (VCT_SIGMA_MAX 24: 1.06-1.95 and 1.13)"))
+@pytest.mark.parametrize("cones", [5, 9, 16])
+def test_open_box_gather_sees_the_opening(renderer, cones):
+    """The goal of issue 7's closed furnace (3 %) in an open room, on the absolute scale of L
+    (near the opening L (1 - F) is small, and a relative error there says little)."""
+    got, voxel = _open_box_gather(renderer, cones, OPEN_BOX_PROBES)
+    truth = open_box_truth(OPEN_BOX_PROBES, voxel)
+    assert np.abs(got - truth).max() <= 0.03 * L, np.round(got / truth, 3).tolist()

@@ -154,8 +154,10 @@ def test_async_errors_raise_from_wait(renderer):
 
 def test_sample_counts_follow_the_settings(renderer):
     """vct_bench's texel-rate count (VCT_COUNT_SAMPLES shaders): the image is the normal shaders'
-    one, each anisotropic lookup is three samples (one per face, spec Listing 15), every traced
-    surface pixel issues at least one lookup per cone, and passes that do not run count nothing."""
+    one, each anisotropic lookup is three samples (one per face, spec Listing 15; a cone that
+    leaves through a closed side of the content box reads one more, the closing face), every
+    traced surface pixel issues at least one lookup per cone, and passes that do not run count
+    nothing."""
     scene = lit_plane()
     base = dict(voxel_resolution=16, shadow_map_size=256, diffuse_cones=5)
     st = settings(bounces=1, indirect_specular=False, **base)
@@ -181,5 +183,3 @@ def test_sample_counts_follow_the_settings(renderer):
     # a still runs its bounce pass when its voxels are new, and none once they have converged
     assert bounce["voxelized"] and bounce["samples"]["bounce"] > 0
     assert not reused["voxelized"] and reused["samples"]["bounce"] == 0
-    for s in (n, spec["samples"], bounce["samples"], sub["samples"]):
-        assert all(v % 3 == 0 for v in s.values()), s

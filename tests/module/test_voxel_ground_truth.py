@@ -8,6 +8,7 @@ import voxel_raymarch
 from native_scene import settings
 from test_furnace import L, closed_box, interior_probes
 from test_gi import cornell
+from test_voxel_reference import SIGMA_MAX
 
 
 def test_ray_marcher_returns_the_furnace_radiance(renderer):
@@ -16,7 +17,9 @@ def test_ray_marcher_returns_the_furnace_radiance(renderer):
     info, grid = renderer.voxel_grid(), renderer.read_voxels("radiance", 0)
     points, normals = interior_probes(info["voxel_size"])
     got = np.array([voxel_raymarch.gather(grid, info, p, n, 1024) for p, n in zip(points, normals)])
-    assert np.allclose(got / L, 1.0, atol=1e-3), (got.min() / L, got.max() / L)
+    # a fully covered voxel transmits e^-VCT_SIGMA_MAX (0.25 %) of a ray that crosses it, and the
+    # ray marcher has no closing face at the grid's border: the walls let that share out
+    assert np.allclose(got / L, 1.0, atol=1e-3 + np.exp(-SIGMA_MAX)), (got.min() / L, got.max() / L)
 
 
 PROBES = np.array([(x, y, 0.0) for x in (-0.6, 0.0, 0.6) for y in (-0.5, 0.0, 0.6)]

@@ -91,7 +91,15 @@ def sample_level(level, tc, face):
     return acc
 
 
-SIGMA_MAX = 24.0  # shaders/interop.h VCT_SIGMA_MAX
+def _interop_define(name):
+    import os
+    import re
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "shaders", "interop.h")
+    with open(path) as f:
+        return float(re.search(r"#define %s ([0-9.]+)" % name, f.read()).group(1))
+
+
+SIGMA_MAX = _interop_define("VCT_SIGMA_MAX")  # (the renderer's constant, read from shaders/interop.h)
 
 
 def to_extinction(level):
@@ -146,6 +154,25 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         rad += (1 - op) * e
         op += (1 - op) * a
         dist += seg
+    if dist >= exit_dist and exit_dist <= max_dist and op < 1.0:
+        # the closing face of the content box's side the cone leaves through (at the mip it
+        # samples there, clamped to the cells that hold the box), composited behind the rest
+        clo, chi = np.array(info["content_lo"]), np.array(info["content_hi"])
+        tb = np.where(d >= 0, chi - origin, origin - clo) * inv
+        a_ = int(np.argmin(tb))
+        t_side = max(float(tb[a_]), 0.0)
+        level = int(math.floor(min(max(math.log2(max(t_side * ratio, v) / v), 0.0), info["levels"] - 1)))
+        face = 2 * a_ + 1 if d[a_] < 0 else 2 * a_
+        cell_size = v * 2.0 ** level
+        n = np.array(mips[level].shape[1:4][::-1], float)
+        lo_cell = np.floor((clo - o) / v / 2.0 ** level + 1e-3)
+        hi_cell = np.maximum(np.ceil((chi - o) / v / 2.0 ** level - 1e-3) - 1, lo_cell)
+        c = np.clip((origin + d * t_side - o) / cell_size, lo_cell + 0.5, hi_cell + 0.5) / n
+        sv = sample_level(mips[level], c, face)
+        alpha = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
+        closing = sv[:3] * (alpha / sv[3]) if sv[3] > 1e-9 else np.zeros(3)
+        rad += (1 - op) * closing
+        op += (1 - op) * alpha
     return np.array([*rad, op])
 
 
