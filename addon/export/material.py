@@ -119,27 +119,61 @@ def downscale_factor(width, height, max_size):
     return -(-max(width, height) // int(max_size))   # ceil
 
 
+# linear -> the byte whose decoded value is nearest, without a binary search per texel: the count
+# of midpoints below each 1/65536 step of [0, 1) (steps are finer than the smallest gap between
+# midpoints, 3e-4, so at most one lies inside a step; one comparison settles it).
+_FINE = 1 << 16
+_FINE_COUNT = np.searchsorted(_SRGB_MIDPOINTS, np.arange(_FINE, dtype=np.float32) / _FINE).astype(np.uint8)
+_MIDPOINTS_INF = np.append(_SRGB_MIDPOINTS, np.float32(np.inf)).astype(np.float32)
+
+
+def _encode_srgb(linear):
+    """float32 linear values -> uint8 sRGB bytes, as np.searchsorted(_SRGB_MIDPOINTS, linear)."""
+    count = _FINE_COUNT[np.clip((linear * _FINE).astype(np.int32), 0, _FINE - 1)]
+    return count + (_MIDPOINTS_INF[count] < linear)
+
+
+def _block_sums(block, k, convert):
+    """[n * k, w * k, C] -> [n, w, C]: the sums of ``convert``ed values over each k x k block, k
+    rows, then k columns at a time (strided slices: numpy's sum over a short middle axis, a
+    reshape's, is ~10 times slower)."""
+    rows = convert(block[0::k])
+    for j in range(1, k):
+        rows += convert(block[j::k])
+    sums = rows[:, 0::k].copy()
+    for j in range(1, k):
+        sums += rows[:, j::k]
+    return sums
+
+
+def _as_uint32(block):
+    return block.astype(np.uint32)
+
+
+def _decode_srgb(block):
+    return _SRGB_LUT[block]
+
+
 def _reduce_rows(block, k, srgb):
     """[n * k, W, C] rows -> [n, W // k, C]: the mean of each k x k block (of the decoded values
-    of sRGB bytes, encoded again: averaging encoded values darkens)."""
+    of sRGB bytes, encoded again: averaging encoded values darkens). Bytes are summed as integers,
+    sRGB colour through a lookup table into float32 (1 / k of the band at a time)."""
     rows, width, channels = block.shape
     n, w = rows // k, width // k
     block = block[:n * k, :w * k]
     if block.dtype != np.uint8:
         return block.reshape(n, k, w, k, channels).mean(axis=(1, 3), dtype=np.float32)
-    if srgb:
-        vals = np.empty(block.shape, dtype=np.float32)
-        vals[..., :3] = _SRGB_LUT[block[..., :3]]
-        vals[..., 3:] = block[..., 3:]
-    else:
-        vals = block.astype(np.float32)
-    mean = vals.reshape(n, k, w, k, channels).mean(axis=(1, 3))
+    area = k * k
     out = np.empty((n, w, channels), dtype=np.uint8)
+    first = 0   # the first channel averaged as it is (alpha, data)
     if srgb:
-        out[..., :3] = np.searchsorted(_SRGB_MIDPOINTS, mean[..., :3])
-    else:
-        out[..., :3] = np.clip(mean[..., :3] + 0.5, 0, 255)
-    out[..., 3:] = np.clip(mean[..., 3:] + 0.5, 0, 255)
+        mean = _block_sums(block, k, _decode_srgb)[..., :3]   # (alpha's is left out)
+        mean *= np.float32(1.0 / area)
+        out[..., :3] = _encode_srgb(mean)
+        first = 3
+    if first < channels:
+        sums = _block_sums(block[..., first:], k, _as_uint32)
+        out[..., first:] = (2 * sums + area) // (2 * area)   # round half up: floor(mean + 0.5)
     return out
 
 
@@ -163,22 +197,25 @@ def _rgba(block):
     return out
 
 
-def _assemble(strips, width, height, k, srgb, dtype):
-    """The image from ``strips`` (an iterator of [rows, W, C] blocks, bottom row first, each a
-    multiple of k rows but the last), box-filtered by k: [height // k, width // k, 4]."""
+def _assemble(strips, width, height, k, srgb, dtype, top_down=False):
+    """The image from ``strips`` (an iterator of [rows, W, C] blocks, each row 0 = bottom and a
+    multiple of k rows but the last), box-filtered by k: [height // k, width // k, 4]. The
+    blocks come bottom first, or top first when ``top_down`` (then every one a multiple of k)."""
     out_h, out_w = max(height // k, 1), max(width // k, 1)
     out = np.empty((out_h, out_w, 4), dtype=dtype)
-    y = 0
+    y = 0   # output rows filled, from the bottom (from the top when top_down)
     for strip in strips:
         strip = _rgba(strip)
-        if k == 1:
-            out[y:y + strip.shape[0]] = strip
-            y += strip.shape[0]
-            continue
-        reduced = _reduce_rows(strip, k, srgb)[:out_h - y]
-        out[y:y + reduced.shape[0]] = reduced
-        y += reduced.shape[0]
-    return out[:y] if y < out_h else out
+        reduced = (strip if k == 1 else _reduce_rows(strip, k, srgb))[:out_h - y]
+        rows = reduced.shape[0]
+        if top_down:
+            out[out_h - y - rows:out_h - y] = reduced
+        else:
+            out[y:y + rows] = reduced
+        y += rows
+    if y < out_h:
+        return out[out_h - y:] if top_down else out[:y]
+    return out
 
 
 def _file_strips(image):
@@ -204,15 +241,18 @@ def _file_strips(image):
         return None
     width, height, channels = spec.width, spec.height, spec.nchannels
 
-    def strips(band=256):
+    def strips(band=256, skip=0):
+        # In the file's order, top first, leaving out its first ``skip`` rows: PNG and other
+        # sequential formats decode from the start again for a row above the last one read, so
+        # bands read bottom up decoded the whole image once a band (a 16k PNG: 64 times, ~40 s).
         try:
-            # File rows run top down; Blender's (and the renderer's) row 0 is the bottom.
-            for bottom in range(height, 0, -band):
-                top = max(bottom - band, 0)
+            for top in range(skip, height, band):
+                bottom = min(top + band, height)
                 rows = inp.read_scanlines(0, 0, spec.y + top, spec.y + bottom, 0, 0, channels,
                                           oiio.UINT8)
                 if rows is None:
                     raise RuntimeError(inp.geterror())
+                # Blender's (and the renderer's) row 0 is the bottom.
                 yield np.asarray(rows).reshape(bottom - top, width, channels)[::-1]
         finally:
             inp.close()
@@ -258,10 +298,13 @@ def image_pixels(image, keep_srgb=False, max_size=None):
     srgb = is_bytes and srgb_space
     band = 256 - 256 % k if k <= 256 else k
     if source is not None:
-        strip_iter = strips(band)
+        # the rows of the top that do not fill a k x k block are dropped, as in the bottom-up
+        # blocks of Blender's pixels
+        strip_iter = strips(band, skip=height % k)
     else:
         strip_iter = float_strips(band)
-    rgba = _assemble(strip_iter, width, height, k, srgb, np.uint8 if is_bytes else np.float32)
+    rgba = _assemble(strip_iter, width, height, k, srgb, np.uint8 if is_bytes else np.float32,
+                     top_down=source is not None)
     if source is None:
         del buf
     if srgb and not keep_srgb:

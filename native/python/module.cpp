@@ -81,24 +81,27 @@ Texture to_texture(const py::object& o, bool srgb, const char* what) {
     const size_t c = image_shape(a, t, what, "an array");
     const size_t n = static_cast<size_t>(t.width) * t.height;
     const uint8_t* src = a.data();
+    std::vector<uint8_t> bytes;
     if (c == 4) {
-      t.bytes.assign(src, src + n * 4);
+      bytes.assign(src, src + n * 4);
     } else {
-      t.bytes.resize(n * 4);
+      bytes.resize(n * 4);
       for (size_t i = 0; i < n; ++i) {
-        for (size_t k = 0; k < 3; ++k) t.bytes[i * 4 + k] = src[i * 3 + k];
-        t.bytes[i * 4 + 3] = 255;
+        for (size_t k = 0; k < 3; ++k) bytes[i * 4 + k] = src[i * 3 + k];
+        bytes[i * 4 + 3] = 255;
       }
     }
+    t.bytes = std::move(bytes);
     return t;
   }
   auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(o);
   const size_t c = image_shape(a, t, what, "a uint8 or float array");
   const size_t n = static_cast<size_t>(t.width) * t.height;
-  t.rgba.resize(n * 4);
+  std::vector<float> rgba(n * 4);
   const float* src = a.data();
   for (size_t i = 0; i < n; ++i)
-    for (size_t k = 0; k < 4; ++k) t.rgba[i * 4 + k] = k < c ? src[i * c + k] : 1.0f;
+    for (size_t k = 0; k < 4; ++k) rgba[i * 4 + k] = k < c ? src[i * c + k] : 1.0f;
+  t.rgba = std::move(rgba);
   return t;
 }
 

@@ -50,7 +50,7 @@ GlTexture upload_texture(const Texture& t, size_t* bytes) {
     glTextureSubImage2D(tex.get(), 0, 0, 0, t.width, t.height, GL_RGBA, GL_UNSIGNED_BYTE, px.data());
     *bytes += texels * 4 * 4 / 3;
   } else {
-    std::vector<float> px(t.rgba);
+    std::vector<float> px(t.rgba.begin(), t.rgba.end());
     for (float& v : px) v = std::isfinite(v) ? std::clamp(v, -65504.0f, 65504.0f) : 0.0f;
     glTextureStorage2D(tex.get(), levels, GL_RGBA16F, t.width, t.height);
     glTextureSubImage2D(tex.get(), 0, 0, 0, t.width, t.height, GL_RGBA, GL_FLOAT, px.data());

@@ -3,17 +3,44 @@
 #include <glm/glm.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace vct {
 
+// Texels shared by every copy of a texture: a Material added to a Scene, a Scene copied on write
+// while a render holds it. A 16k RGBA8 texture is 1 GiB; each copy of it was another GiB
+// (docs/performance.md "Large textures"). Read-only once made: assigning a vector replaces the
+// whole buffer (copies made before keep the old one).
+template <class T>
+class SharedTexels {
+ public:
+  SharedTexels() = default;
+  SharedTexels(std::vector<T> v)  // NOLINT(google-explicit-constructor): assigned from vectors
+      : p_(v.empty() ? nullptr : std::make_shared<const std::vector<T>>(std::move(v))) {}
+  const std::vector<T>& vector() const { return p_ ? *p_ : none(); }
+  const T* data() const { return vector().data(); }
+  size_t size() const { return vector().size(); }
+  bool empty() const { return vector().empty(); }
+  const T& operator[](size_t i) const { return vector()[i]; }
+  auto begin() const { return vector().begin(); }
+  auto end() const { return vector().end(); }
+
+ private:
+  static const std::vector<T>& none() {
+    static const std::vector<T> empty;
+    return empty;
+  }
+  std::shared_ptr<const std::vector<T>> p_;
+};
+
 // One of `bytes` (8-bit images: uploaded as they are, RGBA8 or sRGB8_A8) or `rgba` (float
 // images: RGBA16F) holds the texels, RGBA, row 0 = bottom.
 struct Texture {
   int width = 0, height = 0;
-  std::vector<float> rgba;     // linear (or sRGB-encoded when srgb)
-  std::vector<uint8_t> bytes;  // 0..255, sRGB-encoded when srgb
+  SharedTexels<float> rgba;     // linear (or sRGB-encoded when srgb)
+  SharedTexels<uint8_t> bytes;  // 0..255, sRGB-encoded when srgb
   bool srgb = false;
   bool empty() const { return width == 0 || height == 0; }
   bool is_bytes() const { return !bytes.empty(); }

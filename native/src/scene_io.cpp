@@ -42,9 +42,9 @@ struct Writer {
     pod<uint8_t>(t.srgb);
     pod<uint8_t>(t.is_bytes());
     if (t.is_bytes())
-      vec(t.bytes);
+      vec(t.bytes.vector());
     else
-      vec(t.rgba);
+      vec(t.rgba.vector());
   }
 };
 
@@ -90,11 +90,15 @@ struct Reader {
     t.height = pod<int>();
     t.srgb = pod<uint8_t>() != 0;
     const bool is_bytes = version >= 3 && pod<uint8_t>() != 0;
+    std::vector<uint8_t> bytes;
+    std::vector<float> rgba;
     if (is_bytes)
-      vec(t.bytes);
+      vec(bytes);
     else
-      vec(t.rgba);
-    size_t n = is_bytes ? t.bytes.size() : t.rgba.size();
+      vec(rgba);
+    const size_t n = is_bytes ? bytes.size() : rgba.size();
+    t.bytes = std::move(bytes);
+    t.rgba = std::move(rgba);
     if (t.width < 0 || t.height < 0 || n != static_cast<size_t>(t.width) * static_cast<size_t>(t.height) * 4 ||
         (is_bytes && n == 0 && !t.empty()))
       throw std::runtime_error(path + ": texture size mismatch");

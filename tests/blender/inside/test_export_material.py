@@ -376,16 +376,17 @@ def saved_png(tmp_path, img):
 
 
 def test_file_read_in_bands_equals_blenders_own_pixels(empty_scene, tmp_path, monkeypatch):
-    """Unedited 8-bit files are read from disk (OpenImageIO) without Blender's float pixels;
-    that must give exactly what Image.pixels gives."""
+    """Unedited 8-bit files are read from disk (OpenImageIO, top row first) without Blender's
+    float pixels; that must give exactly what Image.pixels gives, also where the height is not
+    a multiple of the downscale factor (301 rows: factor 4 and 5 leave one row over)."""
     pytest.importorskip("OpenImageIO")
-    src = bpy.data.images.new("Gradient", 37, 300, alpha=True)
-    px = np.random.default_rng(1).random((300, 37, 4), dtype=np.float32)
+    src = bpy.data.images.new("Gradient", 37, 301, alpha=True)
+    px = np.random.default_rng(1).random((301, 37, 4), dtype=np.float32)
     px[..., 3] = np.round(px[..., 3])   # straight alpha 0 or 1: no premultiplication doubts
     src.pixels.foreach_set(px.ravel())
     img = saved_png(tmp_path, src)
     assert material_export._file_strips(img) is not None   # the file path is taken
-    for keep_srgb, max_size in ((True, None), (True, 100), (False, None)):
+    for keep_srgb, max_size in ((True, None), (True, 100), (True, 70), (False, None), (False, 70)):
         from_file = material_export.image_pixels(img, keep_srgb, max_size)
         with monkeypatch.context() as m:
             m.setattr(material_export, "_file_strips", lambda image: None)
@@ -393,6 +394,71 @@ def test_file_read_in_bands_equals_blenders_own_pixels(empty_scene, tmp_path, mo
         assert from_file[1:] == from_blender[1:]
         assert from_file[0].dtype == from_blender[0].dtype
         assert np.array_equal(from_file[0], from_blender[0]), (keep_srgb, max_size)
+
+
+def srgb_decode(encoded):
+    """The sRGB decoding (IEC 61966-2-1) in float64, written out here, not the exporter's."""
+    c = np.asarray(encoded, dtype=np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+@pytest.mark.parametrize("k, srgb", [(2, True), (3, True), (7, True), (16, True), (3, False), (16, False)])
+def test_downscale_is_the_mean_of_decoded_texels_at_the_nearest_byte(empty_scene, k, srgb):
+    """Each k x k block becomes the byte nearest to the float64 mean of its decoded values (sRGB
+    colour) or of its bytes (alpha, data); float32 sums may only tip ties."""
+    block = np.random.default_rng(k).integers(0, 256, (6 * k - 1, 7 * k + k // 2, 4), dtype=np.uint8)
+    out = material_export._reduce_rows(block, k, srgb)
+    assert out.shape == (5, 7, 4) and out.dtype == np.uint8
+    values = block[:5 * k, :7 * k].astype(np.float64) / 255.0
+    if srgb:
+        values[..., :3] = srgb_decode(values[..., :3])
+    mean = values.reshape(5, k, 7, k, 4).mean(axis=(1, 3))
+    levels = np.arange(256) / 255.0
+    if srgb:
+        decoded = srgb_decode(levels)
+        err = np.abs(decoded[out[..., :3]] - mean[..., :3])
+        best = np.abs(decoded[None, None, None, :] - mean[..., :3, None]).min(axis=-1)
+        assert (err <= best + 1e-6).all(), float((err - best).max())
+        data = slice(3, 4)
+    else:
+        data = slice(0, 4)
+    assert (np.abs(out[..., data] - 255.0 * mean[..., data]) <= 0.5 + 1e-9).all()
+
+
+def traced_peak(function, *args):
+    """(result, peak bytes of the Python allocations while it ran; numpy's are traced)."""
+    import tracemalloc
+    tracemalloc.start()
+    try:
+        result = function(*args)
+        return result, tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_byte_file_is_never_floats_of_the_whole_image(empty_scene, tmp_path, monkeypatch):
+    """A 2048 x 2048 8-bit PNG, kept and downscaled by 2: the Python allocations peak below 1.5
+    times its bytes; one float32 copy of the image alone is 4 times (which the Image.pixels path,
+    float in Blender 3.4 to 4.5, shows: the control that the measurement sees numpy's arrays)."""
+    pytest.importorskip("OpenImageIO")
+    size = 2048
+    src = bpy.data.images.new("Large", size, size, alpha=True)
+    px = np.random.default_rng(3).random((size, size, 4), dtype=np.float32)
+    px[..., 3] = 1.0
+    src.pixels.foreach_set(px.ravel())
+    del px
+    img = saved_png(tmp_path, src)
+    bpy.data.images.remove(src)
+    nbytes = size * size * 4
+    for max_size in (None, size // 2):
+        (out, srgb, _before), peak = traced_peak(material_export.image_pixels, img, True, max_size)
+        assert out.dtype == np.uint8 and srgb
+        assert out.shape == ((size, size, 4) if max_size is None else (size // 2, size // 2, 4))
+        assert peak < 1.5 * nbytes, (max_size, peak / nbytes)
+        del out
+    monkeypatch.setattr(material_export, "_file_strips", lambda image: None)
+    (out, _srgb, _before), peak = traced_peak(material_export.image_pixels, img, True, None)
+    assert out.dtype == np.uint8 and peak >= 4 * nbytes, peak / nbytes
 
 
 def test_textured_plane_renders_the_texture_colour(empty_scene, tmp_path, vn):
