@@ -92,7 +92,8 @@ def soak(args):
             light.energy = energy0 * (1.0 + 0.05 * math.sin(i))
         elif kind == "material colour" and node is not None:
             c = color0
-            node.inputs["Base Color"].default_value = (c[0], c[1], min(1.0, c[2] * (1.0 + 0.2 * math.sin(i))), c[3])
+            blue = min(1.0, c[2] * (1.0 + 0.2 * math.sin(i)))
+            node.inputs["Base Color"].default_value = (c[0], c[1], blue, c[3])
         else:
             kind = "view"
             rv3d.view_rotation = Quaternion((0, 0, 1), math.radians(3 * math.sin(i))) @ rv3d.view_rotation
