@@ -8,7 +8,8 @@ read-back into Blender's result); with --edit every iteration also moves a light
 material colour first, so export and upload run each time. Records the process's resident set
 (VmRSS, /proc/self/status) after each render: on llvmpipe the GPU's memory is in it too; on a GPU
 `vct_native`'s memory_bytes (what it allocated) is the reference. Prints a summary and the growth
-from the end of the first 10 % of renders (warm-up: caches, shaders) to the end.
+from the end of the first 10 % of renders (warm-up: caches, shaders) to the end. Edits in the
+interactive viewport (a Blender window under Xvfb): benchmarks/soak_viewport.py.
 """
 import argparse
 import json
