@@ -2,7 +2,7 @@
 (vct_native.Settings attribute names and values), read by the add-on (presets.py) and by the
 speed/accuracy sweep (tests/cycles/gi_vct.py, benchmarks/gi_tradeoff.py). Plain Python: no bpy.
 
-Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-15): at
+Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-20): at
 three budgets, the setting with the lowest relMSE against Cycles averaged over the three
 scenes. VIEWPORT entries only concern the interactive viewport.
 """
@@ -23,11 +23,11 @@ PRESETS = {
     # gather sub-sampled where the sub-sampled gather keeps 360 rows: at 1280 x 720 the
     # full-rate 16-cone gather alone took 9.2 s of the 11.9 s still on llvmpipe (target 10 s),
     # and sub-sampling it changes the atrium by relMSE 0.0005; at 192 x 108 it changed it by
-    # 0.0096 and costs little to avoid. 5 bounces (was 3): with the content box and the bounce
-    # fixes of 2026-12-15 (fourth session) bounces converge to the series, and the atrium's
-    # many-bounce sandstone light needs them (docs/accuracy.md: 3 bounces 0.0465, 4 0.0410,
-    # 5 0.0397 at full rate)
-    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
+    # 0.0096 and costs little to avoid. 4 bounces: the front's knee in the sweep of 2026-12-20
+    # (docs/accuracy.md "Speed vs accuracy"): relMSE 0.0100 / 0.0152 / 0.0370 (spot / area /
+    # atrium) against 5 bounces' 0.0107 / 0.0148 / 0.0355 for 70 % of the time; past 4 the
+    # Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039)
+    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=4, emittance_mode='hdr',
                   indirect_specular=True, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=360,
                   shadow_filter='pcss', shadow_map_size=1024),
 }
@@ -44,7 +44,7 @@ VIEWPORT = {
 DESCRIPTIONS = {
     'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces, no specular cones",
     'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces, long steps",
-    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 5 bounces, HDR emittance",
+    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 4 bounces, HDR emittance",
 }
 
 # Renderer values -> the add-on's property values (enum identifiers are strings, upper case).

@@ -66,9 +66,6 @@ CONFIGS = [
     ('cones 5, bounces 3, subsample 2', {'diffuse_cones': 5, 'bounces': 3, 'gi_subsample': 2}),
     ('cones 16, bounces 2', {'diffuse_cones': 16}),
     ('cones 9, bounces 3, hdr', {'bounces': 3, 'emittance_mode': 'hdr'}),
-    ('res 128, cones 9, bounces 3, hdr', {'voxel_resolution': 128, 'bounces': 3, 'emittance_mode': 'hdr'}),
-    ('res 128, cones 16, bounces 3, hdr', {'voxel_resolution': 128, 'diffuse_cones': 16,
-                                           'bounces': 3, 'emittance_mode': 'hdr'}),
     # the Final preset's family (16 cones, HDR) by bounces, and 9 cones with many bounces
     ('cones 16, bounces 3, hdr', {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'}),
     ('cones 16, bounces 4, hdr', {'diffuse_cones': 16, 'bounces': 4, 'emittance_mode': 'hdr'}),
@@ -228,10 +225,14 @@ def plot(results, out_dir):
         et = s['reference'].get('equal_time') or []
         if et:
             ax.plot([1000 * e['render_s'] for e in et], [e['relmse'] for e in et], '-s', color='tab:orange',
-                    ms=4, label='Cycles by samples (%s-%s spp)' % (et[0]['samples'], et[-1]['samples']))
+                    ms=4, label='Cycles by samples (%s-%s spp, %s)' % (et[0]['samples'], et[-1]['samples'],
+                                                                       s['reference'].get('machine') or '?'))
         ax.set_xscale('log')
         ax.set_yscale('log')
-        ax.set_xlabel('time of one cold render, ms (llvmpipe / Cycles CPU, same machine)')
+        same = s['reference'].get('machine') == results.get('machine')
+        ax.set_xlabel('time of one cold render, ms (VCT: llvmpipe on %s%s)' % (
+            results.get('machine') or '?', '; Cycles CPU, same machine' if same else
+            '; Cycles: the machine in the legend'), fontsize=8)
         ax.set_ylabel('relMSE against Cycles %d spp' % s['reference']['samples'])
         ax.set_title('%s, %d x %d, %s' % (name, s['width'], s['height'], results['date']))
         ax.grid(True, which='both', lw=0.3)

@@ -13,14 +13,15 @@ Metrics: relMSE (eps 0.01) and SSIM of the compressed luminance (compare.py), me
 VCT / Cycles.  Thresholds: the targets of issue 7 (TARGETS), all met.  Measured 2026-12-15
 (2-core AMD EPYC, Mesa 22.3.6 llvmpipe): before the energy-consistent tracer -> after it ->
 after the content box and the Final preset of the fourth session (5 bounces, full-rate gather
-below 360 rows), docs/accuracy.md:
-                              relMSE                   SSIM                     mean VCT/Cycles
-  cornell_spot  default       0.185 -> 0.031 -> 0.031  0.663 -> 0.929 -> 0.930  0.556 -> 0.893 -> 0.905
-                final         0.093 -> 0.018 -> 0.021  0.852 -> 0.958 -> 0.959  0.694 -> 0.989 -> 1.064
-  cornell_area  default       0.140 -> 0.035 -> 0.032  0.791 -> 0.937 -> 0.943  0.602 -> 0.862 -> 0.874
-                final         0.074 -> 0.019 -> 0.017  0.904 -> 0.959 -> 0.965  0.714 -> 0.946 -> 1.010
-  atrium        default       0.102 -> 0.052 -> 0.051  0.860 -> 0.911 -> 0.915  0.793 -> 0.944 -> 0.932
-                final         0.060 -> 0.051 -> 0.040  0.911 -> 0.914 -> 0.931  0.930 -> 0.931 -> 0.973
+below 360 rows); and 2026-12-20 (images identical on the Intel Xeon of that session) with
+VCT_SIGMA_MAX 6, the closing face and Final at 4 bounces, docs/accuracy.md "Fifth session":
+                              relMSE                            SSIM                      mean VCT/Cycles
+  cornell_spot  default       0.185 -> 0.031 -> 0.031 -> 0.025  0.663 -> 0.929 -> 0.930 -> 0.945  0.556 -> 0.893 -> 0.905 -> 0.892
+                final         0.093 -> 0.018 -> 0.021 -> 0.010  0.852 -> 0.958 -> 0.959 -> 0.974  0.694 -> 0.989 -> 1.064 -> 1.009
+  cornell_area  default       0.140 -> 0.035 -> 0.032 -> 0.031  0.791 -> 0.937 -> 0.943 -> 0.950  0.602 -> 0.862 -> 0.874 -> 0.863
+                final         0.074 -> 0.019 -> 0.017 -> 0.015  0.904 -> 0.959 -> 0.965 -> 0.972  0.714 -> 0.946 -> 1.010 -> 0.962
+  atrium        default       0.102 -> 0.052 -> 0.051 -> 0.046  0.860 -> 0.911 -> 0.915 -> 0.922  0.793 -> 0.944 -> 0.932 -> 0.919
+                final         0.060 -> 0.051 -> 0.040 -> 0.037  0.911 -> 0.914 -> 0.931 -> 0.938  0.930 -> 0.931 -> 0.973 -> 0.937
 ("default" changed too: 1 bounce LDR -> 2 bounces CHDR, the add-on's new defaults.)
 
 The whole module takes ~30 s on the 2-core CI machine (building + exporting the three scenes
