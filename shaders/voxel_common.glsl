@@ -125,10 +125,13 @@ struct ConeResult {
   bool escaped;      // left the grid with transparency left: the rest sees the sky
 };
 
-// Distance along dir at which a ray from origin (inside the box [lo, hi]) leaves it.
+// Distances along dir at which a ray from origin (inside the box [lo, hi]) crosses the box's
+// side on each axis; the smallest is where it leaves.
+vec3 ray_box_side_dists(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
+  return mix(origin - lo, hi - origin, step(0.0, dir)) / max(abs(dir), vec3(1e-8));
+}
 float ray_box_exit(vec3 origin, vec3 dir, vec3 lo, vec3 hi) {
-  vec3 inv = 1.0 / max(abs(dir), vec3(1e-8));
-  vec3 t = mix(origin - lo, hi - origin, step(0.0, dir)) * inv;
+  vec3 t = ray_box_side_dists(origin, dir, lo, hi);
   return max(min(t.x, min(t.y, t.z)), 0.0);
 }
 
@@ -225,7 +228,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // open front, a courtyard under the sky) it is 0 and the cone sees the sky.
     vec3 lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v;
     vec3 hi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * v;
-    vec3 tb = mix(origin - lo, hi - origin, step(0.0, dir)) / max(abs(dir), vec3(1e-8));
+    vec3 tb = ray_box_side_dists(origin, dir, lo, hi);
     int a = tb.x <= tb.y && tb.x <= tb.z ? 0 : (tb.y <= tb.z ? 1 : 2);
     float t_side = max(tb[a], 0.0);
     float lod = floor(cone_lod(t_side, cone_ratio, max_lod));

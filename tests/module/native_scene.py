@@ -61,8 +61,9 @@ def world_of(row, col, half, size):
     return ((col + 0.5) / size * 2.0 - 1.0) * half, ((row + 0.5) / size * 2.0 - 1.0) * half
 
 
-def box(scene, lo, hi, material, inward=False):
-    """Six quads of an axis-aligned box; normals outward (or inward: a room seen from inside)."""
+def box(scene, lo, hi, material, inward=False, omit=()):
+    """Six quads of an axis-aligned box; normals outward (or inward: a room seen from inside).
+    omit: sides left out, as (axis, +1 or -1) of the side (e.g. (1, 1): the +y side)."""
     x0, y0, z0 = lo
     x1, y1, z1 = hi
     s = -1.0 if inward else 1.0
@@ -74,7 +75,10 @@ def box(scene, lo, hi, material, inward=False):
         ([[x0, y1, z0], [x0, y1, z1], [x1, y1, z1], [x1, y1, z0]], [0, s, 0]),
         ([[x0, y0, z0], [x1, y0, z0], [x1, y0, z1], [x0, y0, z1]], [0, -s, 0]),
     ]
-    for corners, n in faces:
+    sides = [(2, 1), (2, -1), (0, 1), (0, -1), (1, 1), (1, -1)]  # of `faces`, in order
+    for (corners, n), side in zip(faces, sides):
+        if side in omit:
+            continue
         # inward: reverse the winding with the normal, so that front faces face the inside
         quad(scene, corners[::-1] if inward else corners, n, material)
 

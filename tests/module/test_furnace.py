@@ -19,44 +19,21 @@ import itertools
 import numpy as np
 import pytest
 import voxel_raymarch
-from native_scene import box, ortho_top_camera, plane_scene, quad, settings, vn
+from native_scene import box, ortho_top_camera, plane_scene, settings, vn
 
 L = 0.4
 
 
-def closed_box(emission=L, kd=0.0, half=(1.0, 1.0, 1.0)):
+def closed_box(emission=L, kd=0.0, half=(1.0, 1.0, 1.0), omit=()):
     """A closed box of half-sizes `half` around the origin (a 2 m cube by default), seen from
-    inside; every wall emits `emission` and reflects `kd`; no lights."""
+    inside; every wall emits `emission` and reflects `kd`; no lights. omit: walls left out
+    (native_scene.box)."""
     s = vn.Scene()
     m = s.add_material(vn.Material(kd=(kd,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
-    box(s, tuple(-h for h in half), tuple(half), m, inward=True)
+    box(s, tuple(-h for h in half), tuple(half), m, inward=True, omit=omit)
     s.world_color = (0.0, 0.0, 0.0)
     # inside, over the floor (1.5 m below in the cube)
     s.camera = ortho_top_camera(0.9 * min(half[:2]), height=0.5 * half[2], near=0.01, far=3.0 * half[2])
-    return s
-
-
-def open_box(missing_axis=1, emission=L):
-    """closed_box without its +`missing_axis` wall (a 2 m cube open on that side), world black."""
-    s = vn.Scene()
-    m = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
-    for axis in range(3):
-        for sign in (-1.0, 1.0):
-            if axis == missing_axis and sign > 0:
-                continue
-            corners = []
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                c = [0.0, 0.0, 0.0]
-                c[axis], c[(axis + 1) % 3], c[(axis + 2) % 3] = sign, a, b
-                corners.append(c)
-            n = [0.0, 0.0, 0.0]
-            n[axis] = -sign  # facing into the box
-            # winding counter-clockwise seen from inside
-            if np.dot(np.cross(np.subtract(corners[1], corners[0]), np.subtract(corners[2], corners[0])), n) < 0:
-                corners = corners[::-1]
-            quad(s, corners, n, m)
-    s.world_color = (0.0, 0.0, 0.0)
-    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)
     return s
 
 
@@ -87,7 +64,8 @@ def form_factor_to_polygon(p, n, corners):
     return abs(f) / (2.0 * np.pi)
 
 
-OPENING = [(-1.0, 1.0, -1.0), (-1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (1.0, 1.0, -1.0)]  # the +y side
+OPEN_SIDE = ((1, 1),)  # the open box: closed_box without its +y wall, world black
+OPENING = [(-1.0, 1.0, -1.0), (-1.0, 1.0, 1.0), (1.0, 1.0, 1.0), (1.0, 1.0, -1.0)]  # that wall's square
 # (point, normal): on the floor, on a side wall, and free points facing the opening, from the
 # far wall to 5 cm from the opening
 OPEN_BOX_PROBES = [((0.0, y, -0.97), (0, 0, 1)) for y in (-0.5, 0.0, 0.5, 0.8)] + \
@@ -251,7 +229,7 @@ def test_closed_furnace_in_an_elongated_room(renderer, cones):
 def _open_box_gather(renderer, cones, probes, res=64):
     st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
                   indirect_specular=False)
-    renderer.render(open_box(), st, 8, 8)
+    renderer.render(closed_box(omit=OPEN_SIDE), st, 8, 8)
     pts = np.array([p for p, _ in probes], np.float32)
     nrm = np.array([n for _, n in probes], np.float32)
     return renderer.gather_diffuse(pts, nrm)[:, 0], renderer.voxel_grid()["voxel_size"]
@@ -274,8 +252,8 @@ def test_open_box_form_factors_are_right():
 def test_open_box_voxels_hold_the_answer(renderer):
     """The ray marcher through the open box's mip-0 voxels gathers L (1 - F): the voxels are
     right, so what the cone tests below miss is the error of the cones."""
-    renderer.render(open_box(), settings(voxel_resolution=64, emittance_mode="hdr", bounces=1,
-                                         indirect_specular=False), 8, 8)
+    renderer.render(closed_box(omit=OPEN_SIDE), settings(voxel_resolution=64, emittance_mode="hdr",
+                                                         bounces=1, indirect_specular=False), 8, 8)
     info, grid = renderer.voxel_grid(), renderer.read_voxels("radiance", 0)
     got = np.array([voxel_raymarch.gather(grid, info, np.asarray(p, np.float32), np.asarray(n, np.float32), 1024)[0]
                     for p, n in OPEN_BOX_PROBES])

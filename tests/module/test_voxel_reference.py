@@ -137,6 +137,10 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     exit_dist = max(float(np.min(np.where(d >= 0, o + extent - origin, origin - o) * inv)), 0.0)
     end = min(exit_dist, max_dist)
     dist = v / max(abs(d).max(), 1e-6)
+
+    def lod_at(t):  # cone_lod without mip bias: voxels the size of the diameter at distance t
+        return min(max(math.log2(max(t * ratio, v) / v), 0.0), info["levels"] - 1)
+
     rad, op = np.zeros(3), 0.0
     for _ in range(512):
         if dist >= end:
@@ -146,8 +150,7 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             break
         seg = min(max(dist * ratio, v) * step_scale, end - dist)
         mid = dist + 0.5 * seg
-        diam = max(mid * ratio, v)
-        lod = min(max(math.log2(diam / v), 0.0), info["levels"] - 1)
+        lod = lod_at(mid)
         s = sample(mips, (origin + d * mid - o) / extent, d, lod)
         a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
         e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
@@ -161,7 +164,7 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         tb = np.where(d >= 0, chi - origin, origin - clo) * inv
         a_ = int(np.argmin(tb))
         t_side = max(float(tb[a_]), 0.0)
-        level = int(math.floor(min(max(math.log2(max(t_side * ratio, v) / v), 0.0), info["levels"] - 1)))
+        level = int(math.floor(lod_at(t_side)))
         face = 2 * a_ + 1 if d[a_] < 0 else 2 * a_
         cell_size = v * 2.0 ** level
         n = np.array(mips[level].shape[1:4][::-1], float)
