@@ -11,13 +11,17 @@ PRESETS = {
     # The interactive one: in the viewport every orbit frame is the gather (atrium, 640 x 360,
     # llvmpipe: 9 cones 470 ms a frame, 5 cones 423 ms, 5 cones without the specular cone less
     # again); 5 cones, no specular cone and hardware PCF shadows (not PCSS's 32 taps per light
-    # and pixel) make it the fastest, at a cost in accuracy
-    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+    # and pixel) make it the fastest, at a cost in accuracy. 3 bounces since CHDR keeps the mean
+    # (2026-12-20): the viewport runs one bounce pass a frame, so an orbit frame costs the same,
+    # and a cold render's relMSE (spot / area / atrium) is 0.050 / 0.040 / 0.078 against 2
+    # bounces' 0.044 / 0.042 / 0.104 (docs/accuracy.md "Sixth session")
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=3, emittance_mode='chdr',
                   indirect_specular=False, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
     # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
-    # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9)
-    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode='chdr',
+    # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9). 3 bounces
+    # as Draft: 0.047 / 0.046 / 0.050 against 2 bounces' 0.041 / 0.045 / 0.077
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=3, emittance_mode='chdr',
                     indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
     # gather sub-sampled where the sub-sampled gather keeps 360 rows: at 1280 x 720 the
@@ -42,8 +46,8 @@ VIEWPORT = {
 }
 
 DESCRIPTIONS = {
-    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 2 bounces, no specular cones",
-    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 2 bounces, long steps",
+    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 3 bounces, no specular cones",
+    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 3 bounces, long steps",
     'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 4 bounces, HDR emittance",
 }
 

@@ -193,7 +193,7 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
     bounces: IntProperty(
         name="Bounces",
         description="Indirect bounces: 0 none, 1 the final gather, n adds n - 1 voxel bounce passes",
-        default=2, min=0, max=16,  # one bounce pass: docs/accuracy.md
+        default=3, min=0, max=16,  # two bounce passes: docs/accuracy.md
     )
     progressive: BoolProperty(
         name="Progressive",

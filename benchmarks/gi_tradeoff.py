@@ -36,12 +36,12 @@ import gi_vct  # noqa: E402
 DOC = os.path.join(ROOT, 'docs', 'accuracy.md')
 BEGIN, END = '<!-- tradeoff:begin -->', '<!-- tradeoff:end -->'
 
-# (label, overrides).  Defaults (the add-on's): voxel_resolution 64, diffuse_cones 9, bounces 2,
+# (label, overrides).  Defaults (the add-on's): voxel_resolution 64, diffuse_cones 9, bounces 3,
 # chdr, step_scale 0.5, mip_bias 0.  One setting at a time first, then combinations, then the
 # presets of addon/preset_table.py.
 CONFIGS = [
     ('direct only (gi off)', {'gi': False}),
-    ('default (64, 9 cones, 2 bounces, chdr)', {}),
+    ('default (64, 9 cones, 3 bounces, chdr)', {}),
     ('res 16', {'voxel_resolution': 16}),
     ('res 32', {'voxel_resolution': 32}),
     ('res 128', {'voxel_resolution': 128}),
@@ -51,8 +51,9 @@ CONFIGS = [
     ('ldr', {'emittance_mode': 'ldr'}),
     ('hdr', {'emittance_mode': 'hdr'}),
     ('bounces 1', {'bounces': 1}),
-    ('bounces 3', {'bounces': 3}),
+    ('bounces 2', {'bounces': 2}),
     ('bounces 4', {'bounces': 4}),
+    ('bounces 5', {'bounces': 5}),
     ('step 1.0', {'step_scale': 1.0}),
     ('step 0.25', {'step_scale': 0.25}),
     ('mip bias -1', {'mip_bias': -1.0}),
@@ -63,9 +64,9 @@ CONFIGS = [
     ('res 32, cones 5, bounces 1, subsample 2', {'voxel_resolution': 32, 'diffuse_cones': 5,
                                                  'bounces': 1, 'gi_subsample': 2}),
     ('res 32, cones 9', {'voxel_resolution': 32}),
-    ('cones 5, bounces 3, subsample 2', {'diffuse_cones': 5, 'bounces': 3, 'gi_subsample': 2}),
-    ('cones 16, bounces 2', {'diffuse_cones': 16}),
-    ('cones 9, bounces 3, hdr', {'bounces': 3, 'emittance_mode': 'hdr'}),
+    ('cones 5, subsample 2', {'diffuse_cones': 5, 'gi_subsample': 2}),
+    ('cones 16, bounces 2', {'diffuse_cones': 16, 'bounces': 2}),
+    ('cones 5, bounces 2', {'diffuse_cones': 5, 'bounces': 2}),
     # the Final preset's family (16 cones, HDR) by bounces, and 9 cones with many bounces
     ('cones 16, bounces 3, hdr', {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'}),
     ('cones 16, bounces 4, hdr', {'diffuse_cones': 16, 'bounces': 4, 'emittance_mode': 'hdr'}),
@@ -73,7 +74,11 @@ CONFIGS = [
     ('cones 9, bounces 5, hdr', {'bounces': 5, 'emittance_mode': 'hdr'}),
     ('cones 9, bounces 5, hdr, step 1.0', {'bounces': 5, 'emittance_mode': 'hdr', 'step_scale': 1.0}),
     ('cones 5, bounces 3, step 1.0', {'diffuse_cones': 5, 'bounces': 3, 'step_scale': 1.0}),
-] + [('preset %s' % k, v) for k, v in gi_vct.PRESETS.items() if k not in ('default', 'direct_only')]
+    ('res 32, cones 5, bounces 3, subsample 2', {'voxel_resolution': 32, 'diffuse_cones': 5, 'bounces': 3,
+                                                 'gi_subsample': 2}),
+] + [('preset %s' % k, v) for k, v in gi_vct.PRESETS.items() if k not in ('default', 'direct_only')] + [
+    # the interactive presets at their 2 bounces before CHDR kept the mean (2026-12-20)
+    ('preset %s, bounces 2' % k, dict(gi_vct.PRESETS[k], bounces=2)) for k in ('draft', 'preview')]
 
 SCENE_NAMES = ('cornell_spot', 'cornell_area', 'atrium')
 

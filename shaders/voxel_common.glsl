@@ -57,6 +57,30 @@ int voxel_linear_index(ivec3 tc) {
   return (tc.z * voxel.dims.y + tc.y) * (6 * voxel.dims.x) + tc.x;
 }
 
+// CHDR: Listing 9's shared-scale colour, reworked so that a voxel face holds the mean of its
+// fragments (a moving average by compare-and-swap, as LDR's Listing 7) instead of Listing 9's
+// atomic max, which kept the brightest fragment: +20 % of the atrium's injected light, more the
+// coarser the voxels (docs/gi.md "CHDR"). One word: R, G, B as 7-bit mantissas m / 127 of the
+// scale 2^(e - 24) (bits 0-20), e in bits 21-25, the fragment count in bits 26-31 (0: empty; it
+// stops at 63, where the average becomes an exponential one of weight 1/64). The largest channel
+// keeps 6-7 significant bits (half a step <= 0.8 %) from 2^-24 up to the format's 2^7: radiance
+// clips at 127 as Listing 9's did (the add-on warns of it, export/emittance.py), and dim light
+// is no longer rounded to 0 under 1/510.
+uint pack_chdr(vec3 c, float count) {
+  c = clamp(c, vec3(0.0), vec3(127.0));
+  float m = max(c.r, max(c.g, c.b));
+  int x = 0;
+  if (m > 0.0) frexp(m, x);  // m = f 2^x, f in [0.5, 1)
+  int e = clamp(x + 24, 0, 31);
+  uvec3 q = uvec3(clamp(c * exp2(float(24 - e)) * 127.0 + 0.5, 0.0, 127.0));
+  return q.r | (q.g << 7u) | (q.b << 14u) | (uint(e) << 21u) | (uint(clamp(count, 0.0, 63.0)) << 26u);
+}
+// (rgb, fragment count); count 0: no surface
+vec4 unpack_chdr(uint p) {
+  vec3 q = vec3(uvec3(p, p >> 7u, p >> 14u) & 0x7Fu);
+  return vec4(q / 127.0 * exp2(float(int((p >> 21u) & 0x1Fu) - 24)), float(p >> 26u));
+}
+
 // The content box (interop.h) at mip `level`: the cells that hold any of it, lo and hi inclusive
 // (a side within 1/1000 voxel of a cell boundary, float rounding, cuts no cell: the voxelization
 // puts what lies on it inside).

@@ -3,7 +3,7 @@
 // traced radiance texture (rgb emittance, a opacity) and, for bounces, a copy of the direct light.
 //   LDR:  expands the RGBA8 moving average (Listing 7, counter in alpha) into RGBA16F; the
 //         counter becomes opacity ("emittance opacity fix").
-//   CHDR: expands the max-packed format of Listing 9 into RGBA16F.
+//   CHDR: expands the shared-scale moving average (voxel_light.glsl) into RGBA16F.
 //   HDR:  divides the 64-bit fixed-point sums by the fragment count into RGBA16F.
 #include "interop.h"
 #include "voxel_common.glsl"
@@ -58,10 +58,8 @@ void main() {
   uint p = imageLoad(packed_img, tc).r;
   value = (p >> 24u) > 0u ? vec4(vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0, 1.0) : vec4(0.0);
 #elif defined(VCT_FIXUP_CHDR)
-  uint p = imageLoad(packed_img, tc).r;
-  vec3 c = vec3(uvec3(p, p >> 8u, p >> 16u) & 0xFFu) / 255.0;
-  float s = float((p >> 24u) & 0x7Fu);
-  value = (p >> 31u) != 0u ? vec4(c * s, 1.0) : vec4(0.0);
+  vec4 c = unpack_chdr(imageLoad(packed_img, tc).r);
+  value = c.a > 0.0 ? vec4(c.rgb, 1.0) : vec4(0.0);
 #else
   uint base = uint(voxel_linear_index(tc)) * uint(VCT_HDR_WORDS);
   uint count = hdr_sums[base + 6u];

@@ -37,7 +37,7 @@ void store(ivec3 tc, bool surface, vec3 radiance) {
 #elif defined(VCT_INJECT_LDR)
   imageStore(emittance_img, tc, uvec4(surface ? pack_unorm4x8u(vec4(clamp(radiance, 0.0, 1.0) * 255.0 + 0.5, 1.0)) : 0u));
 #else
-  imageStore(emittance_img, tc, uvec4(surface ? pack_chdr(radiance) : 0u));
+  imageStore(emittance_img, tc, uvec4(surface ? pack_chdr(radiance, 1.0) : 0u));
 #endif
 }
 

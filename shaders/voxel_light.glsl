@@ -12,13 +12,6 @@ vec4 unpack_unorm4x8u(uint v) {
   return vec4(uvec4(v, v >> 8u, v >> 16u, v >> 24u) & 0xFFu);
 }
 
-// Listing 9: CHDR, 8-bit colour with a 7-bit integer scale in the high bits (kept by atomic max).
-uint pack_chdr(vec3 c) {
-  float s = clamp(ceil(max(c.r, max(c.g, c.b))), 1.0, 127.0);
-  uvec3 cu = uvec3(clamp(c / s * 255.0 + 0.5, 0.0, 255.0));
-  return cu.r | (cu.g << 8u) | (cu.b << 16u) | (uint(s) << 24u) | (1u << 31u);
-}
-
 // HDR: a value as the (low, high) words of its 64-bit fixed-point form (scale voxel.trace2.z).
 uvec2 hdr_fixed(float value) {
   float x = max(value, 0.0) * voxel.trace2.z;

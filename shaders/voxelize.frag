@@ -61,6 +61,20 @@ void atomic_average(int target, ivec3 tc, vec3 value) {
   }
 }
 
+// CHDR (voxel_light.glsl): the moving average of eq. 5.4 in the shared-scale word, through
+// compare-and-swap; the count lives in the word, so a read and its update see the same mean.
+void atomic_average_chdr(ivec3 tc, vec3 value) {
+  uint new_value = pack_chdr(value, 1.0);
+  uint expected = 0u;
+  for (int i = 0; i < 255; ++i) {
+    uint current = imageAtomicCompSwap(emittance_img, tc, expected, new_value);
+    if (current == expected) break;
+    vec4 c = unpack_chdr(current);
+    new_value = pack_chdr(mix(c.rgb, value, 1.0 / min(c.a + 1.0, 64.0)), c.a + 1.0);
+    expected = current;
+  }
+}
+
 // HDR: 64-bit fixed-point sums from two 32-bit atomic adds with carry. Integer addition is
 // order-independent, so the result is the same every run, whatever the fragment order.
 void atomic_add_fixed(uint word, float value) {
@@ -148,7 +162,7 @@ void write_side(ivec3 v, vec3 n, float coverage, vec3 radiance, vec3 albedo, int
     if (mode == VCT_EMITTANCE_LDR) {
       atomic_average(VCT_AVG_EMITTANCE, tc, radiance);
     } else if (mode == VCT_EMITTANCE_CHDR) {
-      imageAtomicMax(emittance_img, tc, pack_chdr(radiance));
+      atomic_average_chdr(tc, radiance);
     } else {
       uint base = uint(voxel_linear_index(tc)) * uint(VCT_HDR_WORDS);
       atomic_add_fixed(base + 0u, radiance.r);

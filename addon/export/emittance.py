@@ -3,7 +3,7 @@
 LDR stores each voxel's outgoing radiance as RGBA8 (shaders/voxelize.frag, Listing 7): the
 injected value ``albedo / pi * E + emission`` is clamped to 1, so anything brighter is lost
 without a trace (an emitter of strength 50 lights the scene 50 times too dark). CHDR keeps
-it up to 127 (8-bit colour times an integer scale, Listing 9), HDR up to 65504. The estimate
+it up to 127 (7-bit mantissas of a shared scale, shaders/voxel_common.glsl), HDR up to 65504. The estimate
 below uses only the export:
 
   emitters   the emission (colour x strength) of every exported material, as stored;
@@ -52,8 +52,8 @@ def strongest_radiance(materials, material_names, lights, bounds):
     return best
 
 
-# The largest voxel radiance each emittance mode stores (shaders/voxel_light.glsl): LDR's RGBA8
-# clamps at 1, CHDR's 8-bit colour times an integer scale at 127; HDR's RGBA16F at 65504 (the
+# The largest voxel radiance each emittance mode stores (shaders/voxel_common.glsl): LDR's RGBA8
+# clamps at 1, CHDR's shared-scale word at 127; HDR's RGBA16F at 65504 (the
 # image clamps there too, so HDR is not warned about).
 CLIP_LIMIT = {"ldr": 1.0, "chdr": 127.0}
 

@@ -160,7 +160,7 @@ struct Settings {
   bool indirect_specular = true;
   bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion
   int diffuse_cones = 9;             // 1, 5, 9 or 16
-  int bounces = 2;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
+  int bounces = 3;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
   float step_scale = 0.5f;
   float opacity_threshold = 0.95f;
   float mip_bias = 0.0f;

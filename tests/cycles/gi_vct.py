@@ -31,7 +31,7 @@ NATIVE_DIR = os.path.join(ROOT, 'build', 'python')
 
 # The presets: addon/preset_table.py is the one table (the add-on reads it too), in
 # vct_native.Settings terms; 'default' is the exported vct_native.Settings() unchanged (the add-on's
-# defaults: voxel_resolution 64, 9 cones, 2 bounces, CHDR).
+# defaults: voxel_resolution 64, 9 cones, 3 bounces, CHDR).
 def _load_preset_table():
     import importlib.util
     spec = importlib.util.spec_from_file_location(

@@ -107,10 +107,11 @@ def addon_emittance():
     return mod
 
 
-# The voxel radiance each mode stores without loss (docs/reliability.md): LDR and CHDR round to 8
-# bits of 1/255 (CHDR: of its scale, >= 1), so radiance under half a step is lost; LDR clamps at 1,
-# CHDR at its largest scale 127; HDR's fixed-point sums are exact and its RGBA16F textures clamp at
-# 65504 and lose relative precision under 6.1e-5 (subnormals).
+# The voxel radiance each mode stores without loss (docs/reliability.md): LDR rounds to 8 bits of
+# 1/255, so radiance under half a step is lost, and clamps at 1; CHDR keeps 7-bit mantissas of a
+# shared scale from 2^-24 up and clamps at 127; HDR's fixed-point sums are exact; the RGBA16F
+# textures all modes are traced from clamp at 65504 and lose relative precision under 6.1e-5
+# (subnormals).
 LIMIT = {"ldr": 1.0, "chdr": 127.0, "hdr": HALF_MAX}
 INDIRECT_POWERS = [1e-4, 1e-2, 1.0, 10.0, 100.0, 1e3, 1e4, 1e6, 1e8]
 
@@ -119,7 +120,7 @@ INDIRECT_POWERS = [1e-4, 1e-2, 1.0, 10.0, 100.0, 1e3, 1e4, 1e6, 1e8]
 def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mode):
     """Indirect light against HDR at the same power (HDR against itself at 1 W: exact linearity):
     equal where the brightest voxel radiance is within the mode's range, darker where it is
-    beyond, and lost where it is under the 8-bit step; the add-on's once-per-render warning
+    beyond, and (LDR) lost where it is under the 8-bit step; the add-on's once-per-render warning
     (export/emittance.py) fires only where the mode does clip."""
     emittance = addon_emittance()
     s1, st1, _ = room(1.0, "hdr")
@@ -147,10 +148,10 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
                 seen.add("clipped")
             assert warned is None
             continue
-        if peak < 0.5 / 255.0:         # the whole room's radiance rounds to 0 in 8 bits
+        if mode == "ldr" and peak < 0.5 / 255.0:  # the whole room's radiance rounds to 0 in 8 bits
             assert img.max() == 0.0, (power, img.max())
             seen.add("lost")
-        elif 0.05 <= peak <= LIMIT[mode]:
+        elif (0.05 if mode == "ldr" else 5e-4) <= peak <= LIMIT[mode]:
             assert np.abs(ratio - 1.0).max() < 0.03, (power, peak, ratio.min(), ratio.max())
             seen.add("linear")
         elif peak >= 2.0 * LIMIT[mode]:
@@ -160,7 +161,9 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
             assert peak > LIMIT[mode], "warned where nothing clips"
             assert warned[2] == LIMIT[mode]
             seen.add("warned")
-    assert seen >= ({"linear", "clipped"} if mode == "hdr" else {"lost", "linear", "clipped", "warned"}), seen
+    expected = {"hdr": {"linear", "clipped"}, "chdr": {"linear", "clipped", "warned"},
+                "ldr": {"lost", "linear", "clipped", "warned"}}[mode]
+    assert seen >= expected, seen
 
 
 # --- settings at their bounds --------------------------------------------------------------------

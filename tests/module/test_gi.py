@@ -109,10 +109,14 @@ def test_emittance_modes_agree_in_range_and_hdr_keeps_bright_values(renderer):
     for mode in ("ldr", "chdr"):
         assert (grids[mode][..., 3] > 0).sum() == occupied.sum(), mode
     hdr = grids["hdr"][occupied][:, :3]
-    # LDR: 8-bit moving average; CHDR: 8-bit colour * integer scale and the max, not the mean
-    assert np.abs(grids["ldr"][occupied][:, :3] - hdr).max() < 0.03
-    assert np.abs(grids["ldr"][occupied][:, :3].mean() - hdr.mean()) < 0.005
-    assert np.abs(grids["chdr"][occupied][:, :3].mean() - hdr.mean()) < 0.25 * hdr.mean() + 0.01
+    # HDR's exact integer sums are the reference mean of each face's fragments. LDR: an 8-bit
+    # moving average; CHDR: a moving average of 7-bit mantissas with a shared scale (each step
+    # rounds by <= 0.8 % of the face's brightest channel). Not Listing 9's max: that kept the
+    # brightest fragment (the atrium's injected light +20 %; docs/gi.md "CHDR").
+    for mode in ("ldr", "chdr"):
+        got = grids[mode][occupied][:, :3]
+        assert np.abs(got - hdr).max() < 0.03, mode
+        assert np.abs(got.mean() - hdr.mean()) < 0.005 * hdr.mean() + 1e-4, (mode, got.mean(), hdr.mean())
 
     bright = {}
     for mode in ("ldr", "hdr"):
@@ -121,6 +125,37 @@ def test_emittance_modes_agree_in_range_and_hdr_keeps_bright_values(renderer):
         bright[mode] = renderer.read_voxels("radiance", 0)
     assert bright["ldr"][..., :3].max() <= 1.0
     assert bright["hdr"][..., :3].max() > 5.0
+
+
+@pytest.mark.parametrize("mode", ["ldr", "chdr", "hdr"])
+def test_a_voxel_face_holds_the_mean_of_its_surfaces_not_the_brightest(renderer, mode):
+    """A floor of emissive and black strips, two to a voxel (emission 0.8 and 0, equal widths,
+    the same fragments each): every floor voxel face emits their mean, 0.4 — what a cone sees
+    of the floor from afar, and what Cycles' diffuse bounce off it averages. Listing 9's CHDR
+    kept the brightest fragment (0.8)."""
+    s = vn.Scene()
+    hot = s.add_material(vn.Material(kd=(0, 0, 0), ks=(0, 0, 0), f0=0.0, emission=(0.8, 0.8, 0.8)))
+    dark = s.add_material(vn.Material(kd=(0, 0, 0), ks=(0, 0, 0), f0=0.0))
+    n_strips, half = 32, 1.0
+    w = 2 * half / n_strips
+    for i in range(n_strips):
+        x0 = -half + i * w
+        quad(s, [[x0, -half, 0], [x0 + w, -half, 0], [x0 + w, half, 0], [x0, half, 0]], [0, 0, 1],
+             hot if i % 2 == 0 else dark)
+    box(s, (-half, -half, 0.5), (-half + 0.1, -half + 0.1, 0.6), dark)  # gives the grid height
+    s.world_color = (0.0, 0.0, 0.0)
+    s.camera = ortho_top_camera(half)
+    renderer.render(s, settings(emittance_mode=mode, voxel_resolution=16, bounces=1, ambient_occlusion=False), 8, 8)
+    grid = renderer.read_voxels("radiance", 0)
+    info = renderer.voxel_grid()
+    assert info["voxel_size"] == pytest.approx(2 * w, rel=1e-3)  # two strips a voxel
+    up = grid[5]  # the +z face: the floor's side
+    z0 = int(round((0.0 - info["origin"][2]) / info["voxel_size"] - 0.5))
+    floor = up[max(z0, 0):z0 + 2][..., 1:-1, 1:-1, :].reshape(-1, 4)  # the floor's voxels (inner part)
+    floor = floor[floor[:, 3] > 0.5]
+    assert len(floor) >= 100
+    radiance = floor[:, :3] / floor[:, 3:4]
+    assert np.abs(radiance - 0.4).max() < 0.02, (mode, radiance.min(), radiance.max())
 
 
 def test_hdr_voxelization_is_deterministic(renderer):

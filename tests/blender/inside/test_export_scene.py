@@ -61,7 +61,7 @@ def test_settings_map_every_property(default_scene):
     vct.diffuse_cones = '16'
     vct.gi_subsample = '4'
     vct.gi_subsample_min_rows = 720
-    vct.bounces = 3
+    vct.bounces = 5
     vct.progressive = True
     vct.step_scale = 0.25
     vct.opacity_threshold = 0.5
@@ -81,7 +81,7 @@ def test_settings_map_every_property(default_scene):
         "grid_min": (-2.0, -3.0, -4.0), "grid_max": (2.0, 3.0, 4.0), "emittance_mode": "hdr",
         "raster_mode": "hardware", "voxel_lod_error": 0.5, "indirect_diffuse": False, "indirect_specular": False,
         "ambient_occlusion": False, "diffuse_cones": 16, "gi_subsample": 4, "gi_subsample_min_rows": 720,
-        "bounces": 3,
+        "bounces": 5,
         "progressive": True,
         "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
         "specular_aperture_max": 0.25, "ao_distance_scale": 0.5, "hud": True})
