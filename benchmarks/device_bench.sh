@@ -10,6 +10,8 @@
 #             the cone-tracing passes' samples/s against the GPU's 3D sample rate (--texel-rate),
 #             and camera moved -> pixels in host memory at 1920x1080 (--orbit, float16 and
 #             float32 read-back) with the Preview preset and the thesis' settings.
+#   soak      issue 10 item 7: GPU memory in use, RSS and memory_bytes over 300 F12-like
+#             re-renders of the snapshot at the thesis' settings (vct_bench --soak 300).
 # Every vct_bench run prints wall_vs_gpu, readback_median_ms and nonfinite_pixels besides.
 for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
 export LD_LIBRARY_PATH=$PWD/.gl:$LD_LIBRARY_PATH
@@ -31,6 +33,8 @@ if [ "${1:-}" = readback ]; then
     run "viewport_1080p_preview_half${half}" --width 1920 --height 1080 $PREVIEW --mode chdr --raster hardware --orbit 1 --revoxelize 0 --frames 32 --half $half
     run "viewport_1080p_thesis_half${half}" $THESIS --width 1920 --height 1080 --mode chdr --raster hardware --subsample 2 --progressive 1 --orbit 1 --revoxelize 0 --half $half
   done
+elif [ "${1:-}" = soak ]; then
+  run soak_chdr_hardware $THESIS --mode chdr --raster hardware --subsample 1 --soak 300
 elif [ "${1:-}" = orbit ]; then
   for mode in ldr chdr hdr; do
     run "vox_orbit_${mode}_hardware" $THESIS --mode $mode --raster hardware --subsample 1 --orbit 1

@@ -2,7 +2,7 @@
 //           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
 //           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
 //           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
-//           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1]
+//           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--soak N]
 // --light-edit 1 changes the first light's power before every frame (progressive: re-injection).
 // --orbit 1 turns the camera by 0.5 deg before every frame (G-buffer and gather redrawn): each
 //   frame's wall time is then camera moved -> pixels in host memory ("camera_to_host_ms").
@@ -10,6 +10,14 @@
 // --texel-rate 1 then renders one more frame (the same work as the timed ones) with the
 //   VCT_COUNT_SAMPLES shaders to count the 3D samples per pass, and measures the GPU's sustained
 //   trilinear-mip 3D sample rate on a texture of the grid's size and format (docs/performance.md).
+// --soak N (issue 10 item 7) instead renders N times as an F12 re-render does: each time the
+//   snapshot is loaded again into a new Scene (new meshes, materials and textures: all uploaded,
+//   the LOD mesh rebuilt, the scene re-voxelized) and one full frame is rendered. GPU memory in
+//   use (GL_NVX_gpu_memory_info: total available - current available; where the extension is
+//   missing it says so and only the renderer's own memory_bytes are printed), the process's
+//   VmRSS and memory_bytes are printed before the first render and every max(1, N/20) renders,
+//   one "soak_sample" JSON line each (flushed: a run killed part-way keeps them), then a summary
+//   with the growth from render N/10 (warm-up) to the last.
 // Every run prints the wall vs GPU time of the steady frames ("wall_vs_gpu").
 // Replays a scene exported from Blender (docs/performance.md): times the context creation, the
 // upload and N frames, prints JSON. Runs where Blender is not installed (the GPU server).
@@ -17,6 +25,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -32,13 +41,45 @@ static double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
+#ifndef GL_GPU_MEMORY_INFO_TOTAL_AVAILABLE_MEMORY_NVX
+#define GL_GPU_MEMORY_INFO_TOTAL_AVAILABLE_MEMORY_NVX 0x9048
+#endif
+#ifndef GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX
+#define GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX 0x9049
+#endif
+
+// --soak: one reading of the memory. GPU memory in use, KiB (GL_NVX_gpu_memory_info: total
+// available - current available), -1 without the extension; on the render thread.
+static long long gpu_used_kib() {
+  if (!epoxy_has_gl_extension("GL_NVX_gpu_memory_info")) return -1;
+  GLint total = 0, avail = 0;
+  glGetIntegerv(GL_GPU_MEMORY_INFO_TOTAL_AVAILABLE_MEMORY_NVX, &total);
+  glGetIntegerv(GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX, &avail);
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  return static_cast<long long>(total) - static_cast<long long>(avail);
+}
+static long long rss_kib() {  // VmRSS of /proc/self/status, -1 where there is none
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind("VmRSS:", 0) == 0) return std::atoll(line.c_str() + 6);
+  return -1;
+}
+static size_t sum_bytes(const std::map<std::string, size_t>& m) {
+  size_t n = 0;
+  for (const auto& [k, v] : m) n += v;
+  return n;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N]\n");
+    std::fprintf(stderr, "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--soak N] "
+                         "[settings...] (see the comment at the top of native/tools/vct_bench.cpp)\n");
     return 2;
   }
   std::string path = argv[1];
-  int width = 1280, height = 720, frames = 10;
+  int width = 1280, height = 720, frames = 10, soak = 0;
   bool revoxelize = true, light_edit = false, orbit = false, half = false, texel_rate = false;
   std::map<std::string, std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2) {
@@ -50,6 +91,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--orbit")) orbit = std::atoi(argv[i + 1]) != 0;
     else if (!std::strcmp(argv[i], "--half")) half = std::atoi(argv[i + 1]) != 0;
     else if (!std::strcmp(argv[i], "--texel-rate")) texel_rate = std::atoi(argv[i + 1]) != 0;
+    else if (!std::strcmp(argv[i], "--soak")) soak = std::atoi(argv[i + 1]) >= 1 ? std::atoi(argv[i + 1]) : -1;
     else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
@@ -57,31 +99,36 @@ int main(int argc, char** argv) {
     vct::Scene scene;
     vct::Settings settings;
     vct::load_scene(path, scene, settings);
-    for (const auto& [k, v] : overrides) {
-      if (k == "voxels") settings.voxel_resolution = std::atoi(v.c_str());
-      else if (k == "bounces") settings.bounces = std::atoi(v.c_str());
-      else if (k == "cones") settings.diffuse_cones = std::atoi(v.c_str());
-      else if (k == "gi") settings.gi = std::atoi(v.c_str()) != 0;
-      else if (k == "mode")
-        settings.emittance_mode = v == "hdr" ? vct::EmittanceMode::Hdr
-                                  : v == "chdr" ? vct::EmittanceMode::Chdr : vct::EmittanceMode::Ldr;
-      else if (k == "raster")
-        settings.raster_mode = v == "off" ? vct::RasterMode::Off
-                               : v == "hardware" ? vct::RasterMode::Hardware : vct::RasterMode::Software;
-      else if (k == "step") settings.step_scale = static_cast<float>(std::atof(v.c_str()));
-      else if (k == "threshold") settings.opacity_threshold = static_cast<float>(std::atof(v.c_str()));
-      else if (k == "shadow")
-        settings.shadow_filter = v == "none" ? vct::ShadowFilter::None
-                                 : v == "pcf" ? vct::ShadowFilter::Pcf : vct::ShadowFilter::Pcss;
-      else if (k == "shadow-size") settings.shadow_map_size = std::atoi(v.c_str());
-      else if (k == "specular") settings.indirect_specular = std::atoi(v.c_str()) != 0;
-      else if (k == "aperture") settings.specular_aperture_max = static_cast<float>(std::atof(v.c_str()));
-      else if (k == "subsample") settings.gi_subsample = std::atoi(v.c_str());
-      else if (k == "progressive") settings.progressive = std::atoi(v.c_str()) != 0;
-      else if (k == "lod") settings.voxel_lod_error = static_cast<float>(std::atof(v.c_str()));
-      else throw std::runtime_error("unknown option --" + k);
-    }
-    vct::validate(settings);
+    // The command line's settings over the snapshot's (again for each --soak load).
+    auto apply = [&overrides](vct::Settings& settings) {
+      for (const auto& [k, v] : overrides) {
+        if (k == "voxels") settings.voxel_resolution = std::atoi(v.c_str());
+        else if (k == "bounces") settings.bounces = std::atoi(v.c_str());
+        else if (k == "cones") settings.diffuse_cones = std::atoi(v.c_str());
+        else if (k == "gi") settings.gi = std::atoi(v.c_str()) != 0;
+        else if (k == "mode")
+          settings.emittance_mode = v == "hdr" ? vct::EmittanceMode::Hdr
+                                    : v == "chdr" ? vct::EmittanceMode::Chdr : vct::EmittanceMode::Ldr;
+        else if (k == "raster")
+          settings.raster_mode = v == "off" ? vct::RasterMode::Off
+                                 : v == "hardware" ? vct::RasterMode::Hardware : vct::RasterMode::Software;
+        else if (k == "step") settings.step_scale = static_cast<float>(std::atof(v.c_str()));
+        else if (k == "threshold") settings.opacity_threshold = static_cast<float>(std::atof(v.c_str()));
+        else if (k == "shadow")
+          settings.shadow_filter = v == "none" ? vct::ShadowFilter::None
+                                   : v == "pcf" ? vct::ShadowFilter::Pcf : vct::ShadowFilter::Pcss;
+        else if (k == "shadow-size") settings.shadow_map_size = std::atoi(v.c_str());
+        else if (k == "specular") settings.indirect_specular = std::atoi(v.c_str()) != 0;
+        else if (k == "aperture") settings.specular_aperture_max = static_cast<float>(std::atof(v.c_str()));
+        else if (k == "subsample") settings.gi_subsample = std::atoi(v.c_str());
+        else if (k == "progressive") settings.progressive = std::atoi(v.c_str()) != 0;
+        else if (k == "lod") settings.voxel_lod_error = static_cast<float>(std::atof(v.c_str()));
+        else throw std::runtime_error("unknown option --" + k);
+      }
+      vct::validate(settings);
+    };
+    apply(settings);
+    if (soak < 0) throw std::runtime_error("--soak wants a number of renders >= 1");
     auto t1 = Clock::now();
     vct::RenderThread thread;
     std::unique_ptr<vct::Renderer> renderer;
@@ -94,6 +141,83 @@ int main(int argc, char** argv) {
     if (light_edit)  // a light is dragged in a converged viewport: converge first (untimed)
       for (int f = 0; f < 16; ++f)
         if (thread.run([&] { return renderer->render(scene, settings, width, height); }).converged) break;
+    if (soak > 0) {
+      // F12 re-renders: a new Scene from the snapshot each time, one full frame.
+      const bool nvx = thread.run([] { return epoxy_has_gl_extension("GL_NVX_gpu_memory_info"); });
+      if (!nvx)
+        std::fprintf(stderr, "vct_bench: GL_NVX_gpu_memory_info is missing: GPU memory in use is not "
+                             "known, only the renderer's memory_bytes are printed\n");
+      const int every = std::max(1, soak / 20), warm = std::max(1, soak / 10);
+      struct Sample {
+        int renders;
+        long long gpu_kib, rss;
+        size_t renderer;
+        double frame, load;
+      };
+      std::vector<Sample> samples;
+      std::vector<double> soak_ms;
+      auto sample = [&](int renders, size_t renderer, double frame, double load) {
+        Sample x{renders, thread.run([] { return gpu_used_kib(); }), rss_kib(), renderer, frame, load};
+        samples.push_back(x);
+        char gpu[32] = "null";
+        if (x.gpu_kib >= 0) std::snprintf(gpu, sizeof gpu, "%.2f", x.gpu_kib / 1024.0);
+        std::printf("{\"soak_sample\": {\"renders\": %d, \"gpu_used_mib\": %s, \"rss_mib\": %.2f, "
+                    "\"renderer_mib\": %.2f, \"frame_ms\": %.1f, \"load_ms\": %.1f}}\n",
+                    renders, gpu, x.rss / 1024.0, renderer / 1048576.0, frame, load);
+        std::fflush(stdout);
+      };
+      sample(0, 0, 0.0, ms(t0, t1));
+      vct::RenderResult r;
+      size_t triangles = 0;
+      for (int i = 1; i <= soak; ++i) {
+        auto a = Clock::now();
+        auto fresh = std::make_unique<vct::Scene>();  // as an F12 export: a scene of its own
+        vct::Settings st;
+        vct::load_scene(path, *fresh, st);
+        apply(st);
+        auto b = Clock::now();
+        vct::HostPool<float>::instance().give(std::move(r.rgba));  // as Python frees its array
+        vct::HostPool<uint16_t>::instance().give(std::move(r.rgba_half));
+        r = thread.run([&] { return renderer->render(*fresh, st, width, height, 0, half); });
+        fresh.reset();
+        const double f = ms(b, Clock::now());
+        soak_ms.push_back(f);
+        triangles = r.triangles;
+        if (i % every == 0 || i == soak || i == warm || i == 1) sample(i, sum_bytes(r.memory_bytes), f, ms(a, b));
+      }
+      thread.run([&] { renderer.reset(); });
+      auto at = [&](int renders) {
+        for (const Sample& x : samples)
+          if (x.renders >= renders) return x;
+        return samples.back();
+      };
+      const Sample w = at(warm), l = samples.back();
+      auto growth = [](long long a, long long b) { return a > 0 ? static_cast<double>(b) / a - 1.0 : 0.0; };
+      std::sort(soak_ms.begin(), soak_ms.end());
+      std::printf("{\n  \"renderer\": \"%s\",\n  \"version\": \"%s\",\n  \"device\": \"%s\",\n",
+                  info["renderer"].c_str(), info["version"].c_str(), thread.context_description().c_str());
+      std::printf("  \"soak\": {\"renders\": %d, \"triangles\": %zu, \"width\": %d, \"height\": %d, "
+                  "\"gpu_memory_info\": %s, \"warmup_renders\": %d,\n", soak, triangles, width, height,
+                  nvx ? "true" : "false", w.renders);
+      if (nvx)
+        std::printf("    \"gpu_used_mib\": {\"before\": %.2f, \"after_first\": %.2f, \"after_warmup\": %.2f, "
+                    "\"last\": %.2f, \"max\": %.2f},\n", samples[0].gpu_kib / 1024.0, at(1).gpu_kib / 1024.0,
+                    w.gpu_kib / 1024.0, l.gpu_kib / 1024.0,
+                    std::max_element(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) {
+                      return a.gpu_kib < b.gpu_kib; })->gpu_kib / 1024.0);
+      else
+        std::printf("    \"gpu_used_mib\": null,\n");
+      std::printf("    \"rss_mib\": {\"before\": %.2f, \"after_first\": %.2f, \"after_warmup\": %.2f, "
+                  "\"last\": %.2f},\n", samples[0].rss / 1024.0, at(1).rss / 1024.0, w.rss / 1024.0,
+                  l.rss / 1024.0);
+      std::printf("    \"renderer_mib\": {\"after_warmup\": %.2f, \"last\": %.2f},\n", w.renderer / 1048576.0,
+                  l.renderer / 1048576.0);
+      if (nvx) std::printf("    \"gpu_growth_after_warmup\": %.5f,\n", growth(w.gpu_kib, l.gpu_kib));
+      std::printf("    \"rss_growth_after_warmup\": %.5f,\n    \"renderer_growth_after_warmup\": %.5f,\n",
+                  growth(w.rss, l.rss), growth(static_cast<long long>(w.renderer), static_cast<long long>(l.renderer)));
+      std::printf("    \"render_ms_median\": %.1f}\n}\n", soak_ms[soak_ms.size() / 2]);
+      return 0;
+    }
     std::vector<double> frame_ms, gpu_ms, readback_ms;
     vct::RenderResult first, last;
     // One frame as the loop runs them: what changes before it, then the render (camera moved ->
