@@ -30,7 +30,9 @@ PRESETS = {
     # 0.0096 and costs little to avoid. 4 bounces: the front's knee in the sweep of 2026-12-20
     # (docs/accuracy.md "Speed vs accuracy"): relMSE 0.0100 / 0.0152 / 0.0370 (spot / area /
     # atrium) against 5 bounces' 0.0107 / 0.0148 / 0.0355 for 70 % of the time; past 4 the
-    # Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039)
+    # Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039). The bounce
+    # passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX): 0.0102 / 0.0156 / 0.0362 in half the
+    # time (2026-12-20, docs/accuracy.md "Speed vs accuracy (2026-12-20, sixth session)")
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=4, emittance_mode='hdr',
                   indirect_specular=True, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=360,
                   shadow_filter='pcss', shadow_map_size=1024),

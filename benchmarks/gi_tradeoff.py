@@ -70,6 +70,7 @@ CONFIGS = [
     # the Final preset's family (16 cones, HDR) by bounces, and 9 cones with many bounces
     ('cones 16, bounces 3, hdr', {'diffuse_cones': 16, 'bounces': 3, 'emittance_mode': 'hdr'}),
     ('cones 16, bounces 4, hdr', {'diffuse_cones': 16, 'bounces': 4, 'emittance_mode': 'hdr'}),
+    ('cones 16, bounces 5, hdr', {'diffuse_cones': 16, 'bounces': 5, 'emittance_mode': 'hdr'}),
     ('cones 16, bounces 6, hdr', {'diffuse_cones': 16, 'bounces': 6, 'emittance_mode': 'hdr'}),
     ('cones 9, bounces 5, hdr', {'bounces': 5, 'emittance_mode': 'hdr'}),
     ('cones 9, bounces 5, hdr, step 1.0', {'bounces': 5, 'emittance_mode': 'hdr', 'step_scale': 1.0}),

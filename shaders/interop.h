@@ -131,6 +131,10 @@ using uvec4 = glm::uvec4;
 // bounce; docs/accuracy.md "Fifth session"). Mip 0 is written as (radiance, 0 or 1).
 #define VCT_SIGMA_MAX 6.0
 
+// The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
+// gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
+#define VCT_BOUNCE_CONES_MAX 9
+
 #define VCT_COVERAGE_ONE 65536.0
 
 #define VCT_HDR_WORDS 7              // per voxel face: R, G, B as (lo, hi) 64-bit fixed point, count

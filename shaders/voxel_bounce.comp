@@ -37,7 +37,10 @@ void main() {
   vec3 part_lo = max(vec3(v), voxel.content_lo.xyz), part_hi = min(vec3(v + 1), voxel.content_hi.xyz);
   vec3 centre = mix(vec3(v) + 0.5, 0.5 * (part_lo + part_hi), lessThanEqual(part_lo, part_hi));
   vec3 p = voxel.origin_voxel.xyz + centre * voxel.origin_voxel.w;
-  vec3 gathered = gather_diffuse(previous, true, p, n, frame.world_color.rgb).radiance;
+  // At most VCT_BOUNCE_CONES_MAX cones (interop.h): the bounce passes gather the voxels' smooth
+  // light at voxel resolution, where 16 cones bought nothing over 9 for 56 % of a Final still.
+  vec3 gathered = gather_diffuse_cones(previous, true, p, n, frame.world_color.rgb,
+                                       min(voxel.modes.w, VCT_BOUNCE_CONES_MAX)).radiance;
   // Mip 0 is in extinction form (radiance * a, a): the face's own radiance is rgb / a.
   vec3 own = direct.rgb / direct.a;
   vec3 result = own + albedo * gathered;

@@ -339,8 +339,8 @@ struct Gather {
 // the surface along n (so a surface never occludes itself at grazing cone angles). `radiance`
 // false: an opacity-only grid, only AO is meaningful. Escaping cones see `sky`, or the world's
 // image prefiltered to their aperture (sky_radiance).
-Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
-  int count = cone_set_size(voxel.modes.w);
+Gather gather_diffuse_cones(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky, int cones) {
+  int count = cone_set_size(cones);
   float ratio = cone_set_ratio(count);
   mat3 tbn = tangent_frame(n);
   vec3 origin = p + n * voxel.origin_voxel.w;
@@ -355,4 +355,9 @@ Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
     g.ao += c.w * (1.0 - t.occlusion);
   }
   return g;
+}
+
+// The gather with the settings' diffuse cone set (the final gather, probes).
+Gather gather_diffuse(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky) {
+  return gather_diffuse_cones(tex, radiance, p, n, sky, voxel.modes.w);
 }
