@@ -2,7 +2,16 @@
 //           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
 //           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
 //           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
-//           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--soak N]
+//           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--triangles N] [--save FILE.npy]
+//           [--soak N]
+// --triangles N scales the snapshot's meshes to about N triangles (drawn, over the instances)
+//   before the first frame, for the triangle-scaling plot (docs/performance.md): above the
+//   snapshot's count every triangle is split 1 -> 4 (edge midpoints) as often as fits, then the
+//   first part of each mesh's triangles once more (T-junctions: for timings, not images); below
+//   it each material's triangles are clustered down (meshopt_simplifySloppy). With --soak, every
+//   load of the snapshot is scaled so.
+// --save FILE.npy writes the last frame (--soak: of the last render; float32 RGBA, rows bottom-up
+//   as read back) as a numpy array, for image comparisons between builds (benchmarks/image_relmse.py).
 // --light-edit 1 changes the first light's power before every frame (progressive: re-injection).
 // --orbit 1 turns the camera by 0.5 deg before every frame (G-buffer and gather redrawn): each
 //   frame's wall time is then camera moved -> pixels in host memory ("camera_to_host_ms").
@@ -30,6 +39,7 @@
 #include <vector>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <meshoptimizer.h>
 
 #include "host_pool.h"
 #include "render_thread.h"
@@ -72,6 +82,114 @@ static size_t sum_bytes(const std::map<std::string, size_t>& m) {
   return n;
 }
 
+namespace {
+
+// Splits triangles [0, count) of the mesh 1 -> 4 at its edges' midpoints (normals renormalized,
+// UVs interpolated); the rest are kept. Every split triangle gets its own midpoints: the
+// snapshots' meshes split their vertices per corner anyway.
+void split_triangles(vct::Mesh& m, size_t count) {
+  std::vector<glm::uvec3> out;
+  out.reserve(m.triangles.size() + 3 * count);
+  std::vector<int32_t> materials;
+  const bool has_mat = m.material_ids.size() == m.triangles.size();
+  const bool has_uv = m.uvs.size() == m.positions.size();
+  const bool has_n = m.normals.size() == m.positions.size();
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::uvec3 tri = m.triangles[t];
+    const int32_t mat = has_mat ? m.material_ids[t] : -1;
+    if (t >= count) {
+      out.push_back(tri);
+      if (has_mat) materials.push_back(mat);
+      continue;
+    }
+    uint32_t mid[3];
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = tri[e], b = tri[(e + 1) % 3];
+      mid[e] = static_cast<uint32_t>(m.positions.size());
+      m.positions.push_back(0.5f * (m.positions[a] + m.positions[b]));
+      if (has_n) {
+        glm::vec3 n = m.normals[a] + m.normals[b];
+        float len = glm::length(n);
+        m.normals.push_back(len > 1e-12f ? n / len : m.normals[a]);
+      }
+      if (has_uv) m.uvs.push_back(0.5f * (m.uvs[a] + m.uvs[b]));
+    }
+    out.push_back({tri.x, mid[0], mid[2]});
+    out.push_back({mid[0], tri.y, mid[1]});
+    out.push_back({mid[2], mid[1], tri.z});
+    out.push_back({mid[0], mid[1], mid[2]});
+    if (has_mat) materials.insert(materials.end(), 4, mat);
+  }
+  m.triangles = std::move(out);
+  if (has_mat) m.material_ids = std::move(materials);
+}
+
+// Each material's triangles of the mesh clustered down to about `ratio` of them.
+void simplify_mesh(vct::Mesh& m, double ratio) {
+  std::map<int32_t, std::vector<uint32_t>> groups;
+  const bool has_mat = m.material_ids.size() == m.triangles.size();
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    auto& g = groups[has_mat ? m.material_ids[t] : -1];
+    for (int k = 0; k < 3; ++k) g.push_back(m.triangles[t][k]);
+  }
+  std::vector<glm::uvec3> out;
+  std::vector<int32_t> materials;
+  for (const auto& [mat, in] : groups) {
+    const size_t target = std::max<size_t>(3, static_cast<size_t>(in.size() / 3 * ratio) * 3);
+    std::vector<uint32_t> dst(in.size());
+    size_t n = meshopt_simplifySloppy(dst.data(), in.data(), in.size(), &m.positions[0].x, m.positions.size(),
+                                      sizeof(glm::vec3), target, 1.0f, nullptr);
+    for (size_t i = 0; i + 2 < n; i += 3) {
+      out.push_back({dst[i], dst[i + 1], dst[i + 2]});
+      materials.push_back(mat);
+    }
+  }
+  m.triangles = std::move(out);
+  if (has_mat) m.material_ids = std::move(materials);
+}
+
+// --triangles: the scene's meshes scaled to about `target` drawn triangles.
+void scale_triangles(vct::Scene& scene, size_t target) {
+  const size_t now = scene.triangle_count();
+  if (now == 0 || target == 0) throw std::runtime_error("--triangles: the scene has no triangles to scale");
+  if (target < now) {
+    for (auto& m : scene.meshes) simplify_mesh(m, static_cast<double>(target) / now);
+  } else {
+    size_t count = now;
+    while (count * 4 <= target) {
+      for (auto& m : scene.meshes) split_triangles(m, m.triangles.size());
+      count *= 4;
+    }
+    const double part = static_cast<double>(target - count) / (3.0 * count);  // share split once more
+    if (part > 0.0)
+      for (auto& m : scene.meshes) split_triangles(m, static_cast<size_t>(m.triangles.size() * part + 0.5));
+  }
+  for (auto& m : scene.meshes) m.revision = vct::Scene::next_revision();
+}
+
+// The frame as a numpy .npy file: float32, shape (height, width, 4).
+void save_npy(const std::string& path, const std::vector<float>& rgba, int width, int height) {
+  if (rgba.size() != static_cast<size_t>(width) * height * 4)
+    throw std::runtime_error("--save: the last frame has no float32 image (--half 1 reads float16)");
+  char dict[128];
+  std::snprintf(dict, sizeof(dict), "{'descr': '<f4', 'fortran_order': False, 'shape': (%d, %d, 4), }", height,
+                width);
+  std::string header(dict);
+  header.append(64 - (10 + header.size() + 1) % 64, ' ');
+  header.push_back('\n');
+  FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw std::runtime_error("--save: cannot write " + path);
+  const unsigned char magic[8] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0};
+  const uint16_t len = static_cast<uint16_t>(header.size());
+  bool ok = std::fwrite(magic, 1, 8, f) == 8 && std::fwrite(&len, 2, 1, f) == 1 &&
+            std::fwrite(header.data(), 1, header.size(), f) == header.size() &&
+            std::fwrite(rgba.data(), sizeof(float), rgba.size(), f) == rgba.size();
+  ok = std::fclose(f) == 0 && ok;
+  if (!ok) throw std::runtime_error("--save: writing " + path + " failed");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr, "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--soak N] "
@@ -81,6 +199,8 @@ int main(int argc, char** argv) {
   std::string path = argv[1];
   int width = 1280, height = 720, frames = 10, soak = 0;
   bool revoxelize = true, light_edit = false, orbit = false, half = false, texel_rate = false;
+  long long triangles = 0;
+  std::string save;
   std::map<std::string, std::string> overrides;
   for (int i = 2; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--width")) width = std::atoi(argv[i + 1]);
@@ -92,6 +212,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--half")) half = std::atoi(argv[i + 1]) != 0;
     else if (!std::strcmp(argv[i], "--texel-rate")) texel_rate = std::atoi(argv[i + 1]) != 0;
     else if (!std::strcmp(argv[i], "--soak")) soak = std::atoi(argv[i + 1]) >= 1 ? std::atoi(argv[i + 1]) : -1;
+    else if (!std::strcmp(argv[i], "--triangles")) triangles = std::atoll(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--save")) save = argv[i + 1];
     else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
@@ -129,6 +251,8 @@ int main(int argc, char** argv) {
     };
     apply(settings);
     if (soak < 0) throw std::runtime_error("--soak wants a number of renders >= 1");
+    if (triangles < 0) throw std::runtime_error("--triangles must be positive");
+    if (triangles > 0) scale_triangles(scene, static_cast<size_t>(triangles));
     auto t1 = Clock::now();
     vct::RenderThread thread;
     std::unique_ptr<vct::Renderer> renderer;
@@ -168,13 +292,14 @@ int main(int argc, char** argv) {
       };
       sample(0, 0, 0.0, ms(t0, t1));
       vct::RenderResult r;
-      size_t triangles = 0;
+      size_t drawn = 0;
       for (int i = 1; i <= soak; ++i) {
         auto a = Clock::now();
         auto fresh = std::make_unique<vct::Scene>();  // as an F12 export: a scene of its own
         vct::Settings st;
         vct::load_scene(path, *fresh, st);
         apply(st);
+        if (triangles > 0) scale_triangles(*fresh, static_cast<size_t>(triangles));
         auto b = Clock::now();
         vct::HostPool<float>::instance().give(std::move(r.rgba));  // as Python frees its array
         vct::HostPool<uint16_t>::instance().give(std::move(r.rgba_half));
@@ -182,10 +307,11 @@ int main(int argc, char** argv) {
         fresh.reset();
         const double f = ms(b, Clock::now());
         soak_ms.push_back(f);
-        triangles = r.triangles;
+        drawn = r.triangles;
         if (i % every == 0 || i == soak || i == warm || i == 1) sample(i, sum_bytes(r.memory_bytes), f, ms(a, b));
       }
       thread.run([&] { renderer.reset(); });
+      if (!save.empty()) save_npy(save, r.rgba, width, height);
       auto at = [&](int renders) {
         for (const Sample& x : samples)
           if (x.renders >= renders) return x;
@@ -197,7 +323,7 @@ int main(int argc, char** argv) {
       std::printf("{\n  \"renderer\": \"%s\",\n  \"version\": \"%s\",\n  \"device\": \"%s\",\n",
                   info["renderer"].c_str(), info["version"].c_str(), thread.context_description().c_str());
       std::printf("  \"soak\": {\"renders\": %d, \"triangles\": %zu, \"width\": %d, \"height\": %d, "
-                  "\"gpu_memory_info\": %s, \"warmup_renders\": %d,\n", soak, triangles, width, height,
+                  "\"gpu_memory_info\": %s, \"warmup_renders\": %d,\n", soak, drawn, width, height,
                   nvx ? "true" : "false", w.renders);
       if (nvx)
         std::printf("    \"gpu_used_mib\": {\"before\": %.2f, \"after_first\": %.2f, \"after_warmup\": %.2f, "
@@ -259,6 +385,7 @@ int main(int argc, char** argv) {
       rate = thread.run([&] { return renderer->measure_texel_rate(rate_dims, rate_levels, GL_RGBA16F); });
     }
     thread.run([&] { renderer.reset(); });
+    if (!save.empty()) save_npy(save, last.rgba, width, height);
     std::vector<double> steady(frame_ms.begin() + (frame_ms.size() > 1 ? 1 : 0), frame_ms.end());
     std::sort(steady.begin(), steady.end());
     std::printf("{\n  \"renderer\": \"%s\",\n  \"version\": \"%s\",\n  \"device\": \"%s\",\n",
