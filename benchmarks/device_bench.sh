@@ -10,18 +10,59 @@
 #             the cone-tracing passes' samples/s against the GPU's 3D sample rate (--texel-rate),
 #             and camera moved -> pixels in host memory at 1920x1080 (--orbit, float16 and
 #             float32 read-back) with the Preview preset and the thesis' settings.
+#   ab        the voxelization A/B of a change: .gl/vct_bench_base (the build before it) and
+#             .gl/vct_bench alternating on the thesis' configuration, every emittance x raster
+#             mode, each frame saved (--save) and compared by benchmarks/image_relmse.py (copied
+#             into .gl/; relMSE <= 1e-3); then the voxelize pass split (bounces 3 / 1 / 0).
+#   triangles the triangle scaling (vct_bench --triangles, 57K -> 2M): voxelization with and
+#             without the LOD mesh, shadows (--move-lights 1) and G-buffer (--orbit 1) redrawn
+#             every frame.
 #   soak      issue 10 item 7: GPU memory in use, RSS and memory_bytes over 300 F12-like
 #             re-renders of the snapshot at the thesis' settings (vct_bench --soak 300).
 # Every vct_bench run prints wall_vs_gpu, readback_median_ms and nonfinite_pixels besides.
-for f in .gl/*.deb; do dpkg -x $f /; done; ldconfig
-export LD_LIBRARY_PATH=$PWD/.gl:$LD_LIBRARY_PATH
+# GL=<folder> runs from another folder than .gl (its binaries, debs and snapshot).
+GL=${GL:-.gl}
+for f in $GL/*.deb; do dpkg -x $f /; done; ldconfig
+export LD_LIBRARY_PATH=$PWD/$GL:$LD_LIBRARY_PATH
 [ -e /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader > $OUT/gpu.txt 2>&1
-B=.gl/vct_bench; S=.gl/atrium.vctb
+B=$GL/vct_bench; S=$GL/atrium.vctb
 THESIS="--width 1280 --height 720 --voxels 128 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32"
 run() { name=$1; shift; echo "=== $name $*" >> $OUT/results.txt; timeout 120 $B $S "$@" >> $OUT/results.txt 2>&1; echo "rc $?" >> $OUT/results.txt; }
 PREVIEW="--voxels 64 --cones 5 --bounces 2 --step 0.75 --specular 0 --subsample 2 --shadow pcf --shadow-size 1024 --progressive 1"
-if [ "${1:-}" = readback ]; then
+if [ "${1:-}" = ab ]; then
+  for mode in chdr ldr hdr; do
+    for raster in hardware off software; do
+      for rep in 1 2; do
+        for bin in base new; do
+          b=$GL/vct_bench; [ $bin = base ] && b=$GL/vct_bench_base
+          echo "=== ab_${mode}_${raster}_${bin}_${rep}" >> $OUT/results.txt
+          timeout 120 $b $S $THESIS --mode $mode --raster $raster --subsample 1 --save /tmp/${mode}_${raster}_${bin}.npy >> $OUT/results.txt 2>&1
+          echo "rc $?" >> $OUT/results.txt
+        done
+      done
+      echo "=== relmse_${mode}_${raster} (new vs base)" >> $OUT/results.txt
+      python3 $GL/image_relmse.py /tmp/${mode}_${raster}_new.npy /tmp/${mode}_${raster}_base.npy >> $OUT/results.txt 2>&1
+      echo "rc $?" >> $OUT/results.txt
+    done
+  done
+  for bounces in 1 0; do
+    for bin in base new; do
+      b=$GL/vct_bench; [ $bin = base ] && b=$GL/vct_bench_base
+      echo "=== split_chdr_hardware_bounces${bounces}_${bin}" >> $OUT/results.txt
+      timeout 120 $b $S $THESIS --mode chdr --raster hardware --subsample 1 --bounces $bounces >> $OUT/results.txt 2>&1
+      echo "rc $?" >> $OUT/results.txt
+    done
+  done
+elif [ "${1:-}" = triangles ]; then
+  # 62300 asks the sloppy simplifier for about 57K (it undershoots by ~9 %); 0 = the snapshot's own
+  for t in 62300 0 500000 1000000 2000000; do
+    for lod in 0.25 0; do
+      run "tri_${t}_lod${lod}" $THESIS --mode chdr --raster hardware --subsample 1 --frames 16 --lod $lod \
+        --triangles $t --orbit 1 --move-lights 1
+    done
+  done
+elif [ "${1:-}" = readback ]; then
   for wh in "1280 720" "3840 2160"; do set -- $wh
     run "still_${1}x${2}_static" $THESIS --width $1 --height $2 --mode chdr --raster hardware --subsample 1 --revoxelize 0 --frames 16
     run "still_${1}x${2}_revox" $THESIS --width $1 --height $2 --mode chdr --raster hardware --subsample 1 --frames 8

@@ -2,9 +2,11 @@
 """Tables and scaling plots from a device run of benchmarks/device_bench.sh (docs/performance.md).
 
     /usr/bin/python3 benchmarks/plot_vct_bench.py benchmarks/results/vct_bench_h200_2026-12-15.txt \
-        [--plot docs/img/vct_bench_scaling.png]
+        [--plot docs/img/vct_bench_scaling.png] [--triangles-plot docs/img/...png]
 
-Reads the '=== NAME ARGS' blocks (vct_bench's JSON each) and prints, per run, the GPU medians.
+Reads the '=== NAME ARGS' blocks (vct_bench's JSON each) and prints, per run, the GPU medians;
+for an `ab` run (device_bench.sh ab) the before/after table of the voxelization, for a
+`triangles` run the triangle-scaling table (and with --triangles-plot its plot).
 """
 import argparse
 import json
@@ -22,10 +24,78 @@ def parse(path):
     return runs
 
 
+def vox_frame(g):
+    """The voxelization frame of docs/performance.md's tables: voxelize + fix-up + mips + deferred
+    (+ shadow and geometry when they were redrawn)."""
+    return sum(g.get(k, 0.0) for k in ('voxelize', 'voxel_fixup', 'voxel_mips', 'deferred', 'shadow', 'geometry'))
+
+
+def ab_table(runs):
+    """ab_MODE_RASTER_{base,new}_REP -> per mode and raster the mean of the repeats' medians."""
+    rows = {}
+    for name, d in runs.items():
+        m = re.match(r'ab_(\w+?)_(\w+?)_(base|new)_(\d+)$', name)
+        if m:
+            rows.setdefault((m.group(1), m.group(2)), {}).setdefault(m.group(3), []).append(d['gpu_median_ms'])
+    if not rows:
+        return
+    print('\n%-6s %-9s %21s %21s %21s' % ('mode', 'raster', 'voxelize base/new', 'fix-up base/new',
+                                          'vox. frame base/new'))
+    mean = lambda xs: sum(xs) / len(xs)
+    for (mode, raster), r in sorted(rows.items()):
+        if 'base' not in r or 'new' not in r:
+            continue
+        cells = []
+        for f in (lambda g: g.get('voxelize', 0.0), lambda g: g.get('voxel_fixup', 0.0), vox_frame):
+            b, n = mean([f(g) for g in r['base']]), mean([f(g) for g in r['new']])
+            cells.append('%6.2f / %5.2f %5.0f%%' % (b, n, 100.0 * (n - b) / b if b else 0.0))
+        print('%-6s %-9s %21s %21s %21s' % (mode, raster, *cells))
+
+
+def triangle_runs(runs):
+    """tri_T_lodL runs -> sorted [(drawn triangles, lod error, run)]."""
+    out = []
+    for name, d in runs.items():
+        m = re.match(r'tri_(\d+)_lod([\d.]+)$', name)
+        if m:
+            out.append((d['triangles'], float(m.group(2)), d))
+    return sorted(out, key=lambda t: (t[1], t[0]))
+
+
+def plot_triangles(runs, path):
+    tri = triangle_runs(runs)
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    lod = [t for t in tri if t[1] > 0]
+    full = [t for t in tri if t[1] == 0]
+    series = [(full, 'voxelize', 'voxelize, full mesh', 'o-'),
+              (lod, 'voxelize', 'voxelize, LOD mesh (1/4 voxel)', 'o--'),
+              (lod, 'shadow', 'shadow maps (4 frusta, full mesh)', 's-'),
+              (lod, 'geometry', 'G-buffer (full mesh)', '^-')]
+    for rows, key, label, style in series:
+        ax.plot([t[0] / 1e3 for t in rows], [t[2]['gpu_median_ms'].get(key, 0.0) for t in rows], style, label=label)
+    for t in lod:
+        ax.annotate('%dK' % round(t[2]['voxel_triangles'] / 1e3), (t[0] / 1e3, t[2]['gpu_median_ms']['voxelize']),
+                    fontsize=7, textcoords='offset points', xytext=(2, -10))
+    ax.set_xscale('log')
+    ax.set_yscale('log')
+    ax.set_xlabel('triangles drawn (thousands; LOD mesh size annotated)')
+    ax.set_ylabel('GPU ms (median of 15 frames)')
+    ax.grid(True, which='both', alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title('atrium, 1280x720, 128 grid, CHDR, hardware CR, %s' % tri[0][2]['renderer'], fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    print('wrote', path)
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     p.add_argument('results')
     p.add_argument('--plot', default=None)
+    p.add_argument('--triangles-plot', default=None)
     a = p.parse_args(argv)
     runs = parse(a.results)
     for name, d in runs.items():
@@ -33,6 +103,17 @@ def main(argv=None):
         print('%-28s %-12s vtris %6d  wall %7.2f ms  %s' % (name, 'x'.join(map(str, d['voxel_dims'])),
               d.get('voxel_triangles', 0), d['steady_frame_median_ms'],
               ', '.join('%s %.3f' % kv for kv in sorted(g.items()))))
+    ab_table(runs)
+    tri = triangle_runs(runs)
+    if tri:
+        print('\n%10s %6s %8s %9s %8s %9s %9s' % ('triangles', 'lod', 'vox_tris', 'voxelize', 'shadow',
+                                              'geometry', 'frame'))
+        for t, lod, d in tri:
+            g = d['gpu_median_ms']
+            print('%10d %6g %8d %9.3f %8.3f %9.3f %9.3f' % (t, lod, d['voxel_triangles'], g.get('voxelize', 0),
+                  g.get('shadow', 0), g.get('geometry', 0), d['gpu_frame_median_ms']))
+    if a.triangles_plot and tri:
+        plot_triangles(runs, a.triangles_plot)
     if not a.plot:
         return
     import matplotlib

@@ -3,13 +3,14 @@
 //           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
 //           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
 //           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--triangles N] [--save FILE.npy]
-//           [--soak N]
+//           [--move-lights 0|1] [--soak N]
 // --triangles N scales the snapshot's meshes to about N triangles (drawn, over the instances)
 //   before the first frame, for the triangle-scaling plot (docs/performance.md): above the
 //   snapshot's count every triangle is split 1 -> 4 (edge midpoints) as often as fits, then the
 //   first part of each mesh's triangles once more (T-junctions: for timings, not images); below
 //   it each material's triangles are clustered down (meshopt_simplifySloppy). With --soak, every
 //   load of the snapshot is scaled so.
+// --move-lights 1 shifts every light by +-0.1 mm before every frame: all shadow maps redrawn.
 // --save FILE.npy writes the last frame (--soak: of the last render; float32 RGBA, rows bottom-up
 //   as read back) as a numpy array, for image comparisons between builds (benchmarks/image_relmse.py).
 // --light-edit 1 changes the first light's power before every frame (progressive: re-injection).
@@ -199,6 +200,7 @@ int main(int argc, char** argv) {
   std::string path = argv[1];
   int width = 1280, height = 720, frames = 10, soak = 0;
   bool revoxelize = true, light_edit = false, orbit = false, half = false, texel_rate = false;
+  bool move_lights = false;
   long long triangles = 0;
   std::string save;
   std::map<std::string, std::string> overrides;
@@ -214,6 +216,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--soak")) soak = std::atoi(argv[i + 1]) >= 1 ? std::atoi(argv[i + 1]) : -1;
     else if (!std::strcmp(argv[i], "--triangles")) triangles = std::atoll(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--save")) save = argv[i + 1];
+    else if (!std::strcmp(argv[i], "--move-lights")) move_lights = std::atoi(argv[i + 1]) != 0;
     else overrides[argv[i] + 2] = argv[i + 1];
   }
   try {
@@ -353,6 +356,8 @@ int main(int argc, char** argv) {
       if (orbit)  // yaw about the camera's own vertical axis, alternating
         scene.camera.view = glm::rotate(glm::mat4(1.0f), glm::radians((f % 2) ? 0.5f : -0.5f),
                                         glm::vec3(0.0f, 1.0f, 0.0f)) * scene.camera.view;
+      if (move_lights)
+        for (auto& l : scene.lights) l.position.x += (f % 2) ? 1e-4f : -1e-4f;
       if (light_edit && !scene.lights.empty())
         scene.lights[0].intensity *= (f % 2) ? 0.9f : 1.0f / 0.9f;
       return thread.run([&] { return renderer->render(scene, settings, width, height, 0, half); });
