@@ -14,6 +14,7 @@
 #             .gl/vct_bench alternating on the thesis' configuration, every emittance x raster
 #             mode, each frame saved (--save) and compared by benchmarks/image_relmse.py (copied
 #             into .gl/; relMSE <= 1e-3); then the voxelize pass split (bounces 3 / 1 / 0).
+#             AB_RASTERS="hardware off" leaves software conservative rasterization out.
 #   triangles the triangle scaling (vct_bench --triangles, 57K -> 2M): voxelization with and
 #             without the LOD mesh, shadows (--move-lights 1) and G-buffer (--orbit 1) redrawn
 #             every frame.
@@ -32,7 +33,7 @@ run() { name=$1; shift; echo "=== $name $*" >> $OUT/results.txt; timeout 120 $B 
 PREVIEW="--voxels 64 --cones 5 --bounces 2 --step 0.75 --specular 0 --subsample 2 --shadow pcf --shadow-size 1024 --progressive 1"
 if [ "${1:-}" = ab ]; then
   for mode in chdr ldr hdr; do
-    for raster in hardware off software; do
+    for raster in ${AB_RASTERS:-hardware off software}; do
       for rep in 1 2; do
         for bin in base new; do
           b=$GL/vct_bench; [ $bin = base ] && b=$GL/vct_bench_base
