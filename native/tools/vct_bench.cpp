@@ -192,9 +192,20 @@ void save_npy(const std::string& path, const std::vector<float>& rgba, int width
 }  // namespace
 
 int main(int argc, char** argv) {
+  const char* usage =
+      "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]\n"
+      "         [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]\n"
+      "         [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]\n"
+      "         [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]\n"
+      "         [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--triangles N] [--save FILE.npy]\n"
+      "         [--move-lights 0|1] [--soak N]\n"
+      "(what each does: the comment at the top of native/tools/vct_bench.cpp)\n";
+  if (argc >= 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+    std::fputs(usage, stdout);
+    return 0;
+  }
   if (argc < 2) {
-    std::fprintf(stderr, "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--soak N] "
-                         "[settings...] (see the comment at the top of native/tools/vct_bench.cpp)\n");
+    std::fputs(usage, stderr);
     return 2;
   }
   std::string path = argv[1];
