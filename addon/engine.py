@@ -147,6 +147,8 @@ class VCTRenderEngine(bpy.types.RenderEngine):
         if isinstance(stats, dict):
             viewport.LAST_FINAL_STATS.clear()
             viewport.LAST_FINAL_STATS.update({k: stats.get(k) for k in viewport.UPLOAD_STATS})
+            # What the renderer holds (GPU buffers and textures by name): benchmarks/soak.py.
+            viewport.LAST_FINAL_STATS["memory_bytes"] = dict(stats.get("memory_bytes") or {})
             viewport.COUNTERS["final_renders"] += 1
             viewport.COUNTERS["mesh_uploads"] += int(stats.get("mesh_uploads", 0))
         for warning in stats.get("warnings", ()) if isinstance(stats, dict) else ():
