@@ -43,6 +43,13 @@ def native_renderer(vn):
     return renderer
 
 
+def animation_grid(engine, scene):
+    """(animation_grid, keep_grid) for this render: an animation's frames share a grid with room
+    to grow, kept from its first frame on (native Settings, docs/gi.md "Placing the grid")."""
+    animation = bool(getattr(engine, "is_animation", False))
+    return animation, animation and scene.frame_current != scene.frame_start
+
+
 def render_cancellable(engine, vn, renderer, *args):
     """``renderer.render(*args)``, stopped when Blender asks to (Esc, Ctrl-C): a watcher thread
     polls ``engine.test_break()`` while the native render runs without the GIL, and cancels it
@@ -121,6 +128,10 @@ class VCTRenderEngine(bpy.types.RenderEngine):
             self.report({'ERROR'}, "VCT: the renderer rejected the scene: %s" % ex)
             return
         exported.release_pixels()   # the native scene holds its own copy of every texture
+        # An animation keeps its voxel grid from frame to frame while the scene fits in it, so
+        # that an object moving the scene's bounds moves no voxel (docs/gi.md "Placing the
+        # grid"); its first frame, and every still, fits a grid of its own.
+        settings.animation_grid, settings.keep_grid = animation_grid(self, depsgraph.scene)
         t_export = time.perf_counter() - t0
         self.update_progress(0.3)
         self._check_break()

@@ -470,6 +470,8 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("gi", &Settings::gi)
       .def_readwrite("voxel_resolution", &Settings::voxel_resolution)
       .def_readwrite("grid_override", &Settings::grid_override)
+      .def_readwrite("animation_grid", &Settings::animation_grid)
+      .def_readwrite("keep_grid", &Settings::keep_grid)
       .def_property(
           "grid_min", [](const Settings& s) { return from_vec3(s.grid_min); },
           [](Settings& s, py::object v) { s.grid_min = to_vec3(v, "grid_min"); })

@@ -75,6 +75,25 @@ void BounceSchedule::frame_done() {
 
 // ---- VoxelGi ----
 
+namespace {
+// An animation's grid: its longest axis padded by 2^(2/16) - 1 of the scene's length on each side.
+constexpr float kAnimationPad = 0.0905f;
+
+// Whether an animation keeps the grid `kept` rather than the still's fit `fresh` of [lo, hi]:
+// the same resolution, the bounds inside it, and at most six steps of the voxel ladder (30 %)
+// coarser (a scene that shrank that much gets finer voxels again).
+bool keeps(const VoxelGridLayout& kept, const VoxelGridLayout& fresh, const glm::vec3& lo,
+           const glm::vec3& hi) {
+  auto longest = [](const glm::ivec3& d) { return std::max(d.x, std::max(d.y, d.z)); };
+  if (longest(kept.dims) != longest(fresh.dims)) return false;
+  if (kept.voxel_size > fresh.voxel_size * 1.2975f) return false;  // 2^(6/16), and rounding
+  glm::vec3 klo = kept.origin, khi = kept.origin + kept.extent();
+  float eps = 1e-5f * kept.voxel_size;
+  return glm::all(glm::greaterThanEqual(glm::min(lo, hi), klo - eps)) &&
+         glm::all(glm::lessThanEqual(glm::max(lo, hi), khi + eps));
+}
+}  // namespace
+
 VoxelGi::VoxelGi() : trace_sampler_(make_voxel_trace_sampler()) {}
 
 VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_key,
@@ -109,6 +128,20 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
   VoxelGridLayout g = fit_voxel_grid(lo, hi, s.voxel_resolution, max3d, &warning_);
   // A Manual Grid may be larger than the scene: the content box is the part the scene covers.
   if (s.grid_override) set_content(g, glm::max(lo, scene.bounds_lo), glm::min(hi, scene.bounds_hi));
+  if (s.animation_grid && !s.grid_override) {
+    if (s.keep_grid && kept_.voxel_size > 0.0f && keeps(kept_, g, lo, hi)) {
+      g.dims = kept_.dims;
+      g.origin = kept_.origin;
+      g.voxel_size = kept_.voxel_size;
+      g.levels = kept_.levels;
+    } else {
+      glm::vec3 size = glm::abs(hi - lo), pad(0.0f);
+      int a = size.x >= size.y && size.x >= size.z ? 0 : (size.y >= size.z ? 1 : 2);
+      pad[a] = kAnimationPad * size[a];
+      g = fit_voxel_grid(glm::min(lo, hi) - pad, glm::max(lo, hi) + pad, s.voxel_resolution, max3d, nullptr);
+    }
+    set_content(g, lo, hi);
+  }
   if (s.raster_mode == RasterMode::Hardware && !hw_conservative) {
     if (!warning_.empty()) warning_ += "; ";
     warning_ += "hardware conservative rasterization is not available here: using software";
@@ -135,6 +168,7 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
     invalidate();
   }
   g = grids_.layout;
+  kept_ = s.animation_grid && !s.grid_override ? g : VoxelGridLayout{};
   ubo_.set(s, grids_, hw_conservative);
   schedule_.configure(grids_.grid_count, s.bounces, s.progressive);
   world_color_ = world_color;

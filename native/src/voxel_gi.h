@@ -99,6 +99,8 @@ class VoxelGi {
   BounceSchedule schedule_;
   VoxelNeeds needs_;
   std::string warning_;
+  // The grid of the last render with Settings::keep_grid (voxels == 0: none).
+  VoxelGridLayout kept_;
   // What the current voxel data was made from: the geometry side (triangles, materials, grid,
   // storage formats) needs a new voxelization; the light side (lights, world, shadow and
   // tracing settings) only a re-injection where the grids keep what it needs (needs.relight).

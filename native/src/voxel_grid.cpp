@@ -5,6 +5,8 @@
 
 namespace vct {
 namespace {
+constexpr int kVoxelLadder = 16;  // voxel sizes 2^(k/16) m: steps of 4.4 %
+
 int floor_pow2(int v) {
   int p = 1;
   while (p * 2 <= v) p *= 2;
@@ -14,34 +16,61 @@ int floor_pow2(int v) {
 
 VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, int resolution,
                                int max_texture_size, std::string* warning) {
-  glm::vec3 lo = glm::min(lo_in, hi_in), hi = glm::max(lo_in, hi_in);
+  const glm::vec3 content_lo = glm::min(lo_in, hi_in), content_hi = glm::max(lo_in, hi_in);
+  glm::vec3 lo = content_lo, hi = content_hi;
   glm::vec3 size = hi - lo;
   float longest = std::max(size.x, std::max(size.y, size.z));
   if (!(longest > 0.0f) || !std::isfinite(longest)) {
     // A flat or point-like scene: give it a small cube around its centre.
     longest = std::max(1e-3f, 1e-3f * std::max(glm::length(lo), glm::length(hi)));
     size = glm::max(size, glm::vec3(longest));
+    glm::vec3 centre = 0.5f * (lo + hi);
+    lo = centre - 0.5f * size;
+    hi = centre + 0.5f * size;
   }
   int res = floor_pow2(std::clamp(resolution, 1, 1 << 14));
   VoxelGridLayout g;
   for (;;) {
-    // No margin along the longest axis: the grid's border is the scene's, so the walls of a
-    // closed room cover its border voxels whole at every mip. Any margin leaves the border voxels
-    // partly empty, and at coarse mips that dilutes the walls' coverage: cones leak through a
-    // closed room (docs/gi.md, furnace tests). Geometry on the border is voxelized into the
-    // border voxels.
-    float voxel = longest / static_cast<float>(res);
+    // The grid lies on a world lattice (docs/gi.md "Placing the grid"): the voxel size is the
+    // finest step of the ladder 2^(k / kVoxelLadder) m at which the lattice-aligned grid holds
+    // the scene, its origin a whole number of voxels. The same bounds give the same grid in any
+    // process, and bounds that move within the grid's lattice cell move no voxel.
+    // The grid gets no more voxels on any axis than an exact fit would (the smallest power of
+    // two that covers the axis at longest / res): lattice rounding coarsens the voxels instead.
+    double exact = static_cast<double>(longest) / res;
+    glm::ivec3 most;
+    for (int a = 0; a < 3; ++a) {
+      double want = std::max(static_cast<double>(size[a]) / exact, 1.0);
+      most[a] = std::min(res, std::max(1, 1 << std::max(0, static_cast<int>(std::ceil(std::log2(want) - 1e-9)))));
+    }
+    int k = static_cast<int>(std::ceil(std::log2(exact) * kVoxelLadder - 1e-6));
+    double voxel = 0.0;
+    glm::dvec3 origin(0.0);
+    for (int tries = 0; tries < 4 * kVoxelLadder; ++tries, ++k) {
+      voxel = std::exp2(static_cast<double>(k) / kVoxelLadder);
+      bool holds = true;
+      for (int a = 0; a < 3; ++a) {
+        if (size[a] < voxel) {
+          // An axis thinner than a voxel (a flat scene's) spans one voxel around its middle.
+          origin[a] = 0.5 * (static_cast<double>(lo[a]) + hi[a]) - 0.5 * voxel;
+        } else {
+          origin[a] = std::floor(static_cast<double>(lo[a]) / voxel) * voxel;
+          holds = holds && origin[a] + most[a] * voxel >= static_cast<double>(hi[a]);
+        }
+      }
+      if (holds) break;
+    }
     glm::ivec3 dims;
     for (int a = 0; a < 3; ++a) {
-      // the smallest power of two that covers the axis
-      float want = std::max(size[a] / voxel, 1.0f);
-      int p = std::max(1, 1 << std::max(0, static_cast<int>(std::ceil(std::log2(want)))));
-      dims[a] = std::min(p, res);
+      double want = std::max((static_cast<double>(hi[a]) - origin[a]) / voxel, 1.0);
+      int p = std::max(1, 1 << std::max(0, static_cast<int>(std::ceil(std::log2(want) - 1e-9))));
+      dims[a] = std::min(p, most[a]);
     }
     bool fits = 6 * dims.x <= max_texture_size && dims.y <= max_texture_size && dims.z <= max_texture_size;
     if (fits || res <= 1) {
       g.dims = dims;
-      g.voxel_size = voxel;
+      g.voxel_size = static_cast<float>(voxel);
+      g.origin = glm::vec3(origin);
       break;
     }
     res /= 2;
@@ -58,11 +87,9 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
            "this GPU allows " + std::to_string(max_texture_size) + ": using " + std::to_string(res);
     if (!w.empty()) *warning += std::string(warning->empty() ? "" : "; ") + w;
   }
-  glm::vec3 centre = 0.5f * (lo + hi);
-  g.origin = centre - 0.5f * glm::vec3(g.dims) * g.voxel_size;
   int shortest = std::min(g.dims.x, std::min(g.dims.y, g.dims.z));
   g.levels = 1 + static_cast<int>(std::log2(static_cast<float>(shortest)) + 0.5f);
-  set_content(g, lo, hi);
+  set_content(g, content_lo, content_hi);
   return g;
 }
 

@@ -4,11 +4,15 @@ the room's image in Cycles does not change at all; any frame-to-frame change VCT
 room is its own flicker — voxels swimming as the grid refits to new scene bounds, or light
 leaking through the walls at coarse mips.
 
+The frames are rendered as an animation renders them (Settings.animation_grid, keep_grid from
+the second frame on: the add-on's `-a` path, docs/gi.md "Placing the grid"): the first frame's
+grid has room for the scene to grow by 9 % of its length on either side of its longest axis,
+and later frames keep it while the scene fits. Stills are covered by the lattice test below.
+
 Bound: the mean absolute frame-to-frame change of the room's pixels is at most 1 % of their mean,
 below the ~2 % luminance step (Weber fraction) at which a viewer starts to see a change.
 """
 import numpy as np
-import pytest
 from native_scene import add_point_light, box, ortho_top_camera, settings, vn
 
 FLICKER_BOUND = 0.01
@@ -31,11 +35,13 @@ def room_with_mover(mover_x, anchor):
     return s
 
 
-def flicker(renderer, anchor, frames=6, step=0.05):
+def flicker(renderer, anchor, frames=6, step=0.05, animation=True):
     st = settings(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode="hdr",
                   indirect_specular=False)
     imgs = []
     for f in range(frames):
+        st.animation_grid = animation
+        st.keep_grid = animation and f > 0
         img, _stats = renderer.render(room_with_mover(1.3 + step * f, anchor), st, 48, 48)
         imgs.append(img[..., :3].astype(np.float64))
     imgs = np.array(imgs)
@@ -45,14 +51,42 @@ def flicker(renderer, anchor, frames=6, step=0.05):
 
 def test_an_object_moving_within_the_scene_bounds_does_not_flicker_the_room(renderer):
     """The grid stays where it is: what is left is light leaking through the walls."""
-    f = flicker(renderer, anchor=True)
-    assert f.max() <= FLICKER_BOUND, f
+    for animation in (False, True):
+        f = flicker(renderer, anchor=True, animation=animation)
+        assert f.max() <= FLICKER_BOUND, (animation, f)
 
 
-@pytest.mark.xfail(strict=True, reason="the grid is refitted exactly to the new bounds every frame, "
-                   "so every voxel moves by a fraction of a voxel (1-9 % flicker); snapping it to a "
-                   "world lattice moves walls off the grid's border, which coarse mips turn into "
-                   "leaks (docs/accuracy.md, 'Walls inside the grid lose light at coarse mips')")
 def test_an_object_that_moves_the_scene_bounds_does_not_flicker_the_room(renderer):
+    """The bounds grow by 0.25 m of 2.8 (8.9 %) over the six frames: within the animation
+    grid's room, so no voxel moves."""
     f = flicker(renderer, anchor=False)
     assert f.max() <= FLICKER_BOUND, f
+
+
+def test_still_grids_lie_on_a_world_lattice(renderer):
+    """A still's grid is a function of the bounds alone (no history): its voxel size is 2^(k/16) m
+    and its origin a whole number of voxels. Bounds that move within one lattice cell move no
+    voxel: frame pairs of the mover whose grids are the same are as still as the anchored
+    scene's (the pairs between grids one ladder step apart jump by ~2 %: animations keep theirs)."""
+    st = settings(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode="hdr",
+                  indirect_specular=False)
+    grids, imgs = [], []
+    for f in range(6):
+        img, _stats = renderer.render(room_with_mover(1.3 + 0.05 * f, False), st, 48, 48)
+        imgs.append(img[..., :3].astype(np.float64))
+        g = renderer.voxel_grid()
+        v = g["voxel_size"]
+        k = 16 * np.log2(v)
+        assert abs(k - round(k)) < 1e-4, v
+        o = np.array(g["origin"]) / v
+        assert np.allclose(o, np.round(o), atol=1e-3), g
+        assert np.all(np.array(g["origin"]) <= np.array(g["content_lo"]) + 1e-6), g
+        grids.append((round(k), tuple(np.round(o).astype(int))))
+    # the bounds' x ends at 1.8, 1.85, ..., 2.05 m (from -1): a 64-voxel grid of 2^(-72/16) m
+    # voxels holds up to 1.81, 2^(-71/16) up to 1.94, 2^(-70/16) up to 2.07
+    assert [k for k, _ in grids] == [-72, -71, -71, -70, -70, -70], grids
+    assert grids[1] == grids[2] and grids[3] == grids[4] == grids[5], grids
+    imgs = np.array(imgs)
+    change = np.abs(np.diff(imgs, axis=0)).mean(axis=(1, 2, 3)) / imgs.mean()
+    same = [i for i in range(5) if grids[i] == grids[i + 1]]
+    assert change[same].max() <= FLICKER_BOUND, change

@@ -227,11 +227,20 @@ TEST(VoxelGrid, LongestAxisGetsResolutionOthersPowersOfTwo) {
   EXPECT_EQ(g.dims, glm::ivec3(128, 64, 64));
   EXPECT_TRUE(warn.empty());
   EXPECT_EQ(g.levels, 7);
-  // Covers the box with cubic voxels, centred.
+  // Covers the box with cubic voxels on the lattice: 2^(k/16) m, the finest that holds 40 m in
+  // 128 voxels (40 / 128 = 2^(-26.85/16) -> 2^(-26/16)), the origin a whole number of voxels.
   glm::vec3 e = g.extent();
   EXPECT_GE(e.x, 40.0f);
   EXPECT_GE(e.y, 20.0f);
-  EXPECT_NEAR(g.origin.x + 0.5f * e.x, 20.0f, 1e-4f);
+  EXPECT_FLOAT_EQ(g.voxel_size, std::exp2(-26.0f / 16.0f));
+  EXPECT_EQ(g.origin, glm::vec3(0.0f));
+  EXPECT_EQ(g.content_lo, glm::vec3(0.0f));
+  EXPECT_EQ(g.content_hi, glm::vec3(40, 20, 20));
+  // Moved by a third of a voxel: the same voxel size, the origin the lattice point below.
+  VoxelGridLayout m = fit_voxel_grid(glm::vec3(-0.1f), glm::vec3(39.9f, 19.9f, 19.9f), 128, 2048, &warn);
+  EXPECT_EQ(m.voxel_size, g.voxel_size);
+  EXPECT_EQ(m.origin, glm::vec3(-g.voxel_size));
+  EXPECT_EQ(m.dims, g.dims);
   // Flat scene: a plane still gets a grid.
   VoxelGridLayout f = fit_voxel_grid(glm::vec3(-5, -5, 0), glm::vec3(5, 5, 0), 64, 2048, &warn);
   EXPECT_EQ(f.dims.x, 64);
@@ -265,6 +274,11 @@ TEST(VoxelGrid, ScaleInvariant) {
   for (float k : {1e-3f, 1.0f, 1e4f}) {
     VoxelGridLayout g = fit_voxel_grid(glm::vec3(-k), glm::vec3(k, 3 * k, k), 64, 2048, &warn);
     EXPECT_EQ(g.dims, glm::ivec3(32, 64, 32)) << k;
-    EXPECT_NEAR(g.voxel_size / k, 4.0f / 64.0f, 1e-4f);  // no margin on the longest axis
+    // the finest ladder step 2^(j/16) m whose lattice grid holds the scene: at most two steps
+    // (one for the ladder, one for the origin's rounding) above 4 k / 64
+    EXPECT_GE(g.voxel_size / k, 4.0f / 64.0f);
+    EXPECT_LE(g.voxel_size / k, 4.0f / 64.0f * std::exp2(2.0f / 16.0f) * 1.0001f);
+    float j = 16.0f * std::log2(g.voxel_size);
+    EXPECT_NEAR(j, std::round(j), 1e-3f);
   }
 }
