@@ -2,14 +2,16 @@
 
     bin/vct-blender -b ATRIUM.blend --python benchmarks/flicker.py -- \
         [--frames 48] [--resolution 96x54] [--preset PREVIEW] [--samples 64] \
-        [--mode inside|bounds|static] [--json OUT.json]
+        [--mode inside|bounds|static] [--animation] [--json OUT.json]
 
 A 1.2 m sphere moves through the atrium over --frames frames:
   inside  across the nave at 1 m height, inside the scene's bounds (the voxel grid stays put);
   bounds  up through the open roof and out of the scene's bounding box (the grid refits each frame);
   static  not at all (the baseline: VCT's own frame-to-frame noise).
 Every frame is rendered with VCT (the preset) and with Cycles (full GI, 8 bounces, fixed seed:
-pixels whose light paths never meet the sphere come out identical from frame to frame).
+pixels whose light paths never meet the sphere come out identical from frame to frame). VCT
+renders every frame as a still (F12), or with --animation as one animation render (-a: the
+frames share a voxel grid with room to grow, docs/gi.md "Placing the grid").
 
 flicker = mean over frame pairs of the mean |V_t - V_(t-1)| over the static pixels, divided by
 their mean value; static pixels = those whose Cycles value changes by less than 1 % (relative,
@@ -87,6 +89,8 @@ def main():
     p.add_argument("--preset", default="PREVIEW")
     p.add_argument("--samples", type=int, default=64)
     p.add_argument("--mode", default="inside", choices=("inside", "bounds", "static"))
+    p.add_argument("--animation", action="store_true",
+                   help="render VCT's frames as one animation render instead of stills")
     p.add_argument("--json", default=None)
     a = p.parse_args(argv)
     scene = bpy.context.scene
@@ -97,10 +101,24 @@ def main():
     add_mover(scene, a.mode, a.frames)
     tmp = tempfile.mkdtemp(prefix="vct_flicker_")
     vct, cyc, t_vct, t_cyc = [], [], [], []
+    if a.animation:
+        scene.frame_start, scene.frame_end = 1, a.frames
+        scene.render.engine = "VCT"
+        scene.render.image_settings.file_format = 'OPEN_EXR'
+        scene.render.filepath = os.path.join(tmp, "vct_####")
+        scene.render.use_file_extension = True
+        t0 = time.perf_counter()
+        bpy.ops.render.render(animation=True, scene=scene.name)
+        t_anim = (time.perf_counter() - t0) / a.frames
+        for f in range(1, a.frames + 1):
+            vct.append(cycles_setup.load_exr_pixels(os.path.join(tmp, "vct_%04d.exr" % f))[..., :3]
+                       .astype(np.float64))
+            t_vct.append(t_anim)
     for f in range(1, a.frames + 1):
         scene.frame_set(f)
-        img, t = render(scene, "VCT", os.path.join(tmp, "vct.exr"))
-        vct.append(img); t_vct.append(t)
+        if not a.animation:
+            img, t = render(scene, "VCT", os.path.join(tmp, "vct.exr"))
+            vct.append(img); t_vct.append(t)
         img, t = render(scene, "CYCLES", os.path.join(tmp, "cycles.exr"))
         cyc.append(img); t_cyc.append(t)
         print("[flicker] frame %d/%d  VCT %.2f s  Cycles %.2f s" % (f, a.frames, t_vct[-1], t_cyc[-1]), flush=True)
@@ -116,7 +134,7 @@ def main():
 
     fv, fc = flicker(vct), flicker(cyc)
     out = {
-        "mode": a.mode, "frames": a.frames, "width": w, "height": h, "preset": a.preset,
+        "mode": a.mode, "vct_animation": a.animation, "frames": a.frames, "width": w, "height": h, "preset": a.preset,
         "cycles_samples": a.samples, "static_pixels": int(static.sum()), "pixels": int(static.size),
         "vct_flicker_mean": float(fv.mean()), "vct_flicker_max": float(fv.max()),
         "cycles_flicker_mean": float(fc.mean()),
