@@ -151,12 +151,11 @@ struct Settings {
   bool grid_override = false;        // use grid_min/grid_max instead of the scene bounds
   glm::vec3 grid_min{-1.0f}, grid_max{1.0f};
   // Animation (docs/gi.md "Placing the grid"). animation_grid: fit the voxel grid with room for
-  // the scene to grow (the longest axis padded by two steps of the voxel ladder, 9 %, on each
-  // side) and remember it; keep_grid (with animation_grid): reuse the remembered grid while the
-  // scene's bounds fit in it and its voxels are at most six ladder steps (30 %) coarser than a
-  // still's, so that an object moving the bounds moves no voxel. Both off (stills, the
-  // viewport): every render fits its own grid, and the same scene gives the same image
-  // whatever was rendered before.
+  // the scene to grow (the longest axis padded by 9 % of its length on each side) and remember
+  // it; keep_grid (with animation_grid): reuse the remembered grid while the scene's bounds fit
+  // in it and its voxels are at most 30 % coarser than a still's, so that an object moving the
+  // bounds moves no voxel. Both off (stills, the viewport): every render fits its own grid, and
+  // the same scene gives the same image whatever was rendered before.
   bool animation_grid = false;
   bool keep_grid = false;
   EmittanceMode emittance_mode = EmittanceMode::Chdr;

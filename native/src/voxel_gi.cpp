@@ -76,17 +76,17 @@ void BounceSchedule::frame_done() {
 // ---- VoxelGi ----
 
 namespace {
-// An animation's grid: its longest axis padded by 2^(2/16) - 1 of the scene's length on each side.
+// An animation's grid: its longest axis padded by 9 % of the scene's length on each side.
 constexpr float kAnimationPad = 0.0905f;
 
 // Whether an animation keeps the grid `kept` rather than the still's fit `fresh` of [lo, hi]:
-// the same resolution, the bounds inside it, and at most six steps of the voxel ladder (30 %)
-// coarser (a scene that shrank that much gets finer voxels again).
+// the same resolution, the bounds inside it, and voxels at most 30 % coarser (a scene that shrank
+// that much gets finer voxels again).
 bool keeps(const VoxelGridLayout& kept, const VoxelGridLayout& fresh, const glm::vec3& lo,
            const glm::vec3& hi) {
   auto longest = [](const glm::ivec3& d) { return std::max(d.x, std::max(d.y, d.z)); };
   if (longest(kept.dims) != longest(fresh.dims)) return false;
-  if (kept.voxel_size > fresh.voxel_size * 1.2975f) return false;  // 2^(6/16), and rounding
+  if (kept.voxel_size > fresh.voxel_size * 1.3f) return false;
   glm::vec3 klo = kept.origin, khi = kept.origin + kept.extent();
   float eps = 1e-5f * kept.voxel_size;
   return glm::all(glm::greaterThanEqual(glm::min(lo, hi), klo - eps)) &&

@@ -5,7 +5,7 @@
 
 namespace vct {
 namespace {
-constexpr int kVoxelLadder = 16;  // voxel sizes 2^(k/16) m: steps of 4.4 %
+constexpr int kVoxelLadder = 64;  // voxel sizes 2^(k/64) m: steps of 1.09 %
 
 int floor_pow2(int v) {
   int p = 1;
@@ -32,9 +32,10 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
   VoxelGridLayout g;
   for (;;) {
     // The grid lies on a world lattice (docs/gi.md "Placing the grid"): the voxel size is the
-    // finest step of the ladder 2^(k / kVoxelLadder) m at which the lattice-aligned grid holds
-    // the scene, its origin a whole number of voxels. The same bounds give the same grid in any
-    // process, and bounds that move within the grid's lattice cell move no voxel.
+    // finest step of the ladder 2^(k / kVoxelLadder) m at which the grid, centred on the scene
+    // and its origin rounded to a whole number of voxels, holds the scene. The same bounds give
+    // the same grid in any process, and bounds that move by less than the lattice's steps move
+    // no voxel.
     // The grid gets no more voxels on any axis than an exact fit would (the smallest power of
     // two that covers the axis at longest / res): lattice rounding coarsens the voxels instead.
     double exact = static_cast<double>(longest) / res;
@@ -54,8 +55,11 @@ VoxelGridLayout fit_voxel_grid(const glm::vec3& lo_in, const glm::vec3& hi_in, i
           // An axis thinner than a voxel (a flat scene's) spans one voxel around its middle.
           origin[a] = 0.5 * (static_cast<double>(lo[a]) + hi[a]) - 0.5 * voxel;
         } else {
-          origin[a] = std::floor(static_cast<double>(lo[a]) / voxel) * voxel;
-          holds = holds && origin[a] + most[a] * voxel >= static_cast<double>(hi[a]);
+          // centred on the scene, rounded to the lattice
+          double centred = 0.5 * (static_cast<double>(lo[a]) + hi[a]) - 0.5 * most[a] * voxel;
+          origin[a] = std::floor(centred / voxel + 0.5) * voxel;
+          holds = holds && origin[a] <= static_cast<double>(lo[a]) &&
+                  origin[a] + most[a] * voxel >= static_cast<double>(hi[a]);
         }
       }
       if (holds) break;

@@ -96,6 +96,46 @@ def test_renders_reuse_one_native_renderer(tmp_path):
 
 @requires_blender
 @requires_native
+def test_animation_frames_share_one_voxel_grid(tmp_path):
+    """`-a` (docs/gi.md "Placing the grid"): the default cube moving 0.15 m along x changes the
+    scene's bounds every frame; the animation's frames keep the first frame's grid (room to
+    grow: coarser voxels than a still's), a still afterwards fits its own."""
+    script = (
+        "import bpy, sys\n"
+        "sc = bpy.context.scene\n"
+        "sc.render.engine = 'VCT'\n"
+        "sc.render.resolution_percentage = 5\n"
+        "cube = bpy.data.objects['Cube']\n"
+        "for f, x in ((1, 0.0), (3, 0.15)):\n"
+        "    cube.location.x = x\n"
+        "    cube.keyframe_insert('location', frame=f)\n"
+        "sc.frame_start, sc.frame_end = 1, 3\n"
+        "sc.render.filepath = sys.argv[-1] + '/anim_####'\n"
+        "grids = []\n"
+        "def post(scene, *_):\n"
+        "    g = sys.modules['vct_native']._vct_process_renderer.voxel_grid()\n"
+        "    grids.append((g['voxel_size'], tuple(g['origin']), tuple(g['content_hi'])))\n"
+        "bpy.app.handlers.render_post.append(post)\n"
+        "assert 'FINISHED' in bpy.ops.render.render(animation=True)\n"
+        "sc.frame_set(3)\n"
+        "assert 'FINISHED' in bpy.ops.render.render()\n"
+        "for g in grids:\n"
+        "    print('VCT_GRID', repr(g))\n")
+    run = run_blender(["-b", "--factory-startup", "--python-exit-code", "1",
+                       "--python-expr", script, "--", str(tmp_path)], env={"TMPDIR": str(tmp_path)})
+    run.assert_clean()
+    grids = [eval(line.split("VCT_GRID", 1)[1]) for line in run.output.splitlines() if "VCT_GRID" in line]
+    assert len(grids) == 4, run.output
+    anim, still = grids[:3], grids[3]
+    # the content box follows the cube (+x side: 1, 1.075, 1.15 m), the grid does not move
+    assert [round(g[2][0], 3) for g in anim] == [1.0, 1.075, 1.15], grids
+    assert len({(g[0], g[1]) for g in anim}) == 1, grids
+    assert still[2][0] == pytest.approx(1.15, abs=1e-4)
+    assert still[0] < anim[0][0], grids
+
+
+@requires_blender
+@requires_native
 def test_showcase_scene_renders_every_light_type(tmp_path):
     blend = str(tmp_path / "showcase.blend")
     run_blender(["-b", "--factory-startup", "--python", os.path.join(HELPERS, "make_scene.py"),

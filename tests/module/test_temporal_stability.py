@@ -13,6 +13,7 @@ Bound: the mean absolute frame-to-frame change of the room's pixels is at most 1
 below the ~2 % luminance step (Weber fraction) at which a viewer starts to see a change.
 """
 import numpy as np
+import pytest
 from native_scene import add_point_light, box, ortho_top_camera, settings, vn
 
 FLICKER_BOUND = 0.01
@@ -64,29 +65,30 @@ def test_an_object_that_moves_the_scene_bounds_does_not_flicker_the_room(rendere
 
 
 def test_still_grids_lie_on_a_world_lattice(renderer):
-    """A still's grid is a function of the bounds alone (no history): its voxel size is 2^(k/16) m
-    and its origin a whole number of voxels. Bounds that move within one lattice cell move no
-    voxel: frame pairs of the mover whose grids are the same are as still as the anchored
-    scene's (the pairs between grids one ladder step apart jump by ~2 %: animations keep theirs)."""
+    """A still's grid is a function of the bounds alone (no history): its voxel size is 2^(k/64) m
+    and its origin a whole number of voxels. Bounds that move by less than the lattice's steps
+    move no voxel: the mover creeps 2 mm a frame (the bounds' length 2.800 -> 2.810 m, 0.36 %,
+    less than one 1.09 % step of the voxel ladder; their centre 5 mm, 0.11 voxel, at most one
+    change of the origin's rounding), so at least three of the five frame pairs keep their grid,
+    and those are as still as the anchored scene's."""
     st = settings(voxel_resolution=64, diffuse_cones=5, bounces=2, emittance_mode="hdr",
                   indirect_specular=False)
     grids, imgs = [], []
     for f in range(6):
-        img, _stats = renderer.render(room_with_mover(1.3 + 0.05 * f, False), st, 48, 48)
+        img, _stats = renderer.render(room_with_mover(1.3 + 0.002 * f, False), st, 48, 48)
         imgs.append(img[..., :3].astype(np.float64))
         g = renderer.voxel_grid()
         v = g["voxel_size"]
-        k = 16 * np.log2(v)
-        assert abs(k - round(k)) < 1e-4, v
+        k = 64 * np.log2(v)
+        assert abs(k - round(k)) < 1e-3, v
         o = np.array(g["origin"]) / v
         assert np.allclose(o, np.round(o), atol=1e-3), g
-        assert np.all(np.array(g["origin"]) <= np.array(g["content_lo"]) + 1e-6), g
+        lo, hi = np.array(g["origin"]), np.array(g["origin"]) + v * np.array(g["dims"])
+        assert np.all(lo <= np.array(g["content_lo"]) + 1e-6) and np.all(hi >= np.array(g["content_hi"]) - 1e-6), g
+        assert g["content_hi"][0] == pytest.approx(1.8 + 0.002 * f, abs=1e-5), g
         grids.append((round(k), tuple(np.round(o).astype(int))))
-    # the bounds' x ends at 1.8, 1.85, ..., 2.05 m (from -1): a 64-voxel grid of 2^(-72/16) m
-    # voxels holds up to 1.81, 2^(-71/16) up to 1.94, 2^(-70/16) up to 2.07
-    assert [k for k, _ in grids] == [-72, -71, -71, -70, -70, -70], grids
-    assert grids[1] == grids[2] and grids[3] == grids[4] == grids[5], grids
+    same = [i for i in range(5) if grids[i] == grids[i + 1]]
+    assert len(same) >= 3, grids
     imgs = np.array(imgs)
     change = np.abs(np.diff(imgs, axis=0)).mean(axis=(1, 2, 3)) / imgs.mean()
-    same = [i for i in range(5) if grids[i] == grids[i + 1]]
     assert change[same].max() <= FLICKER_BOUND, change

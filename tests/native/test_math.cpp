@@ -227,20 +227,29 @@ TEST(VoxelGrid, LongestAxisGetsResolutionOthersPowersOfTwo) {
   EXPECT_EQ(g.dims, glm::ivec3(128, 64, 64));
   EXPECT_TRUE(warn.empty());
   EXPECT_EQ(g.levels, 7);
-  // Covers the box with cubic voxels on the lattice: 2^(k/16) m, the finest that holds 40 m in
-  // 128 voxels (40 / 128 = 2^(-26.85/16) -> 2^(-26/16)), the origin a whole number of voxels.
+  // Covers the box with cubic voxels on the lattice: 2^(k/64) m, the finest that holds 40 m in
+  // 128 voxels with the origin rounded to whole voxels (at most 3 % coarser than 40 / 128).
   glm::vec3 e = g.extent();
   EXPECT_GE(e.x, 40.0f);
   EXPECT_GE(e.y, 20.0f);
-  EXPECT_FLOAT_EQ(g.voxel_size, std::exp2(-26.0f / 16.0f));
-  EXPECT_EQ(g.origin, glm::vec3(0.0f));
+  EXPECT_GE(g.voxel_size, 40.0f / 128.0f);
+  EXPECT_LE(g.voxel_size, 40.0f / 128.0f * 1.03f);
+  float k = 64.0f * std::log2(g.voxel_size);
+  EXPECT_NEAR(k, std::round(k), 1e-3f);
+  for (int a = 0; a < 3; ++a) {
+    float o = g.origin[a] / g.voxel_size;
+    EXPECT_NEAR(o, std::round(o), 1e-3f) << a;
+    EXPECT_LE(g.origin[a], 0.0f);
+  }
+  // centred: the padding of the short axes (64 voxels for 20 m) is split between their sides
+  EXPECT_NEAR(g.origin.y + 0.5f * e.y, 10.0f, g.voxel_size);
   EXPECT_EQ(g.content_lo, glm::vec3(0.0f));
   EXPECT_EQ(g.content_hi, glm::vec3(40, 20, 20));
-  // Moved by a third of a voxel: the same voxel size, the origin the lattice point below.
-  VoxelGridLayout m = fit_voxel_grid(glm::vec3(-0.1f), glm::vec3(39.9f, 19.9f, 19.9f), 128, 2048, &warn);
-  EXPECT_EQ(m.voxel_size, g.voxel_size);
-  EXPECT_EQ(m.origin, glm::vec3(-g.voxel_size));
-  EXPECT_EQ(m.dims, g.dims);
+  // The same bounds give the same grid (no state); moved by a hundredth of a voxel, the same
+  // voxels on the same lattice.
+  EXPECT_EQ(fit_voxel_grid(glm::vec3(0), glm::vec3(40, 20, 20), 128, 2048, &warn), g);
+  VoxelGridLayout m = fit_voxel_grid(glm::vec3(0.003f), glm::vec3(40.003f, 20.003f, 20.003f), 128, 2048, &warn);
+  EXPECT_EQ(m, g);
   // Flat scene: a plane still gets a grid.
   VoxelGridLayout f = fit_voxel_grid(glm::vec3(-5, -5, 0), glm::vec3(5, 5, 0), 64, 2048, &warn);
   EXPECT_EQ(f.dims.x, 64);
@@ -274,11 +283,11 @@ TEST(VoxelGrid, ScaleInvariant) {
   for (float k : {1e-3f, 1.0f, 1e4f}) {
     VoxelGridLayout g = fit_voxel_grid(glm::vec3(-k), glm::vec3(k, 3 * k, k), 64, 2048, &warn);
     EXPECT_EQ(g.dims, glm::ivec3(32, 64, 32)) << k;
-    // the finest ladder step 2^(j/16) m whose lattice grid holds the scene: at most two steps
-    // (one for the ladder, one for the origin's rounding) above 4 k / 64
+    // the finest ladder step 2^(j/64) m whose lattice grid holds the scene: at most 3 % (the
+    // ladder's step and the origin's rounding) above 4 k / 64
     EXPECT_GE(g.voxel_size / k, 4.0f / 64.0f);
-    EXPECT_LE(g.voxel_size / k, 4.0f / 64.0f * std::exp2(2.0f / 16.0f) * 1.0001f);
-    float j = 16.0f * std::log2(g.voxel_size);
+    EXPECT_LE(g.voxel_size / k, 4.0f / 64.0f * 1.03f);
+    float j = 64.0f * std::log2(g.voxel_size);
     EXPECT_NEAR(j, std::round(j), 1e-3f);
   }
 }
