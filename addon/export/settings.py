@@ -41,6 +41,10 @@ def export_settings(scene, final=True):
         "max_distance": float(vct.max_distance),
         "specular_aperture_max": float(vct.specular_aperture_max),
         "ao_distance_scale": float(vct.ao_distance_scale),
+        # Not properties: the state of an animation render (`-a`), which engine.animation_grid
+        # sets on the native settings per frame; a still and the viewport fit their own grid.
+        "animation_grid": False,
+        "keep_grid": False,
     }
 
 

@@ -84,7 +84,8 @@ def test_settings_map_every_property(default_scene):
         "bounces": 5,
         "progressive": True,
         "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
-        "specular_aperture_max": 0.25, "ao_distance_scale": 0.5, "hud": True})
+        "specular_aperture_max": 0.25, "ao_distance_scale": 0.5, "hud": True,
+        "animation_grid": False, "keep_grid": False})
     # A final render shows every bounce and no HUD: never progressive.
     assert settings_export.export_settings(default_scene)["progressive"] is False
     assert settings_export.export_settings(default_scene)["hud"] is False
