@@ -43,10 +43,20 @@ def native_renderer(vn):
     return renderer
 
 
+def _frames_from_command_line():
+    """``blender -b … -f N`` renders frames one by one through Blender's animation path
+    (is_animation is set), but each is a still: it must fit its own grid as F12 does."""
+    import sys
+    args = sys.argv[:sys.argv.index("--")] if "--" in sys.argv else sys.argv  # Blender's own
+    return bpy.app.background and any(a in ("-f", "--render-frame") for a in args) and \
+        not any(a in ("-a", "--render-anim") for a in args)
+
+
 def animation_grid(engine, scene):
     """(animation_grid, keep_grid) for this render: an animation's frames share a grid with room
-    to grow, kept from its first frame on (native Settings, docs/gi.md "Placing the grid")."""
-    animation = bool(getattr(engine, "is_animation", False))
+    to grow, kept from its first frame on (native Settings, docs/gi.md "Placing the grid").
+    Frames asked for with ``-f`` are stills."""
+    animation = bool(getattr(engine, "is_animation", False)) and not _frames_from_command_line()
     return animation, animation and scene.frame_current != scene.frame_start
 
 
