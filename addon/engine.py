@@ -4,6 +4,7 @@ Python decides what to render (``export``); the native module renders it in its 
 context. The native Renderer is created once per Blender process and reused by every render.
 """
 
+import sys
 import threading
 import time
 import traceback
@@ -46,7 +47,6 @@ def native_renderer(vn):
 def _frames_from_command_line():
     """``blender -b … -f N`` renders frames one by one through Blender's animation path
     (is_animation is set), but each is a still: it must fit its own grid as F12 does."""
-    import sys
     args = sys.argv[:sys.argv.index("--")] if "--" in sys.argv else sys.argv  # Blender's own
     return bpy.app.background and any(a in ("-f", "--render-frame") for a in args) and \
         not any(a in ("-a", "--render-anim") for a in args)

@@ -61,7 +61,7 @@ void atomic_average(int target, ivec3 tc, vec3 value) {
   }
 }
 
-// CHDR (voxel_light.glsl): the moving average of eq. 5.4 in the shared-scale word, through
+// CHDR (pack_chdr, voxel_common.glsl): the moving average of eq. 5.4 in the shared-scale word, through
 // compare-and-swap; the count lives in the word, so a read and its update see the same mean.
 void atomic_average_chdr(ivec3 tc, vec3 value) {
   uint new_value = pack_chdr(value, 1.0);
