@@ -33,6 +33,8 @@ using uvec4 = glm::uvec4;
 #define VCT_SSBO_INSTANCES 4
 #define VCT_SSBO_NONFINITE 5     // resolve.comp: count of pixels with a non-finite channel
 #define VCT_SSBO_SAMPLES 6       // VCT_COUNT_SAMPLES variants: 3D texture samples per pass
+#define VCT_SSBO_OCCUPIED 7      // voxel faces that hold a surface (fix-up appends, bounce pass reads)
+#define VCT_SSBO_OCCUPIED_ARGS 8 // its (groups, 1, 1, count): the bounce pass's indirect dispatch
 // uniform location of the instance index in the vertex shaders that draw the scene (instance.glsl)
 #define VCT_LOC_INSTANCE 7
 
@@ -66,6 +68,7 @@ using uvec4 = glm::uvec4;
 #define VCT_IMG_MIP_DST 5
 #define VCT_IMG_MATERIAL 6           // r32ui: 1 + the material index (re-injection)
 #define VCT_IMG_DIRECT 7
+#define VCT_IMG_BOUNCE_TARGET 2    // the fix-up's view of the other radiance grid (it binds no normals)
 
 // ---- enumerations ----
 #define VCT_SHADOW_NONE 0

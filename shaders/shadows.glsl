@@ -1,6 +1,16 @@
 // Shadow-map visibility (spec 5.3.3): hardware PCF and PCSS (Fernando 2005) with 16 Poisson blocker
 // taps and 16 Poisson filter taps, rotated per fragment by interleaved gradient noise (Listing 3).
 // Shadow maps hold reversed depth: larger is closer to the light.
+//
+// VCT_SHADOW_FILTER_MAX (a define; PCSS if unset) is the most a program may filter: the code of
+// the filters above it is left out. The filter itself stays a uniform (frame.counts.y), capped by
+// it. On llvmpipe a branch is not skipped when no invocation takes it: every invocation runs
+// both sides under a mask, so a PCSS path that a PCF render never takes cost it all of PCSS's 32
+// taps per light and pixel (the atrium at 1280 x 720 with shadows off: 2.6 s of deferred pass
+// with the PCSS code in the program, 1.4 s without; docs/performance.md).
+#ifndef VCT_SHADOW_FILTER_MAX
+#define VCT_SHADOW_FILTER_MAX VCT_SHADOW_PCSS
+#endif
 
 layout(binding = VCT_TEX_SHADOW_COMPARE) uniform sampler2DArrayShadow shadow_compare;
 layout(binding = VCT_TEX_SHADOW_DEPTH) uniform sampler2DArray shadow_depth;
@@ -31,9 +41,8 @@ float pcf_tap(float layer, vec2 uv, float depth) {
   return texture(shadow_compare, vec4(uv, layer, depth));
 }
 
-// Projects a world position into the light's shadow map: xy = uv, z = reversed depth.
-vec3 shadow_coords(GpuLight light, vec3 q) {
-  vec4 c = light.view_proj * vec4(q, 1.0);
+// A clip-space position in the light's shadow map: xy = uv, z = reversed depth.
+vec3 shadow_coords_clip(vec4 c) {
   vec3 ndc = c.xyz / max(c.w, 1e-30);
   return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
 }
@@ -43,6 +52,10 @@ vec3 shadow_coords(GpuLight light, vec3 q) {
 // wide the kernel grows (a world-space form of receiver-plane depth bias).
 float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int filter_mode,
                         float size_scale) {
+#if VCT_SHADOW_FILTER_MAX == VCT_SHADOW_NONE
+  return 1.0;
+#else
+  filter_mode = min(filter_mode, VCT_SHADOW_FILTER_MAX);
   if (light.intensity.w < 0.5 || filter_mode == VCT_SHADOW_NONE) return 1.0;
   vec4 clip = light.view_proj * vec4(world_position, 1.0);
   if (clip.w <= 0.0) return 1.0;
@@ -52,6 +65,9 @@ float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int fi
   if (any(lessThan(uv, vec2(0.0))) || any(greaterThan(uv, vec2(1.0))) || depth > 1.0 || depth < 0.0)
     return 1.0;  // outside the shadow frustum: the light's cone/frustum mask decides
   float layer = light.shadow.x;
+#if VCT_SHADOW_FILTER_MAX == VCT_SHADOW_PCF
+  return pcf_tap(layer, uv, depth);
+#else
   if (filter_mode == VCT_SHADOW_PCF) return pcf_tap(layer, uv, depth);
 
   // PCSS. Kernel sizes in shadow-map UV (0..1 across the frustum).
@@ -75,12 +91,17 @@ float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int fi
                                                   : cross(normal, vec3(1.0, 0.0, 0.0)));
   vec3 bitangent = cross(normal, tangent);
   mat2 rot = random_rotation(world_position);
+  // A tap at world_position + tangent o.x + bitangent o.y lies, in the light's clip space, at
+  // clip + o.x clip_t + o.y clip_b (the projection is linear before the divide): one matrix
+  // product per axis instead of one per tap.
+  vec4 clip_t = light.view_proj * vec4(tangent, 0.0);
+  vec4 clip_b = light.view_proj * vec4(bitangent, 0.0);
 
   float blocker_sum = 0.0;
   float blockers = 0.0;
   for (int i = 0; i < VCT_PCSS_BLOCKER_TAPS; ++i) {
     vec2 o = rot * POISSON16[i] * (search_uv * metres_per_uv);
-    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
+    vec3 tap = shadow_coords_clip(clip + clip_t * o.x + clip_b * o.y);
     float d = texture(shadow_depth, vec3(tap.xy, layer)).r;
     if (d > tap.z) {  // reversed depth: closer to the light than the receiver
       blocker_sum += shadow_depth_to_distance(light, d);
@@ -96,8 +117,10 @@ float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int fi
   float sum = 0.0;
   for (int i = 0; i < VCT_PCSS_FILTER_TAPS; ++i) {
     vec2 o = rot * POISSON16[i] * (filter_uv * metres_per_uv);
-    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
+    vec3 tap = shadow_coords_clip(clip + clip_t * o.x + clip_b * o.y);
     sum += pcf_tap(layer, tap.xy, tap.z);
   }
   return sum / float(VCT_PCSS_FILTER_TAPS);
+#endif
+#endif
 }

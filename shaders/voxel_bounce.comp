@@ -5,7 +5,15 @@
 #include "shading_math.h"
 #include "voxel_common.glsl"
 
+#ifdef VCT_BOUNCE_LIST
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
+// one work group per block of 4x4x4 faces that holds a surface (voxel_fixup.comp's list); the
+// faces without a surface, in these blocks and the others, were zeroed by the fix-up
+layout(std430, binding = VCT_SSBO_OCCUPIED) readonly buffer Occupied { uint occupied[]; };
+layout(std430, binding = VCT_SSBO_OCCUPIED_ARGS) readonly buffer OccupiedArgs { uint groups_x, groups_y, groups_z, count; } list;
+#else
+layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;  // every face of the grid
+#endif
 layout(binding = VCT_TEX_VOXEL_RADIANCE) uniform sampler3D previous;
 layout(binding = VCT_TEX_VOXEL_DIRECT) uniform sampler3D direct_tex;
 layout(binding = VCT_TEX_VOXEL_NORMAL) uniform sampler3D normal_tex;
@@ -13,6 +21,16 @@ layout(binding = VCT_TEX_VOXEL_ALBEDO) uniform sampler3D albedo_tex;
 layout(binding = VCT_IMG_MIP_DST, rgba16f) uniform writeonly image3D dst;
 
 void main() {
+#ifdef VCT_BOUNCE_LIST
+  uint index = gl_WorkGroupID.y * 65535u + gl_WorkGroupID.x;
+  if (index >= list.count) return;
+  uint block = occupied[index];
+  uvec3 b = voxel_block_dims();
+  ivec3 tc = ivec3(uvec3(block % b.x, (block / b.x) % b.y, block / (b.x * b.y)) * 4u + gl_LocalInvocationID);
+  if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
+  vec4 direct = texelFetch(direct_tex, tc, 0);
+  if (direct.a <= 0.0) return;  // (zeroed by the fix-up)
+#else
   ivec3 tc = ivec3(gl_GlobalInvocationID);
   if (any(greaterThanEqual(tc, ivec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z)))) return;
   vec4 direct = texelFetch(direct_tex, tc, 0);
@@ -20,6 +38,7 @@ void main() {
     imageStore(dst, tc, vec4(0.0));
     return;
   }
+#endif
   int face = tc.x / voxel.dims.x;
   ivec3 v = ivec3(tc.x - face * voxel.dims.x, tc.y, tc.z);
   vec3 n = texelFetch(normal_tex, tc, 0).xyz * 2.0 - 1.0;

@@ -91,6 +91,11 @@ ivec3 voxel_content_cell_hi(int level) {
   return max(ivec3(ceil((voxel.content_hi.xyz - 1e-3) / exp2(float(level)))) - 1, voxel_content_cell_lo(level));
 }
 
+// The bounce pass's blocks (VoxelGrids::occupied): 4x4x4 voxel faces of the packed grid, the
+// fix-up's and the bounce pass's work groups, numbered x fastest.
+uvec3 voxel_block_dims() { return (uvec3(6 * voxel.dims.x, voxel.dims.y, voxel.dims.z) + 3u) / 4u; }
+uint voxel_block_count() { uvec3 b = voxel_block_dims(); return b.x * b.y * b.z; }
+
 // How far mip-0 voxel v lies inside the content box along each axis (1: whole).
 vec3 voxel_content_overlap(ivec3 v) {
   return clamp(min(vec3(v + 1), voxel.content_hi.xyz) - max(vec3(v), voxel.content_lo.xyz), 0.0, 1.0);

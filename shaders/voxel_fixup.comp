@@ -23,6 +23,16 @@ layout(std430, binding = VCT_SSBO_HDR_SUMS) readonly buffer HdrSums { uint hdr_s
 #ifndef VCT_FIXUP_OPACITY
 layout(binding = VCT_IMG_DIRECT, rgba16f) uniform writeonly image3D direct_img;
 #endif
+#ifdef VCT_FIXUP_LIST
+// the blocks that hold a surface, for the bounce pass (VoxelGrids::occupied): the list, then one
+// flag per block (cleared before this pass) so that each block is listed once
+layout(std430, binding = VCT_SSBO_OCCUPIED) buffer Occupied { uint occupied[]; };
+layout(std430, binding = VCT_SSBO_OCCUPIED_ARGS) buffer OccupiedArgs { uint groups_x, groups_y, groups_z, count; } list;
+// The other radiance grid, which the bounce passes write only where a surface is: its faces
+// without one are zeroed here, once per voxelization, instead of clearing it before every
+// bounce pass (glClearTexImage of its mip 0 cost 0.9 ms a pass on an H200).
+layout(binding = VCT_IMG_BOUNCE_TARGET, rgba16f) uniform writeonly image3D bounce_target_img;
+#endif
 
 void main() {
   ivec3 tc = ivec3(gl_GlobalInvocationID);
@@ -76,5 +86,19 @@ void main() {
   value = value.a > 0.0 && coverage > 0.0 ? voxel_to_extinction(vec4(value.rgb * coverage, coverage)) : vec4(0.0);
   imageStore(radiance_img, tc, value);
   if ((voxel.modes.z & VCT_GI_NORMALS) != 0) imageStore(direct_img, tc, value);
+#ifdef VCT_FIXUP_LIST
+  if (value.a <= 0.0) imageStore(bounce_target_img, tc, vec4(0.0));
+  if (value.a > 0.0) {
+    uvec3 b = voxel_block_dims();
+    uint block = (gl_WorkGroupID.z * b.y + gl_WorkGroupID.y) * b.x + gl_WorkGroupID.x;
+    if (atomicExchange(occupied[voxel_block_count() + block], 1u) == 0u) {
+      uint i = atomicAdd(list.count, 1u);
+      occupied[i] = block;
+      // (groups_x at most 65535, the least GL guarantees: the rest in y)
+      atomicMax(list.groups_x, min(i + 1u, 65535u));
+      atomicMax(list.groups_y, i / 65535u + 1u);
+    }
+  }
+#endif
 #endif
 }

@@ -7,6 +7,8 @@
 // fix-up, mips and bounces then run unchanged. side_radiance is the voxelization's own function.
 #include "interop.h"
 #include "shading_math.h"
+// (light is injected with PCF at most: voxel_light.glsl)
+#define VCT_SHADOW_FILTER_MAX VCT_SHADOW_PCF
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"

@@ -5,6 +5,8 @@
 // with PCF visibility plus emission (spec 8.1.4), and for bounces the averaged normal and albedo.
 #include "interop.h"
 #include "shading_math.h"
+// (light is injected with PCF at most: voxel_light.glsl)
+#define VCT_SHADOW_FILTER_MAX VCT_SHADOW_PCF
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"

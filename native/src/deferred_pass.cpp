@@ -10,7 +10,6 @@ namespace vct {
 
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
     : shaders_(shaders),
-      program_(shaders.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}})),
       indirect_program_(shaders.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}})),
       point_sampler_(make_sampler()) {
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
@@ -55,10 +54,22 @@ void DeferredPass::dispatch_bands(int width, int height, const std::function<voi
 void DeferredPass::set_defines(const std::string& defines) {
   if (defines == defines_) return;
   defines_ = defines;
-  program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_));
   indirect_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}}, defines_));
-  passes_program_.reset();
+  shading_programs_.clear();
   lo_key_.clear();
+}
+
+void DeferredPass::set_shadow_filter(int filter) {
+  shadow_filter_ = std::clamp(filter, static_cast<int>(VCT_SHADOW_NONE), static_cast<int>(VCT_SHADOW_PCSS));
+}
+
+GLuint DeferredPass::shading_program(bool passes) {
+  std::string defines = defines_ + "#define VCT_SHADOW_FILTER_MAX " + std::to_string(shadow_filter_) + "\n";
+  if (passes) defines += "#define VCT_PASSES\n";
+  auto it = shading_programs_.find(defines);
+  if (it == shading_programs_.end())
+    it = shading_programs_.emplace(defines, GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines))).first;
+  return it->second.get();
 }
 
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
@@ -115,9 +126,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     pass_bytes_ = 0;
   }
   pass_mask_ = passes;
-  if (passes && !passes_program_)
-    passes_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines_ + "#define VCT_PASSES\n"));
-  glUseProgram(passes ? passes_program_.get() : program_.get());
+  glUseProgram(shading_program(passes != 0));
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   dispatch_bands(width, height, between_bands);

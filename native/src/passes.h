@@ -3,6 +3,7 @@
 // when the settings or the scene need it.
 #pragma once
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -232,6 +233,10 @@ class DeferredPass {
   void invalidate() { lo_key_.clear(); }
   // Builds the shaders again with `defines` prepended (vct_bench's VCT_COUNT_SAMPLES variant).
   void set_defines(const std::string& defines);
+  // The shading program is built for the shadow filter it runs (VCT_SHADOW_FILTER_MAX,
+  // shaders/shadows.glsl): on llvmpipe the code of a filter a render does not use still runs.
+  // A variant is built on the first frame with each filter and kept.
+  void set_shadow_filter(int filter);
   size_t memory_bytes() const { return lo_bytes_; }
   size_t pass_bytes() const { return pass_bytes_; }
 
@@ -240,7 +245,10 @@ class DeferredPass {
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
   const ShaderLibrary& shaders_;
   std::string defines_;
-  GlProgram program_, indirect_program_, passes_program_;
+  int shadow_filter_ = VCT_SHADOW_PCSS;
+  GlProgram indirect_program_;
+  std::map<std::string, GlProgram> shading_programs_;  // deferred.comp by its defines
+  GLuint shading_program(bool passes);
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;
   int lo_w_ = 0, lo_h_ = 0;

@@ -341,7 +341,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     }
     else
       timed("voxel_inject", [&] { inject_pass_.execute(gpu_scene_, shadow_pass_, grids, voxel_settings); });
-    timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, voxel_settings); });
+    timed("voxel_fixup", [&] { fixup_pass_.execute(grids, voxel_work.target, voxel_work.zero_grid, voxel_settings); });
     timed("voxel_mips", [&] {
       if (grids.needs.radiance) mip_pass_.execute(grids.radiance[voxel_work.target].get(), false, grids.layout, voxels_.uniforms());
       if (grids.needs.opacity) mip_pass_.execute(grids.opacity.get(), true, grids.layout, voxels_.uniforms());
@@ -389,6 +389,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     const std::vector<uint8_t> sky = environment_.key(scene);  // (which image: rotation and strength are in fu)
     gather_key.insert(gather_key.end(), sky.begin(), sky.end());
   }
+  deferred_pass_.set_shadow_filter(fu.counts.y);
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.texture.get(), width, height,
                                              voxels_.needs().any ? gi_subsample : 1, gather_key,

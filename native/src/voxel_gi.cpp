@@ -200,7 +200,13 @@ VoxelWork VoxelGi::prepare(const GpuScene& scene, Settings& s, uint64_t scene_ke
     work.relight = n.radiance && grids_.needs.relight;
     work.voxelize = n.radiance && !grids_.needs.relight;
   }
-  if (work.voxelize || work.relight) work.target = n.radiance ? schedule_.voxelize_target() : 0;
+  if (work.voxelize || work.relight) {
+    work.target = n.radiance ? schedule_.voxelize_target() : 0;
+    // The grid the first bounce pass will write: not the target, and (progressive) not the one on
+    // display, which stays as it is.
+    for (int i = 0; i < grids_.grid_count && work.zero_grid < 0; ++i)
+      if (i != work.target && (grids_.grid_count == 2 || i != schedule_.display())) work.zero_grid = i;
+  }
   geometry_key_ = std::move(geometry);
   light_key_ = std::move(light);
   return work;

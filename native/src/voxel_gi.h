@@ -46,6 +46,7 @@ struct VoxelWork {
   bool voxelize = false;  // voxelize -> fix-up -> mips into grid `target`
   bool relight = false;   // re-inject the direct light (no rasterization) -> fix-up -> mips
   int target = 0;
+  int zero_grid = -1;     // the other grid whose empty faces the fix-up zeroes (the next bounce's target)
 };
 
 class VoxelGi {

@@ -85,6 +85,17 @@ bool VoxelGrids::allocate(const VoxelGridLayout& g, const Settings& s, const Vox
       albedo_view = make_view(albedo, GL_R32UI);
       memory["albedo"] = bytes_3d(packed, 1, 4);
     }
+    GLint64 max_block = 0;
+    glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
+    const size_t blocks = static_cast<size_t>((packed.x + 3) / 4) * ((packed.y + 3) / 4) * ((packed.z + 3) / 4);
+    // (past the largest storage block the bounce pass runs over every face)
+    if (n.bounce && blocks * 8 <= static_cast<size_t>(std::max<GLint64>(max_block, 0))) {
+      occupied = make_buffer(blocks * 8, nullptr);
+      occupied_bytes = blocks * 8;
+      const GLuint args[4] = {0, 1, 1, 0};
+      occupied_args = make_buffer(sizeof(args), args, GL_DYNAMIC_STORAGE_BIT);
+      memory["occupied_blocks"] = blocks * 8;
+    }
     if (n.relight) {
       surface = make_3d(GL_RGBA8, packed, 1);
       surface_view = make_view(surface, GL_R32UI);
@@ -126,6 +137,10 @@ void VoxelGrids::release() {
   surface.reset();
   surface_view.reset();
   material.reset();
+  occupied.reset();
+  occupied_args.reset();
+  occupied_bytes = 0;
+  empty_faces_zero.fill(false);
   memory.clear();
   needs = VoxelNeeds{};
   grid_count = 0;

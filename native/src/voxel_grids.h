@@ -41,6 +41,17 @@ struct VoxelGrids {
   GlTexture normal, normal_view, albedo, albedo_view;  // RGBA8 mip 0 (+ R32UI views for atomics)
   GlTexture surface, surface_view;  // RGBA8 mip 0: mean surface point per face (re-injection)
   GlTexture material;               // R32UI mip 0: 1 + material index per face (re-injection)
+  // With bounces: the blocks of 4x4x4 faces that hold a surface, appended by the fix-up, so that
+  // the bounce pass runs one work group per such block instead of one per block of the grid
+  // (most of them empty); then one flag per block (each is listed once). `occupied_args`:
+  // glDispatchComputeIndirect's (groups x, y, 1) and the count. 8 B per block (1/8 B per face):
+  // the count is known only on the GPU, and reading it back would stall the frame.
+  GlBuffer occupied, occupied_args;
+  size_t occupied_bytes = 0;
+  // Whether radiance[i] holds 0 at every face without a surface of the last voxelization (the
+  // fix-up writes its target whole and zeroes one more grid's empty faces; a bounce pass over
+  // the list writes only the faces with a surface, so its target must be such a grid).
+  std::array<bool, 3> empty_faces_zero{};
   VoxelGridLayout layout;
   VoxelNeeds needs;
   EmittanceMode emittance = EmittanceMode::Chdr;

@@ -103,7 +103,7 @@ void VoxelInjectPass::execute(const GpuScene& scene, const ShadowPass& shadows, 
   glBindSampler(VCT_TEX_SHADOW_DEPTH, 0);
 }
 
-void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s) {
+void VoxelFixupPass::execute(VoxelGrids& g, int target, int zero_grid, const Settings& s) {
   glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_ONLY, GL_R32UI);
   if (g.needs.opacity) {  // AO-only: coverage -> the opacity grid's mip 0
     glUseProgram(programs_.get("voxel_fixup.comp", "#define VCT_FIXUP_OPACITY\n"));
@@ -117,7 +117,25 @@ void VoxelFixupPass::execute(const VoxelGrids& g, int target, const Settings& s)
     glBindImageTexture(VCT_IMG_EMITTANCE, g.packed_emittance.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.hdr_sums) glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_HDR_SUMS, g.hdr_sums.get());
   if (g.direct) glBindImageTexture(VCT_IMG_DIRECT, g.direct.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  if (g.occupied) {  // the list of surface faces for the bounce pass, rebuilt with the radiance
+    const GLuint args[4] = {0, 1, 1, 0};
+    glNamedBufferSubData(g.occupied_args.get(), 0, sizeof(args), args);
+    const GLsizeiptr half = static_cast<GLsizeiptr>(g.occupied_bytes / 2);
+    const GLuint zero = 0;
+    glClearNamedBufferSubData(g.occupied.get(), GL_R32UI, half, half, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
+    if (zero_grid < 0 || !g.radiance[zero_grid]) zero_grid = target;  // (then a second write of the same 0s)
+    glBindImageTexture(VCT_IMG_BOUNCE_TARGET, g.radiance[zero_grid].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) + "#define VCT_FIXUP_LIST\n"));
+  }
   dispatch_faces(g.layout);
+  g.empty_faces_zero.fill(false);
+  g.empty_faces_zero[target] = true;
+  if (g.occupied && zero_grid >= 0) g.empty_faces_zero[zero_grid] = true;
+  if (g.occupied)
+    glMemoryBarrier(GL_SHADER_STORAGE_BARRIER_BIT | GL_COMMAND_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT |
+                    GL_TEXTURE_FETCH_BARRIER_BIT);
 }
 
 void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLayout& layout,
@@ -139,20 +157,38 @@ void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLay
 VoxelBouncePass::VoxelBouncePass(ComputePrograms& programs)
     : programs_(programs), trace_sampler_(make_voxel_trace_sampler()) {}
 
-void VoxelBouncePass::execute(const VoxelGrids& g, int from, int to) {
+void VoxelBouncePass::execute(VoxelGrids& g, int from, int to) {
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, g.radiance[from].get());
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, trace_sampler_.get());
   glBindTextureUnit(VCT_TEX_VOXEL_DIRECT, g.direct.get());
   glBindTextureUnit(VCT_TEX_VOXEL_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_VOXEL_ALBEDO, g.albedo.get());
-  // Every face of the grid, one invocation each (an empty face writes 0 and returns). A list of
-  // the occupied faces or 4x4x4 blocks was measured and dropped: clearing the target's empty
-  // faces (glClearTexImage) cost 0.9 ms a pass on an H200, more than the list saved (0.97 ms
-  // against 1.08 ms without the clear), and a list of single faces lost the warps' locality
-  // (docs/performance.md).
-  glUseProgram(programs_.get("voxel_bounce.comp", defines_));
+  // One work group per block of 4x4x4 faces that holds a surface (the fix-up's list, an
+  // indirect dispatch), not one per block of the grid, most of which are empty (an invocation
+  // per empty face that returns at once left most lanes of a warp idle: 0.17-0.20 of the texel
+  // rate on an H200, docs/performance.md). The faces without a surface hold 0 in both grids
+  // since the fix-up, so nothing is cleared here.
+  if (!g.occupied) {  // no list (a grid past the largest storage block): every face
+    glUseProgram(programs_.get("voxel_bounce.comp", defines_));
+    glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+    dispatch_faces(g.layout);
+    glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
+    return;
+  }
+  if (!g.empty_faces_zero[to]) {  // (a grid the fix-up did not reach: the progressive viewport's old display)
+    const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glClearTexImage(g.radiance[to].get(), 0, GL_RGBA, GL_FLOAT, zero);
+    glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+    g.empty_faces_zero[to] = true;
+  }
+  glUseProgram(programs_.get("voxel_bounce.comp", defines_ + "#define VCT_BOUNCE_LIST\n"));
   glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-  dispatch_faces(g.layout);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
+  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, g.occupied_args.get());
+  glDispatchComputeIndirect(0);
+  glBindBuffer(GL_DISPATCH_INDIRECT_BUFFER, 0);
+  glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT | GL_TEXTURE_FETCH_BARRIER_BIT);
   glBindSampler(VCT_TEX_VOXEL_RADIANCE, 0);
 }
 

@@ -55,7 +55,9 @@ class VoxelInjectPass {
 class VoxelFixupPass {
  public:
   explicit VoxelFixupPass(ComputePrograms& programs) : programs_(programs) {}
-  void execute(const VoxelGrids& grids, int target, const Settings& s);
+  // Writes every face of grid `target`; with the bounce list also zeroes the faces without a
+  // surface of grid `zero_grid` (-1: none), the next bounce pass's target.
+  void execute(VoxelGrids& grids, int target, int zero_grid, const Settings& s);
 
  private:
   ComputePrograms& programs_;
@@ -76,7 +78,7 @@ class VoxelMipPass {
 class VoxelBouncePass {
  public:
   explicit VoxelBouncePass(ComputePrograms& programs);
-  void execute(const VoxelGrids& grids, int from, int to);
+  void execute(VoxelGrids& grids, int from, int to);
   void set_defines(const std::string& defines) { defines_ = defines; }
 
  private:

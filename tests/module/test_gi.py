@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import box, ortho_camera, ortho_top_camera, pixel_of, plane_scene, quad, settings, vn
+from native_scene import box, ortho_camera, ortho_top_camera, pixel_of, plane_scene, quad, relmse, settings, vn
 
 SIZE = 64
 
@@ -324,6 +324,41 @@ def test_progressive_bounces_converge_one_pass_per_frame_without_dropping_back(r
     _, s3 = renderer.render(scene, st, 32, 32)
     assert s3["converged"]
     assert s1["memory_bytes"]["voxel_radiance_bounce"] == 2 * s1["memory_bytes"]["voxel_radiance"]
+
+
+def cornell_with_block(x):
+    """cornell() with a bright white block standing on the floor at x (0.5 m, under the spot)."""
+    s = cornell(light_intensity=60.0)
+    w = s.add_material(vn.Material(kd=(0.9,) * 3, ks=(0, 0, 0), f0=0.0))
+    box(s, (x - 0.25, -0.25, 0.0), (x + 0.25, 0.25, 0.5), w)
+    return s
+
+
+@pytest.mark.parametrize("progressive", [False, True])
+def test_bounces_keep_nothing_of_the_last_voxelization(renderer, progressive):
+    """The bounce passes write only the voxel faces that hold a surface (a list the fix-up
+    builds); the faces without one must hold 0 in every grid a bounce writes, not the light of
+    an earlier voxelization. Expected: a renderer that never saw the earlier scene (a new one),
+    rendering the same scene by the same passes: relMSE <= 1e-6. The grid is fixed so that both
+    scenes voxelize into the same grids (the renderer keeps them while their size is the same)."""
+    st = settings(voxel_resolution=32, bounces=3, emittance_mode="hdr", progressive=progressive,
+                  indirect_specular=False, grid_override=True, grid_min=(-1.1, -1.1, -0.1),
+                  grid_max=(1.1, 1.1, 2.1))
+    frames = 4 if progressive else 1  # (progressive: one bounce pass a frame, until converged)
+
+    def converged(r, scene):
+        for _ in range(frames):
+            img, stats = r.render(scene, st, 32, 32)
+        assert stats["converged"], stats
+        return img
+
+    before = converged(renderer, cornell_with_block(-0.5))
+    converged(renderer, cornell_with_block(0.0))  # (progressive: so that all three grids held light)
+    moved = converged(renderer, cornell_with_block(0.5))
+    fresh = converged(vn.Renderer(), cornell_with_block(0.5))
+    err = relmse(moved, fresh)
+    assert err <= 1e-6, err
+    assert relmse(before, fresh) > 1e-3  # the move is visible
 
 
 def test_a_grid_the_gpu_cannot_hold_is_reduced_with_a_warning(renderer):
