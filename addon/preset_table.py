@@ -24,17 +24,21 @@ PRESETS = {
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=3, emittance_mode='chdr',
                     indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
-    # gather sub-sampled where the sub-sampled gather keeps 360 rows: at 1280 x 720 the
-    # full-rate 16-cone gather alone took 9.2 s of the 11.9 s still on llvmpipe (target 10 s),
-    # and sub-sampling it changes the atrium by relMSE 0.0005; at 192 x 108 it changed it by
-    # 0.0096 and costs little to avoid. 4 bounces: the front's knee in the sweep of 2026-12-20
-    # (docs/accuracy.md "Speed vs accuracy"): relMSE 0.0100 / 0.0152 / 0.0370 (spot / area /
-    # atrium) against 5 bounces' 0.0107 / 0.0148 / 0.0355 for 70 % of the time; past 4 the
-    # Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039). The bounce
-    # passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX): 0.0102 / 0.0156 / 0.0362 in half the
-    # time (2026-12-20, docs/accuracy.md "Speed vs accuracy (2026-12-20, sixth session)")
+    # The gather is sub-sampled (4 x 4 at most) while the sub-sampled gather keeps 180 rows:
+    # its error against the full-rate gather depends on the rows it keeps, not on the factor
+    # (the atrium, Final otherwise, 2026-12-20: 180 rows give relMSE 0.00072 both at 1280 x 720
+    # with 4 x 4 and at 640 x 360 with 2 x 2; 360 rows 0.00029; cornell_spot 1e-5), a fiftieth of
+    # the preset's error against Cycles (0.036), while 4 x 4 at 1280 x 720 takes the atrium's
+    # still from 14.1 to 8.9 s on llvmpipe (the 16-cone gather traced every pixel: 31 s).
+    # 192 x 108 (the Cycles comparisons) keeps the full rate. 4 bounces: the front's knee in the
+    # sweep of 2026-12-20 (docs/accuracy.md "Speed vs accuracy"): relMSE 0.0100 / 0.0152 / 0.0370
+    # (spot / area / atrium) against 5 bounces' 0.0107 / 0.0148 / 0.0355 for 70 % of the time;
+    # past 4 the Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039).
+    # The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX): 0.0102 / 0.0156 / 0.0362
+    # in half the time (2026-12-20, docs/accuracy.md "Speed vs accuracy (2026-12-20, sixth
+    # session)")
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=4, emittance_mode='hdr',
-                  indirect_specular=True, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=360,
+                  indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,
                   shadow_filter='pcss', shadow_map_size=1024),
 }
 # Every preset sets the same settings, so that switching presets leaves nothing of the last one
