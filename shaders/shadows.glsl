@@ -41,8 +41,9 @@ float pcf_tap(float layer, vec2 uv, float depth) {
   return texture(shadow_compare, vec4(uv, layer, depth));
 }
 
-// A clip-space position in the light's shadow map: xy = uv, z = reversed depth.
-vec3 shadow_coords_clip(vec4 c) {
+// Projects a world position into the light's shadow map: xy = uv, z = reversed depth.
+vec3 shadow_coords(GpuLight light, vec3 q) {
+  vec4 c = light.view_proj * vec4(q, 1.0);
   vec3 ndc = c.xyz / max(c.w, 1e-30);
   return vec3(ndc.xy * 0.5 + 0.5, ndc.z);
 }
@@ -91,17 +92,15 @@ float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int fi
                                                   : cross(normal, vec3(1.0, 0.0, 0.0)));
   vec3 bitangent = cross(normal, tangent);
   mat2 rot = random_rotation(world_position);
-  // A tap at world_position + tangent o.x + bitangent o.y lies, in the light's clip space, at
-  // clip + o.x clip_t + o.y clip_b (the projection is linear before the divide): one matrix
-  // product per axis instead of one per tap.
-  vec4 clip_t = light.view_proj * vec4(tangent, 0.0);
-  vec4 clip_b = light.view_proj * vec4(bitangent, 0.0);
+  // (Each tap is projected with the whole matrix. Projecting the tangent and bitangent once and
+  // adding them in clip space, which is the same sum, made the deferred pass 2.94 -> 4.16 ms on
+  // an H200 at the thesis' settings, though 6 % faster on llvmpipe: docs/performance.md.)
 
   float blocker_sum = 0.0;
   float blockers = 0.0;
   for (int i = 0; i < VCT_PCSS_BLOCKER_TAPS; ++i) {
     vec2 o = rot * POISSON16[i] * (search_uv * metres_per_uv);
-    vec3 tap = shadow_coords_clip(clip + clip_t * o.x + clip_b * o.y);
+    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
     float d = texture(shadow_depth, vec3(tap.xy, layer)).r;
     if (d > tap.z) {  // reversed depth: closer to the light than the receiver
       blocker_sum += shadow_depth_to_distance(light, d);
@@ -117,7 +116,7 @@ float shadow_visibility(GpuLight light, vec3 world_position, vec3 normal, int fi
   float sum = 0.0;
   for (int i = 0; i < VCT_PCSS_FILTER_TAPS; ++i) {
     vec2 o = rot * POISSON16[i] * (filter_uv * metres_per_uv);
-    vec3 tap = shadow_coords_clip(clip + clip_t * o.x + clip_b * o.y);
+    vec3 tap = shadow_coords(light, world_position + tangent * o.x + bitangent * o.y);
     sum += pcf_tap(layer, tap.xy, tap.z);
   }
   return sum / float(VCT_PCSS_FILTER_TAPS);
