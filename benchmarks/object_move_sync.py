@@ -24,6 +24,7 @@ viewport = sys.modules["vct.viewport"]
 export = sys.modules["vct.export"]
 material_export = sys.modules["vct.export.material"]
 mesh_export = sys.modules["vct.export.mesh"]
+geometry_export = sys.modules["vct.export.geometry"]
 vn = sys.modules["vct._native"].load()
 
 scene = bpy.context.scene
@@ -48,7 +49,7 @@ def old_build(depsgraph):
     materials = material_export.MaterialTable(issues, int(depsgraph.scene.vct.max_texture_size))
     meshes = []
     for o, matrix, _is_instance in mesh_export.iter_geometry_instances(depsgraph):
-        key = (o.data.name_full, o.data.as_pointer()) if o.data else None  # geometry.geometry_key
+        key = geometry_export.geometry_key(o)
         entry = sync.cache.local.get(key)
         if key is None or entry is None or entry[0] is None:
             continue

@@ -23,12 +23,24 @@ from .unsupported import text
 
 def geometry_key(obj):
     """Identity of the geometry an evaluated object draws: its evaluated data datablock (shared by
-    linked duplicates without modifiers and by depsgraph instances of one object). Identity only,
-    never dereferenced; dropped when the object's geometry is updated."""
-    data = obj.data
-    if data is None:
+    linked duplicates without modifiers and by depsgraph instances of one object), as (name_full,
+    an int that is a function of the datablock's address alone). Identity only, never
+    dereferenced; dropped when the object's geometry is updated.
+
+    ``obj.data`` is never read: in Blender 3.4 the Python object that it creates for the mesh a
+    modifier stack evaluated (``Object.data`` of an evaluated object with modifiers) is never
+    released (Blender keeps it in the ID's ``py_instance``, and frees such meshes without
+    dropping it), so every F12 left one per modified object behind (docs/performance.md "One
+    small retention"; 4.5 frees it). ``path_resolve`` reads the name without that object, and
+    ``path_resolve(..., False)`` gives the RNA property ``name`` of the datablock, whose hash is
+    Blender's ``pyrna_prop_hash``: the datablock's pointer hash xor the (one, shared) ``name``
+    property's, a one-to-one function of the address, as ``as_pointer()`` was."""
+    try:
+        name = obj.path_resolve("data.name_full")
+        address = hash(obj.path_resolve("data.name", False))
+    except ValueError:   # no data ("data.name_full" does not resolve through a None pointer)
         return None
-    return (data.name_full, data.as_pointer())
+    return (name, address)
 
 
 def instance_key(inst, obj):
