@@ -33,7 +33,8 @@ def test_f12_renders_retain_no_python_objects(tmp_path):
     render, plus what one-off growth after the warm-up we measured: none (the count was the same
     after every measured render, Blender 3.4.1 and the 4.5.17 wheel, 2026-12-20); 2 objects in
     all is allowed, less than one a render, while the retention this guards against was 5 a
-    render (40 over the 8: one per modified object)."""
+    render (35 over the 8 on 3.4.1 with the add-on before the fix: one per modified object;
+    4.5.17 frees those objects itself, so there the test guards the add-on's own objects)."""
     res = gc_counts(tmp_path, 'VCT')
     counts = res["counts"]
     assert counts[-1] - counts[0] <= 2, res
