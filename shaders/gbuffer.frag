@@ -5,6 +5,15 @@
 #include "interop.h"
 #include "shading_math.h"
 
+// The variant for materials without an alpha test (GeometryPass::opaque_program_) tests depth
+// before shading: without it the discard below keeps the driver from testing early, so every
+// fragment that fails the depth test was shaded and written first (docs/performance.md, "the
+// G-buffer pass"). Alpha-tested materials keep the late test: their discarded fragments write no
+// depth.
+#ifdef VCT_GBUFFER_EARLY_DEPTH
+layout(early_fragment_tests) in;
+#endif
+
 in vec3 v_position;
 in vec3 v_normal;
 in vec2 v_uv;

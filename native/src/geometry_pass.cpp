@@ -38,7 +38,9 @@ void GBuffer::resize(int w, int h) {
 
 GeometryPass::GeometryPass(const ShaderLibrary& shaders)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "gbuffer.vert"},
-                                      {GL_FRAGMENT_SHADER, "gbuffer.frag"}})) {}
+                                      {GL_FRAGMENT_SHADER, "gbuffer.frag"}})),
+      opaque_program_(shaders.build_program({{GL_VERTEX_SHADER, "gbuffer.vert"}, {GL_FRAGMENT_SHADER, "gbuffer.frag"}},
+                                            "#define VCT_GBUFFER_EARLY_DEPTH\n")) {}
 
 bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key, const glm::mat4& view_proj,
                            bool normal_mapping) {
@@ -52,12 +54,10 @@ bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key
   glBindFramebuffer(GL_FRAMEBUFFER, g.fbo.get());
   glViewport(0, 0, g.width, g.height);
   glEnable(GL_FRAMEBUFFER_SRGB);  // albedo is stored sRGB-encoded for precision in the darks
-  const float zero[4] = {0, 0, 0, 0};
-  const GLuint zero_u[4] = {0, 0, 0, 0};
-  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 0, zero);
-  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 1, zero);
-  glClearNamedFramebufferuiv(g.fbo.get(), GL_COLOR, 2, zero_u);
-  glClearNamedFramebufferfv(g.fbo.get(), GL_COLOR, 3, zero);
+  // Only depth is cleared: every reader of the colour targets (deferred_shading.glsl,
+  // indirect.comp) looks at the depth first and leaves a background pixel (depth 0) alone, and a
+  // drawn pixel has all four targets written. Clearing them cost 0.24 ms at 1280x720 and 0.56 ms
+  // at 1920x1080 on an NVIDIA H200 (docs/performance.md, "the G-buffer pass").
   const float far_depth = 0.0f;  // reversed Z
   glClearNamedFramebufferfv(g.fbo.get(), GL_DEPTH, 0, &far_depth);
   glEnable(GL_DEPTH_TEST);
@@ -65,7 +65,7 @@ bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key
   glDepthMask(GL_TRUE);
   glDisable(GL_CULL_FACE);
   glUseProgram(program_.get());
-  scene.draw_all(true, 0);
+  scene.draw_all(true, 0, false, -1, -1, opaque_program_.get());
   glDisable(GL_FRAMEBUFFER_SRGB);
   check_gl("geometry pass");
   return true;

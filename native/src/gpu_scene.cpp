@@ -558,19 +558,39 @@ void GpuScene::prepare_voxel_lod(float max_error) {
 }
 
 void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod,
-                        GLint lod_uniform, int alpha_tested) const {
+                        GLint lod_uniform, int alpha_tested, GLuint opaque_program) const {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_INSTANCES, instance_buffer.get());
+  GLint current = 0;
+  if (opaque_program) glGetIntegerv(GL_CURRENT_PROGRAM, &current);
+  const GLuint tested_program = static_cast<GLuint>(current);
+  GLuint bound = tested_program;
   for (size_t k = 0; k < instance_mesh.size(); ++k) {
     const GpuMesh& g = meshes[instance_mesh[k]];
     const bool lod = voxel_lod && g.lod_indices;
     glUniform1ui(VCT_LOC_INSTANCE, static_cast<GLuint>(k));
+    if (opaque_program) {  // (uniforms are per program: the one not bound now gets them too)
+      glProgramUniform1ui(tested_program, VCT_LOC_INSTANCE, static_cast<GLuint>(k));
+      glProgramUniform1ui(opaque_program, VCT_LOC_INSTANCE, static_cast<GLuint>(k));
+      if (lod_uniform >= 0) {
+        glProgramUniform1i(tested_program, lod_uniform, lod ? 1 : 0);
+        glProgramUniform1i(opaque_program, lod_uniform, lod ? 1 : 0);
+      }
+    }
     // A mirrored instance turns its triangles' winding around: its front faces (gl_FrontFacing,
     // which the G-buffer's double-sided normals read) are the clockwise ones on screen.
     glFrontFace(instance_mirrored_[k] ? GL_CW : GL_CCW);
     if (lod_uniform >= 0) glUniform1i(lod_uniform, lod ? 1 : 0);
     glBindVertexArray(lod ? g.lod_vao.get() : g.vao.get());
     for (const DrawRange& d : lod ? g.lod_draws : g.draws) {
-      if (alpha_tested >= 0 && (materials[d.material].uv_v.w >= 0.0f) != (alpha_tested == 1)) continue;
+      const bool tested = materials[d.material].uv_v.w >= 0.0f;
+      if (alpha_tested >= 0 && tested != (alpha_tested == 1)) continue;
+      if (opaque_program) {
+        const GLuint want = tested ? tested_program : opaque_program;
+        if (want != bound) {
+          glUseProgram(want);
+          bound = want;
+        }
+      }
       if (bind_material_textures) {
         const MaterialTextures& t = textures[d.material];
         glBindTextureUnit(VCT_TEX_BASE_COLOR, t.base_color.get());
@@ -583,6 +603,7 @@ void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, boo
                      reinterpret_cast<const void*>(static_cast<uintptr_t>(d.first_index) * 4));
     }
   }
+  if (opaque_program && bound != tested_program) glUseProgram(tested_program);
   glFrontFace(GL_CCW);
 }
 

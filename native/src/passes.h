@@ -98,8 +98,10 @@ struct GpuScene {
   // mesh; `lod_uniform` >= 0 receives whether the drawn mesh is a LOD mesh (face normals).
   // `alpha_tested`: all materials (< 0), only those without (0) or only those with an alpha
   // test (1).
+  // `opaque_program` (non-zero) is used instead of the current program for the draws of
+  // materials without an alpha test, the current one for the others, in the same draw order.
   void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false,
-                GLint lod_uniform = -1, int alpha_tested = -1) const;
+                GLint lod_uniform = -1, int alpha_tested = -1, GLuint opaque_program = 0) const;
   bool any_alpha_tested = false;
 
  private:
@@ -204,7 +206,8 @@ class GeometryPass {
   void invalidate() { key_.clear(); }
 
  private:
-  GlProgram program_;
+  GlProgram program_;         // every material (alpha test: discard, depth tested late)
+  GlProgram opaque_program_;  // materials without an alpha test: depth tested before shading
   std::vector<uint8_t> key_;
 };
 

@@ -125,6 +125,37 @@ def test_data_passes_of_a_plane_facing_the_camera(renderer):
     np.testing.assert_allclose(p["glossy_color"][32, 32], 0.04, rtol=1e-3)
 
 
+@pytest.mark.parametrize("gi_subsample", [1, 2])
+def test_pixels_a_surface_left_read_as_background(renderer, gi_subsample):
+    # The geometry pass clears only the G-buffer's depth (native/src/geometry_pass.cpp): the
+    # colour targets keep what the last frame drew. A pixel that a plane covered in one frame and
+    # nothing covers in the next must still read as background in the image and in every pass:
+    # the world colour, Depth 1e10 (Cycles' background), Environment the world colour, every
+    # other pass 0 — whatever the stale albedo, normal, material and roughness beneath it.
+    s = vn.Scene()
+    m = s.add_material(vn.Material(kd=(0.9, 0.8, 0.7), ks=(1, 1, 1), ns=20.0, f0=0.5, emission=(2.0, 1.0, 0.5)))
+    quad(s, [[-3, -3, 1], [3, -3, 1], [3, 3, 1], [-3, 3, 1]], [0, 0, 1], m)
+    s.add_light(vn.Light(position=(0.0, 0.0, 6.0), direction=(0, 0, -1), intensity=(30, 30, 30),
+                         fov=math.radians(160)))
+    world = (0.1, 0.2, 0.3)
+    s.world_color = world
+    s.camera, _ = perspective_camera((0.2, 0.1, 3.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # the plane fills the view
+    _, first = render(renderer, s, size=(64, 64), gi_subsample=gi_subsample)
+    assert (first["passes"]["depth"][..., 0] < 1e9).all()
+    assert first["passes"]["normal"][..., 2].min() > 0.99 and first["passes"]["emission"].min() > 0.4
+    s.camera, _ = perspective_camera((0.2, 0.1, 20.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # now the middle only
+    img, stats = render(renderer, s, size=(64, 64), gi_subsample=gi_subsample)
+    p = stats["passes"]
+    bg = p["depth"][..., 0] > 1e9
+    assert bg.sum() > 0.5 * bg.size and not bg.all()
+    np.testing.assert_allclose(img[bg][:, :3], np.tile(world, (bg.sum(), 1)), rtol=1e-6)
+    assert (p["depth"][bg] == 1e10).all()
+    np.testing.assert_allclose(p["environment"][bg], np.tile(world, (bg.sum(), 1)), rtol=1e-6)
+    for name in ALL:
+        if name not in ("depth", "environment"):
+            assert (p[name][bg] == 0.0).all(), name
+
+
 def test_light_passes_of_a_plane_under_a_point_light(renderer):
     # Diffuse Direct = the irradiance / pi of an isotropic point light, I cos / d^2 / pi.
     half, size, intensity, light = 5.0, 65, 30.0, (0.0, 0.0, 2.0)
