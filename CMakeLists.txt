@@ -45,6 +45,7 @@ add_library(vct_core STATIC
   native/src/egl_context.cpp
   native/src/render_thread.cpp
   native/src/shader_library.cpp
+  native/src/compute_programs.cpp
   native/src/gl_resources.cpp
   native/src/gpu_timer.cpp
   native/src/scene.cpp

@@ -9,9 +9,8 @@
 namespace vct {
 
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
-    : shaders_(shaders),
-      indirect_program_(shaders.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}})),
-      point_sampler_(make_sampler()) {
+    : programs_(shaders), point_sampler_(make_sampler()) {
+  programs_.get("indirect.comp", "");  // built now: a shader error surfaces with the renderer
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
@@ -54,8 +53,6 @@ void DeferredPass::dispatch_bands(int width, int height, const std::function<voi
 void DeferredPass::set_defines(const std::string& defines) {
   if (defines == defines_) return;
   defines_ = defines;
-  indirect_program_ = GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "indirect.comp"}}, defines_));
-  shading_programs_.clear();
   lo_key_.clear();
 }
 
@@ -66,10 +63,7 @@ void DeferredPass::set_shadow_filter(int filter) {
 GLuint DeferredPass::shading_program(bool passes) {
   std::string defines = defines_ + "#define VCT_SHADOW_FILTER_MAX " + std::to_string(shadow_filter_) + "\n";
   if (passes) defines += "#define VCT_PASSES\n";
-  auto it = shading_programs_.find(defines);
-  if (it == shading_programs_.end())
-    it = shading_programs_.emplace(defines, GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, "deferred.comp"}}, defines))).first;
-  return it->second.get();
+  return programs_.get("deferred.comp", defines);
 }
 
 bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows,
@@ -92,7 +86,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     }
     if (gather_key.empty() || gather_key != lo_key_) {
       lo_key_.clear();  // (until every band is done)
-      glUseProgram(indirect_program_.get());
+      glUseProgram(programs_.get("indirect.comp", defines_));
       glBindImageTexture(1, lo_diffuse_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
       glBindImageTexture(2, lo_specular_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
       dispatch_bands(lw, lh, between_bands);

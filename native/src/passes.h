@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "compute_programs.h"
 #include "gl_resources.h"
 #include "interop.h"
 #include "scene.h"
@@ -246,11 +247,9 @@ class DeferredPass {
  private:
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
-  const ShaderLibrary& shaders_;
   std::string defines_;
   int shadow_filter_ = VCT_SHADOW_PCSS;
-  GlProgram indirect_program_;
-  std::map<std::string, GlProgram> shading_programs_;  // deferred.comp by its defines
+  ComputePrograms programs_;  // indirect.comp and deferred.comp's variants, by their defines
   GLuint shading_program(bool passes);
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;

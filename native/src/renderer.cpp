@@ -86,7 +86,7 @@ Renderer::Renderer()
       geometry_pass_(shaders_),
       deferred_pass_(shaders_),
       compute_programs_(shaders_),
-      voxelize_pass_(shaders_),
+      voxelize_pass_(shaders_, compute_programs_),
       inject_pass_(compute_programs_),
       fixup_pass_(compute_programs_),
       mip_pass_(compute_programs_),

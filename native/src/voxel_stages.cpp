@@ -1,6 +1,8 @@
 #include "voxel_stages.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <string>
 
 namespace vct {
 namespace {
@@ -18,31 +20,43 @@ void dispatch_faces(const VoxelGridLayout& g) {
 }
 }  // namespace
 
-GLuint ComputePrograms::get(const std::string& file, const std::string& defines) {
-  std::string key = file + "|" + defines;
-  auto it = programs_.find(key);
-  if (it == programs_.end())
-    it = programs_.emplace(key, GlProgram(shaders_.build_program({{GL_COMPUTE_SHADER, file}}, defines))).first;
-  return it->second.get();
-}
-
-VoxelizePass::VoxelizePass(const ShaderLibrary& shaders)
+VoxelizePass::VoxelizePass(const ShaderLibrary& shaders, ComputePrograms& programs)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
                                       {GL_GEOMETRY_SHADER, "voxelize.geom"},
                                       {GL_FRAGMENT_SHADER, "voxelize.frag"}})),
-      empty_fbo_(make_framebuffer()) {
+      empty_fbo_(make_framebuffer()),
+      programs_(programs) {
   hw_conservative_ = epoxy_has_gl_extension("GL_NV_conservative_raster");
+  // glClearTexImage is a memset on a software rasteriser, and slow on NVIDIA's 3D textures
+  // (voxel_clear.comp)
+  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  std::string name = renderer ? renderer : "";
+  compute_clears_ = name.find("llvmpipe") == std::string::npos && name.find("softpipe") == std::string::npos;
+  // (VCT_COMPUTE_CLEARS=0/1 overrides it: tests run the compute path on llvmpipe too)
+  if (const char* e = std::getenv("VCT_COMPUTE_CLEARS")) compute_clears_ = std::string(e) != "0";
+}
+
+void VoxelizePass::clear(GLuint r32ui, const VoxelGridLayout& layout) const {
+  const GLuint zero = 0;
+  if (!compute_clears_) {
+    glClearTexImage(r32ui, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+    return;
+  }
+  glBindImageTexture(VCT_IMG_MIP_DST, r32ui, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32UI);
+  glDispatchCompute(groups(6 * layout.dims.x, 8), groups(layout.dims.y, 4), groups(layout.dims.z, 4));
 }
 
 void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& g,
                            const Settings& s) {
   const GLuint zero = 0;
-  glClearTexImage(g.coverage.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  if (g.packed_emittance) glClearTexImage(g.packed_emittance.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-  if (g.normal) glClearTexImage(g.normal.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
-  if (g.albedo) glClearTexImage(g.albedo.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
-  if (g.surface) glClearTexImage(g.surface.get(), 0, GL_RGBA, GL_UNSIGNED_BYTE, &zero);
-  if (g.material) glClearTexImage(g.material.get(), 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  if (compute_clears_) glUseProgram(programs_.get("voxel_clear.comp", ""));
+  clear(g.coverage.get(), g.layout);
+  if (g.packed_emittance) clear(g.packed_emittance.get(), g.layout);
+  if (g.normal_view) clear(g.normal_view.get(), g.layout);
+  if (g.albedo_view) clear(g.albedo_view.get(), g.layout);
+  if (g.surface_view) clear(g.surface_view.get(), g.layout);
+  if (g.material) clear(g.material.get(), g.layout);
+  if (compute_clears_) glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   if (g.hdr_sums) glClearNamedBufferData(g.hdr_sums.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 
   glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);

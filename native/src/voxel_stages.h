@@ -5,36 +5,30 @@
 #include <map>
 #include <string>
 
+#include "compute_programs.h"
 #include "passes.h"
 #include "voxel_grids.h"
 
 namespace vct {
-
-// Compute programs by file and defines, built on first use.
-class ComputePrograms {
- public:
-  explicit ComputePrograms(const ShaderLibrary& shaders) : shaders_(shaders) {}
-  GLuint get(const std::string& file, const std::string& defines);
-
- private:
-  const ShaderLibrary& shaders_;
-  std::map<std::string, GlProgram> programs_;
-};
 
 // Voxelization (spec 5.3.6.2-5.3.6.5). In: the scene's triangles, materials, lights and shadow
 // maps. Out (mip 0): coverage; emittance (LDR/CHDR packed, or HDR sums); normal and albedo when
 // bounces need them. Clears its outputs first.
 class VoxelizePass {
  public:
-  explicit VoxelizePass(const ShaderLibrary& shaders);
+  VoxelizePass(const ShaderLibrary& shaders, ComputePrograms& programs);
   void execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& grids,
                const Settings& s);
   bool hardware_conservative() const { return hw_conservative_; }
 
  private:
+  // Zeroes an R32UI texture (or view) of the grid's packed-face size.
+  void clear(GLuint r32ui, const VoxelGridLayout& layout) const;
   GlProgram program_;
   GlFramebuffer empty_fbo_;
+  ComputePrograms& programs_;
   bool hw_conservative_ = false;
+  bool compute_clears_ = false;  // a compute pass instead of glClearTexImage (not on llvmpipe)
 };
 
 // Light re-injection (issue 9). In: coverage, normal, albedo, surface point and material of the

@@ -178,6 +178,9 @@ s = bpy.context.scene
 s.render.resolution_x = s.render.resolution_y = 32
 s.render.resolution_percentage = 100
 s.vct.shadow_map_size = 16
+# (GI off: the shadow maps are the subject; with GI, voxelization lights each fragment with all
+# 1401 lights, 81 s of this test's 83 s on llvmpipe: docs/reliability.md "Left open")
+s.vct.gi = False
 for i in range(1400):
     light = bpy.data.lights.new("Many.%04d" % i, 'POINT')
     light.energy = 10.0

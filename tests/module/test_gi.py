@@ -361,6 +361,35 @@ def test_bounces_keep_nothing_of_the_last_voxelization(renderer, progressive):
     assert relmse(before, fresh) > 1e-3  # the move is visible
 
 
+@pytest.mark.parametrize("mode,progressive", [("chdr", True), ("ldr", False), ("hdr", False)])
+def test_voxelization_clears_every_attribute_of_the_last_one(monkeypatch, mode, progressive):
+    """Each voxelization starts from zeroed attribute textures (coverage, emittance, normal,
+    albedo; surface point and material when progressive), by glClearTexImage on llvmpipe and by
+    a compute pass on GPUs (voxel_clear.comp: glClearTexImage of these 3D textures ran at ~55
+    GB/s on an H200). VCT_COMPUTE_CLEARS=1 runs the compute path here: a block moved in a fixed
+    grid must render as a new renderer (glClearTexImage) renders the moved scene alone,
+    relMSE <= 1e-6; a clear that missed part of a texture would leave the block's old voxels."""
+    st = settings(voxel_resolution=32, bounces=2, emittance_mode=mode, progressive=progressive,
+                  indirect_specular=False, grid_override=True, grid_min=(-1.1, -1.1, -0.1),
+                  grid_max=(1.1, 1.1, 2.1))
+    frames = 3 if progressive else 1
+
+    def converged(r, scene):
+        for _ in range(frames):
+            img, stats = r.render(scene, st, 32, 32)
+        assert stats["converged"], stats
+        return img
+
+    monkeypatch.setenv("VCT_COMPUTE_CLEARS", "1")
+    compute = vn.Renderer()
+    monkeypatch.setenv("VCT_COMPUTE_CLEARS", "0")
+    before = converged(compute, cornell_with_block(-0.5))
+    moved = converged(compute, cornell_with_block(0.5))
+    fresh = converged(vn.Renderer(), cornell_with_block(0.5))
+    assert relmse(moved, fresh) <= 1e-6, relmse(moved, fresh)
+    assert relmse(before, fresh) > 1e-3  # the move is visible
+
+
 def test_a_grid_the_gpu_cannot_hold_is_reduced_with_a_warning(renderer):
     if int(renderer.info()["max_3d_texture_size"]) >= 6 * 512:
         pytest.skip("this GPU holds a 512 grid")
