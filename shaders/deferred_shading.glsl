@@ -202,8 +202,12 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   bool want_diffuse, want_specular;
   indirect_wants(want_diffuse, want_specular);
   Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
+#ifndef VCT_GATHER_OFF
+  // (Left out of the program for frames without GI: on llvmpipe, which runs every branch masked,
+  // the gather's code cost GI-off frames 38 % of their shading even though no pixel took it.)
   if (want_diffuse || want_specular)
     ind = frame.gi.x > 1 ? upsample_indirect(pixel, p, n) : gather_indirect(p, n, v, ns, want_diffuse, want_specular);
+#endif
   float n_dot_v = max(dot(n, v), 0.0);
   float fresnel_v = specular_fresnel(f0, n_dot_v);
   vec3 diffuse_weight = kd;  // as phong_brdf: the specular layer adds on top (Cycles 3.4)

@@ -63,6 +63,7 @@ void DeferredPass::set_shadow_filter(int filter) {
 GLuint DeferredPass::shading_program(bool passes) {
   std::string defines = defines_ + "#define VCT_SHADOW_FILTER_MAX " + std::to_string(shadow_filter_) + "\n";
   if (passes) defines += "#define VCT_PASSES\n";
+  if (!gather_) defines += "#define VCT_GATHER_OFF\n";
   return programs_.get("deferred.comp", defines);
 }
 

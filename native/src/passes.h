@@ -241,6 +241,8 @@ class DeferredPass {
   // shaders/shadows.glsl): on llvmpipe the code of a filter a render does not use still runs.
   // A variant is built on the first frame with each filter and kept.
   void set_shadow_filter(int filter);
+  // Frames with no voxel grid to trace use a variant without the final gather (VCT_GATHER_OFF).
+  void set_gather(bool on) { gather_ = on; }
   size_t memory_bytes() const { return lo_bytes_; }
   size_t pass_bytes() const { return pass_bytes_; }
 
@@ -249,6 +251,7 @@ class DeferredPass {
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
   std::string defines_;
   int shadow_filter_ = VCT_SHADOW_PCSS;
+  bool gather_ = true;
   ComputePrograms programs_;  // indirect.comp and deferred.comp's variants, by their defines
   GLuint shading_program(bool passes);
   GlSampler point_sampler_;

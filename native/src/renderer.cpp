@@ -390,6 +390,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     gather_key.insert(gather_key.end(), sky.begin(), sky.end());
   }
   deferred_pass_.set_shadow_filter(fu.counts.y);
+  deferred_pass_.set_gather(voxels_.needs().any);
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.texture.get(), width, height,
                                              voxels_.needs().any ? gi_subsample : 1, gather_key,

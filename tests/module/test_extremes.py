@@ -10,6 +10,7 @@ lights (test_shadow_budget.py), outliers (test_grid_fit.py), cancel (test_cancel
 (test_shadow_leaks.py), grid 512 (test_gi.py), bad input (test_robustness.py, tests/blender)."""
 import importlib.util
 import math
+import os
 from types import SimpleNamespace
 
 import numpy as np
@@ -210,11 +211,23 @@ def test_bounces_at_their_bounds_follow_the_furnace_series_without_blowing_up(re
     assert floor.max() / floor.min() < 1.05, "a furnace is uniform"
 
 
-@pytest.mark.parametrize("width,height", [(1, 1), (1, 37), (37, 1), (3, 2), (1280, 720)])
+@pytest.mark.parametrize("width,height", [(1, 1), (1, 37), (37, 1), (3, 2), (1280, 720), (7680, 16), (16, 4320)])
 def test_image_sizes_at_their_bounds_match_the_analytic_floor(renderer, width, height):
-    """1 x 1, one column, one row, odd and non-square images: every pixel centre sees the floor
-    point the projection puts there, at I cos / d^2 (the ortho view spans [-h, h] on both axes).
-    8K (7680 x 4320) renders too, but takes ~1 min on llvmpipe with GI off (docs/reliability.md)."""
+    """1 x 1, one column, one row, odd and non-square images, 8K's width and height: every pixel
+    centre sees the floor point the projection puts there, at I cos / d^2 (the ortho view spans
+    [-h, h] on both axes). The whole 8K image: the next test."""
+    _check_image_size(renderer, width, height)
+
+
+@pytest.mark.skipif("asan" in os.environ.get("LD_PRELOAD", ""),
+                    reason="8K under AddressSanitizer takes minutes; the main suite runs it")
+def test_an_8k_image_matches_the_analytic_floor(renderer):
+    """7680 x 4320 (33 million pixels, 530 MB of float RGBA read back): ~20-30 s on llvmpipe with GI
+    off (docs/reliability.md)."""
+    _check_image_size(renderer, 7680, 4320)
+
+
+def _check_image_size(renderer, width, height):
     scene, light, intensity = spot_over_floor(10.0)
     img, _ = renderer.render(scene, settings(gi=False, shadow_filter="pcf"), width, height)
     assert img.shape == (height, width, 4)
