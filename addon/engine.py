@@ -172,8 +172,12 @@ class VCTRenderEngine(bpy.types.RenderEngine):
             viewport.LAST_FINAL_STATS["memory_bytes"] = dict(stats.get("memory_bytes") or {})
             viewport.COUNTERS["final_renders"] += 1
             viewport.COUNTERS["mesh_uploads"] += int(stats.get("mesh_uploads", 0))
+        # (a renderer warning under a title the export reported already, e.g. emittance clipping,
+        # which the export names with its light or emitter: reported once)
+        reported = {exported.issues.TITLES.get(k, k) for k in exported.issues.kinds()}
         for warning in stats.get("warnings", ()) if isinstance(stats, dict) else ():
-            self.report({'WARNING'}, "VCT: %s" % warning)
+            if warning.split(":", 1)[0] not in reported:
+                self.report({'WARNING'}, "VCT: %s" % warning)
 
         full = image
         image, width, height = self._render_region(depsgraph.scene.render, full)

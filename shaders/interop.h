@@ -35,6 +35,7 @@ using uvec4 = glm::uvec4;
 #define VCT_SSBO_SAMPLES 6       // VCT_COUNT_SAMPLES variants: 3D texture samples per pass
 #define VCT_SSBO_OCCUPIED 7      // voxel faces that hold a surface (fix-up appends, bounce pass reads)
 #define VCT_SSBO_OCCUPIED_ARGS 8 // its (groups, 1, 1, count): the bounce pass's indirect dispatch
+#define VCT_SSBO_EMITTANCE_CLIP 9 // voxelization, re-injection: the brightest radiance over the emittance format's limit (float bits; 0: none)
 // uniform location of the instance index in the vertex shaders that draw the scene (instance.glsl)
 #define VCT_LOC_INSTANCE 7
 

@@ -12,6 +12,7 @@
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"
+#define VCT_NOTE_EMITTANCE_CLIP
 #include "voxel_light.glsl"
 
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
@@ -64,5 +65,7 @@ void main() {
   vec3 albedo = texelFetch(albedo_tex, tc, 0).rgb;
   vec3 offset = decode_surface_point(unpack_unorm4x8u(imageLoad(surface_img, tc).r).rgb / 255.0);
   vec3 p = voxel.origin_voxel.xyz + (vec3(v) + offset) * voxel.origin_voxel.w;
-  store(tc, true, side_radiance(p, n, albedo, materials.items[material - 1u]));
+  vec3 radiance = side_radiance(p, n, albedo, materials.items[material - 1u]);
+  note_emittance_clip(radiance);
+  store(tc, true, radiance);
 }

@@ -28,6 +28,19 @@ vec3 decode_surface_point(vec3 stored) { return stored * 3.0 - 1.0; }
 // visibility, plus emission. (On the voxelization's LOD mesh p may lie up to the LOD's error
 // bound behind the real surface, whose shadow maps these are. Looking the light up that far above
 // it was measured and dropped: it lit what the real surface shadows, docs/gi.md.)
+#ifdef VCT_NOTE_EMITTANCE_CLIP
+// The brightest radiance given to a voxel face beyond what the emittance format stores (LDR 1,
+// CHDR 127; HDR's range is the image's), for the renderer's warning: the add-on's estimate at a
+// typical receiver misses a light that almost touches a wall.
+layout(std430, binding = VCT_SSBO_EMITTANCE_CLIP) coherent buffer EmittanceClip { uint emittance_clip_bits; };
+void note_emittance_clip(vec3 radiance) {
+  int mode = voxel.modes.x;
+  float limit = mode == VCT_EMITTANCE_LDR ? 1.0 : (mode == VCT_EMITTANCE_CHDR ? 127.0 : 65504.0);
+  float peak = max(radiance.r, max(radiance.g, radiance.b));
+  if (peak > limit) atomicMax(emittance_clip_bits, floatBitsToUint(peak));  // (positive floats order as their bits)
+}
+#endif
+
 vec3 side_radiance(vec3 p, vec3 n, vec3 albedo, GpuMaterial m) {
   vec3 e = vec3(0.0);
   for (int i = 0; i < frame.counts.x; ++i) {

@@ -10,6 +10,7 @@
 #include "shadows.glsl"
 #include "lighting.glsl"
 #include "voxel_common.glsl"
+#define VCT_NOTE_EMITTANCE_CLIP
 #include "voxel_light.glsl"
 
 in vec3 gs_grid;
@@ -235,6 +236,7 @@ void main() {
     albedo = clamp(albedo, 0.0, 1.0);
     vec3 p = voxel.origin_voxel.xyz + gs_grid * voxel.origin_voxel.w;
     radiance = side_radiance(p, n, albedo, m);
+    note_emittance_clip(radiance);
   }
   // Only the side the normal points to is written. Writing the back side too (Blender surfaces
   // are two-sided) puts a face looking back at every surface's own cones into the coarse voxels

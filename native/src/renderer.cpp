@@ -21,6 +21,20 @@ double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
+// The warning for voxel light beyond the emittance format; its words before the colon are the
+// add-on's title for its own estimate (addon/export/scene.py Issues), which reports it instead
+// when it named the light or emitter already.
+std::string emittance_clip_warning(EmittanceMode mode, float peak) {
+  const bool ldr = mode == EmittanceMode::Ldr;
+  const double limit = ldr ? 1.0 : 127.0;
+  char buf[320];
+  std::snprintf(buf, sizeof(buf),
+                "%s: voxel faces were lit up to %.3g (their indirect light is up to %.3g times too dark); use %s",
+                ldr ? "Emittance LDR clips radiance above 1" : "Emittance Compressed HDR clips radiance above 127",
+                static_cast<double>(peak), static_cast<double>(peak) / limit, ldr ? "Compressed HDR or HDR" : "HDR");
+  return buf;
+}
+
 #ifndef GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX
 #define GL_GPU_MEMORY_INFO_CURRENT_AVAILABLE_VIDMEM_NVX 0x9049
 #endif
@@ -96,7 +110,8 @@ Renderer::Renderer()
       frame_ubo_(make_buffer(sizeof(interop::FrameUniforms), nullptr)),
       debug_fbo_(make_framebuffer()),
       resolve_program_(shaders_.build_program({{GL_COMPUTE_SHADER, "resolve.comp"}})),
-      nonfinite_counter_(make_buffer(sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT)) {
+      nonfinite_counter_(make_buffer(sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT)),
+      emittance_clip_(make_buffer(sizeof(GLuint), nullptr, GL_DYNAMIC_STORAGE_BIT)) {
   // Reversed depth (spec 5.3.2): depth in [0, 1], near -> 1, compared with GL_GREATER.
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   check_gl("renderer setup");
@@ -333,6 +348,12 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
                                          environment_.key(scene), voxelize_pass_.hardware_conservative());
   VoxelGrids& grids = voxels_.grids();
   if (voxel_work.voxelize || voxel_work.relight) {
+    const GLuint zero = 0;
+    glNamedBufferSubData(emittance_clip_.get(), 0, sizeof(zero), &zero);
+    glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_EMITTANCE_CLIP, emittance_clip_.get());
+    emittance_clip_pending_ = grids.needs.radiance;
+    emittance_clip_mode_ = voxel_settings.emittance_mode;
+    if (!grids.needs.radiance) emittance_clip_peak_ = 0.0f;
     if (voxel_work.voxelize) {
       auto t_lod = Clock::now();
       gpu_scene_.prepare_voxel_lod(voxel_settings.voxel_lod_error * grids.layout.voxel_size);
@@ -435,6 +456,14 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   result.width = width;
   result.height = height;
   read_back(result, width, height, half);
+  if (emittance_clip_pending_) {  // (the read-back waited for the frame: no stall)
+    GLuint bits = 0;
+    glGetNamedBufferSubData(emittance_clip_.get(), 0, sizeof(bits), &bits);
+    std::memcpy(&emittance_clip_peak_, &bits, sizeof(bits));
+    emittance_clip_pending_ = false;
+  }
+  if (emittance_clip_peak_ > 0.0f && voxels_.needs().radiance)
+    result.warnings.push_back(emittance_clip_warning(emittance_clip_mode_, emittance_clip_peak_));
   // The passes are finite already (deferred.comp's store_pass clamps them, as resolve.comp the image).
   for (const RenderPassInfo& info : kRenderPasses)
     if (passes & (1u << info.id)) result.passes[info.name] = deferred_pass_.read_pass(info.id, info.channels);

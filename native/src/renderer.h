@@ -165,6 +165,13 @@ class Renderer {
   GlFramebuffer debug_fbo_;
   GlProgram resolve_program_;
   GlBuffer nonfinite_counter_;
+  // The brightest radiance the last voxelization or re-injection gave a voxel face beyond its
+  // emittance format (VCT_SSBO_EMITTANCE_CLIP), read with the frame's pixels; its warning stays
+  // while the voxels hold that light.
+  GlBuffer emittance_clip_;
+  bool emittance_clip_pending_ = false;
+  float emittance_clip_peak_ = 0.0f;
+  EmittanceMode emittance_clip_mode_ = EmittanceMode::Chdr;
   GlBuffer pack_buffer_;          // persistently mapped GL_PIXEL_PACK_BUFFER for the read-back
   size_t pack_bytes_ = 0;
   const void* pack_map_ = nullptr;

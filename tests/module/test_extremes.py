@@ -122,7 +122,9 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
     """Indirect light against HDR at the same power (HDR against itself at 1 W: exact linearity):
     equal where the brightest voxel radiance is within the mode's range, darker where it is
     beyond, and (LDR) lost where it is under the 8-bit step; the add-on's once-per-render warning
-    (export/emittance.py) fires only where the mode does clip."""
+    (export/emittance.py) fires only where the mode does clip, and so does the renderer's own
+    (stats["warnings"]: the brightest radiance a voxel face was given, within 10 % of the ceiling's
+    analytic peak; the voxel faces sample the ceiling off the spot's axis)."""
     emittance = addon_emittance()
     s1, st1, _ = room(1.0, "hdr")
     hdr_1w = renderer.render(s1, st1, 16, 16)[0][..., 0]
@@ -130,9 +132,17 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
     seen = set()
     for power in INDIRECT_POWERS:
         scene, st, peak = room(power, mode)
-        img = renderer.render(scene, st, 16, 16)[0][..., 0]
+        img, stats = renderer.render(scene, st, 16, 16)
+        img = img[..., 0]
         assert np.isfinite(img).all()
         ratio = img / (power * hdr_1w)
+        clip = [w for w in stats["warnings"] if "clips radiance above" in w]
+        if mode != "hdr" and peak > LIMIT[mode]:
+            assert len(clip) == 1, (power, stats["warnings"])
+            lit = float(clip[0].split("lit up to ")[1].split(" ")[0])
+            assert 0.9 * min(peak, HALF_MAX) <= lit <= peak, (power, peak, clip)  # (lighting clamps at 65504)
+        else:
+            assert not clip, (power, peak, clip)
         # what the add-on would report for this scene (its estimate: the room's centre, >= a quarter
         # of the diagonal from the light)
         spot = SimpleNamespace(intensity=(power / (4 * math.pi),) * 3, position=(0, 0, 0.5), radius=0.0,
@@ -165,6 +175,34 @@ def test_indirect_light_is_linear_until_the_emittance_format_clips(renderer, mod
     expected = {"hdr": {"linear", "clipped"}, "chdr": {"linear", "clipped", "warned"},
                 "ldr": {"lost", "linear", "clipped", "warned"}}[mode]
     assert seen >= expected, seen
+
+
+@pytest.mark.parametrize("mode,power", [("ldr", 10.0), ("chdr", 1e3)])
+def test_a_light_almost_touching_a_wall_is_warned_by_the_renderer(renderer, mode, power):
+    """The add-on estimates the light at a typical receiver (the room's centre, at least a quarter
+    of its diagonal away) and misses a light 10 cm under the ceiling: there the ceiling's voxels get
+    kd / pi * I / d^2 far over the format's limit (12.7 at 10 W in LDR, 1270 at 1 kW in CHDR, on
+    the axis; 5.3 and 533 where the voxel faces sample it). The renderer reports what it clipped."""
+    scene, st, _ = room(power, mode)
+    intensity = power / (4.0 * math.pi)
+    scene2 = vn.Scene()
+    m = scene2.add_material(vn.Material(kd=(0.5,) * 3, ks=(0, 0, 0), f0=0.0))
+    box(scene2, (-1, -1, 0), (1, 1, 1), m, inward=True)
+    scene2.world_color = (0.0, 0.0, 0.0)
+    scene2.add_light(vn.Light(position=(0, 0, 0.9), direction=(0, 0, 1), intensity=(intensity,) * 3,
+                              fov=math.radians(120), radius=0.0))
+    scene2.camera = scene.camera
+    spot = SimpleNamespace(intensity=(intensity,) * 3, position=(0, 0, 0.9), radius=0.0, distant=False, name="Spot")
+    white = SimpleNamespace(kd=(0.5,) * 3, emission=(0.0,) * 3)
+    assert addon_emittance().emittance_clipping({"emittance_mode": mode, "gi": True, "indirect_diffuse": True},
+                                                [white], ["White"], [spot], ((-1, -1, 0), (1, 1, 1))) is None
+    _img, stats = renderer.render(scene2, st, 16, 16)
+    clip = [w for w in stats["warnings"] if "clips radiance above %g" % LIMIT[mode] in w]
+    assert len(clip) == 1, stats["warnings"]
+    assert float(clip[0].split("lit up to ")[1].split(" ")[0]) > LIMIT[mode]
+    # the same voxels, HDR: nothing to report
+    st.emittance_mode = "hdr"
+    assert not [w for w in renderer.render(scene2, st, 16, 16)[1]["warnings"] if "clips" in w]
 
 
 # --- settings at their bounds --------------------------------------------------------------------
