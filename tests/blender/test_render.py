@@ -190,6 +190,46 @@ for i in range(1400):
 """
 
 
+LDR_CLIPS = """
+import bpy
+s = bpy.context.scene
+s.render.resolution_x, s.render.resolution_y, s.render.resolution_percentage = 64, 36, 100
+s.vct.emittance_mode = 'LDR'
+light = bpy.data.objects['Light']
+if %(emitter)r:
+    bpy.data.objects.remove(light)
+    mat = bpy.data.materials.new('Lamp')
+    mat.use_nodes = True
+    bsdf = mat.node_tree.nodes['Principled BSDF']
+    next(i for i in bsdf.inputs if i.name in ('Emission', 'Emission Color')).default_value = (1, 1, 1, 1)
+    bsdf.inputs['Emission Strength'].default_value = 50.0
+    bpy.ops.mesh.primitive_uv_sphere_add(radius=0.5, location=(0, 0, 2))
+    bpy.context.active_object.data.materials.append(mat)
+else:  # a 10 W point light 5 cm over the cube: the export's estimate (0.2) misses it
+    light.location = (0.0, 0.0, 1.05)
+    light.data.energy = 10.0
+"""
+
+
+@requires_blender
+@requires_native
+@pytest.mark.parametrize("emitter", [True, False], ids=["named_by_the_export", "found_by_the_renderer"])
+def test_ldr_clipping_is_reported_once(tmp_path, emitter):
+    """LDR clips voxel radiance at 1. The export estimates it and names the emitter; the renderer
+    reports what it clipped (a light near a surface, which the estimate misses). One warning
+    either way: the renderer's is left out where the export's came under the same title."""
+    run, path = render_cli(tmp_path, "--python-expr", LDR_CLIPS % {"emitter": emitter})
+    run.assert_clean()
+    assert "Saved: '%s'" % path in run.output, run.output
+    lines = [l for l in run.output.splitlines() if "Emittance LDR clips radiance above 1" in l]
+    assert len(lines) == 1, run.output
+    if emitter:
+        assert "emitter 'Lamp' at 50" in lines[0], lines[0]
+    else:
+        lit = float(lines[0].split("lit up to ")[1].split(" ")[0])
+        assert lit > 10.0, lines[0]
+
+
 @requires_blender
 @requires_native
 def test_more_light_frusta_than_the_gpu_has_layers_render_with_a_warning(tmp_path):
