@@ -202,9 +202,16 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   bool want_diffuse, want_specular;
   indirect_wants(want_diffuse, want_specular);
   Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
-#ifndef VCT_GATHER_OFF
-  // (Left out of the program for frames without GI: on llvmpipe, which runs every branch masked,
-  // the gather's code cost GI-off frames 38 % of their shading even though no pixel took it.)
+  // The program is built for one way of getting the indirect light (DeferredPass::set_gather and
+  // the frame's sub-sampling): on llvmpipe, which runs every branch masked, the code of the ways a
+  // frame does not take still ran for every pixel (the gather's cost GI-off frames 38 % of their
+  // shading, though no pixel took it).
+#if defined(VCT_GATHER_OFF)
+#elif defined(VCT_GATHER_UPSAMPLED)
+  if (want_diffuse || want_specular) ind = upsample_indirect(pixel, p, n);
+#elif defined(VCT_GATHER_FULL_RATE)
+  if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
+#else
   if (want_diffuse || want_specular)
     ind = frame.gi.x > 1 ? upsample_indirect(pixel, p, n) : gather_indirect(p, n, v, ns, want_diffuse, want_specular);
 #endif

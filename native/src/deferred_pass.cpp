@@ -60,10 +60,12 @@ void DeferredPass::set_shadow_filter(int filter) {
   shadow_filter_ = std::clamp(filter, static_cast<int>(VCT_SHADOW_NONE), static_cast<int>(VCT_SHADOW_PCSS));
 }
 
-GLuint DeferredPass::shading_program(bool passes) {
+GLuint DeferredPass::shading_program(bool passes, int gi_subsample) {
   std::string defines = defines_ + "#define VCT_SHADOW_FILTER_MAX " + std::to_string(shadow_filter_) + "\n";
   if (passes) defines += "#define VCT_PASSES\n";
+  // (the frame UBO's gi.x is this frame's gi_subsample: the shader's own test picks the same)
   if (!gather_) defines += "#define VCT_GATHER_OFF\n";
+  else defines += gi_subsample > 1 ? "#define VCT_GATHER_UPSAMPLED\n" : "#define VCT_GATHER_FULL_RATE\n";
   return programs_.get("deferred.comp", defines);
 }
 
@@ -121,7 +123,7 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     pass_bytes_ = 0;
   }
   pass_mask_ = passes;
-  glUseProgram(shading_program(passes != 0));
+  glUseProgram(shading_program(passes != 0, gi_subsample));
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   dispatch_bands(width, height, between_bands);

@@ -241,7 +241,8 @@ class DeferredPass {
   // shaders/shadows.glsl): on llvmpipe the code of a filter a render does not use still runs.
   // A variant is built on the first frame with each filter and kept.
   void set_shadow_filter(int filter);
-  // Frames with no voxel grid to trace use a variant without the final gather (VCT_GATHER_OFF).
+  // Frames with no voxel grid to trace use a variant without the final gather (VCT_GATHER_OFF);
+  // the others one with the full-rate gather or with the upsampling of the sub-sampled one.
   void set_gather(bool on) { gather_ = on; }
   size_t memory_bytes() const { return lo_bytes_; }
   size_t pass_bytes() const { return pass_bytes_; }
@@ -253,7 +254,7 @@ class DeferredPass {
   int shadow_filter_ = VCT_SHADOW_PCSS;
   bool gather_ = true;
   ComputePrograms programs_;  // indirect.comp and deferred.comp's variants, by their defines
-  GLuint shading_program(bool passes);
+  GLuint shading_program(bool passes, int gi_subsample);
   GlSampler point_sampler_;
   GlTexture lo_diffuse_, lo_specular_;
   int lo_w_ = 0, lo_h_ = 0;
