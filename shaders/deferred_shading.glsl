@@ -202,18 +202,15 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
   bool want_diffuse, want_specular;
   indirect_wants(want_diffuse, want_specular);
   Indirect ind = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
-  // The program is built for one way of getting the indirect light (DeferredPass::set_gather and
-  // the frame's sub-sampling): on llvmpipe, which runs every branch masked, the code of the ways a
-  // frame does not take still ran for every pixel (the gather's cost GI-off frames 38 % of their
-  // shading, though no pixel took it).
-#if defined(VCT_GATHER_OFF)
-#elif defined(VCT_GATHER_UPSAMPLED)
+  // deferred.comp is built for one way of getting the indirect light (DeferredPass::shading_program:
+  // VCT_GATHER_UPSAMPLED when the frame's gather is sub-sampled, VCT_GATHER_FULL_RATE, or
+  // VCT_GATHER_OFF without a voxel grid): on llvmpipe, which runs every branch masked, the code
+  // of the ways a frame does not take still ran for every pixel (the gather's cost GI-off frames
+  // 38 % of their shading, though no pixel took it).
+#if defined(VCT_GATHER_UPSAMPLED)
   if (want_diffuse || want_specular) ind = upsample_indirect(pixel, p, n);
 #elif defined(VCT_GATHER_FULL_RATE)
   if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
-#else
-  if (want_diffuse || want_specular)
-    ind = frame.gi.x > 1 ? upsample_indirect(pixel, p, n) : gather_indirect(p, n, v, ns, want_diffuse, want_specular);
 #endif
   float n_dot_v = max(dot(n, v), 0.0);
   float fresnel_v = specular_fresnel(f0, n_dot_v);

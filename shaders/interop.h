@@ -113,6 +113,10 @@ using uvec4 = glm::uvec4;
 #define VCT_EMITTANCE_LDR 0
 #define VCT_EMITTANCE_CHDR 1
 #define VCT_EMITTANCE_HDR 2
+// The largest voxel radiance LDR (RGBA8) and CHDR (pack_chdr) store; brighter light is clamped
+// there (the renderer warns: VCT_SSBO_EMITTANCE_CLIP).
+#define VCT_LDR_MAX 1.0
+#define VCT_CHDR_MAX 127.0
 
 #define VCT_RASTER_OFF 0
 #define VCT_RASTER_SOFTWARE 1

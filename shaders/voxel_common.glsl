@@ -67,7 +67,7 @@ int voxel_linear_index(ivec3 tc) {
 // clips at 127 as Listing 9's did (the add-on warns of it, export/emittance.py), and dim light
 // is no longer rounded to 0 under 1/510.
 uint pack_chdr(vec3 c, float count) {
-  c = clamp(c, vec3(0.0), vec3(127.0));
+  c = clamp(c, vec3(0.0), vec3(VCT_CHDR_MAX));
   float m = max(c.r, max(c.g, c.b));
   int x = 0;
   if (m > 0.0) frexp(m, x);  // m = f 2^x, f in [0.5, 1)

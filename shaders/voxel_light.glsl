@@ -35,7 +35,8 @@ vec3 decode_surface_point(vec3 stored) { return stored * 3.0 - 1.0; }
 layout(std430, binding = VCT_SSBO_EMITTANCE_CLIP) coherent buffer EmittanceClip { uint emittance_clip_bits; };
 void note_emittance_clip(vec3 radiance) {
   int mode = voxel.modes.x;
-  float limit = mode == VCT_EMITTANCE_LDR ? 1.0 : (mode == VCT_EMITTANCE_CHDR ? 127.0 : 65504.0);
+  if (mode == VCT_EMITTANCE_HDR) return;  // (side_radiance's 65504 is the image's own limit)
+  float limit = mode == VCT_EMITTANCE_LDR ? VCT_LDR_MAX : VCT_CHDR_MAX;
   float peak = max(radiance.r, max(radiance.g, radiance.b));
   if (peak > limit) atomicMax(emittance_clip_bits, floatBitsToUint(peak));  // (positive floats order as their bits)
 }

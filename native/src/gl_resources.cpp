@@ -53,6 +53,12 @@ void upload_buffer(GlBuffer& buf, std::size_t& capacity, const void* data, std::
   if (bytes > 0) glNamedBufferSubData(buf.get(), 0, static_cast<GLsizeiptr>(bytes), data);
 }
 
+bool software_rasterizer() {
+  const auto* r = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+  std::string name = r ? r : "";
+  return name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos;
+}
+
 void check_gl(const char* what) {
   GLenum err = glGetError();
   if (err == GL_NO_ERROR) return;

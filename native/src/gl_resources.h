@@ -60,4 +60,8 @@ void upload_buffer(GlBuffer& buf, std::size_t& capacity, const void* data, std::
 // Throws std::runtime_error naming `what` if the GL reported an error (GL_OUT_OF_MEMORY included).
 void check_gl(const char* what);
 
+// Whether the current context is Mesa's software rasteriser (llvmpipe, softpipe): its "GPU"
+// memory is the machine's and its memsets beat compute passes.
+bool software_rasterizer();
+
 }  // namespace vct

@@ -26,7 +26,7 @@ double ms_since(Clock::time_point t0) {
 // when it named the light or emitter already.
 std::string emittance_clip_warning(EmittanceMode mode, float peak) {
   const bool ldr = mode == EmittanceMode::Ldr;
-  const double limit = ldr ? 1.0 : 127.0;
+  const double limit = ldr ? VCT_LDR_MAX : VCT_CHDR_MAX;
   char buf[320];
   std::snprintf(buf, sizeof(buf),
                 "%s: voxel faces were lit up to %.3g (their indirect light is up to %.3g times too dark); use %s",
@@ -51,9 +51,7 @@ size_t free_gpu_memory() {
   } else if (epoxy_has_gl_extension("GL_ATI_meminfo")) {
     glGetIntegerv(GL_TEXTURE_FREE_MEMORY_ATI, kib);  // [0]: total free in the pool, KiB
   } else {
-    const GLubyte* r = glGetString(GL_RENDERER);
-    std::string name = r ? reinterpret_cast<const char*>(r) : "";
-    if (name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos) {
+    if (software_rasterizer()) {
       long pages = sysconf(_SC_AVPHYS_PAGES), page = sysconf(_SC_PAGESIZE);
       if (pages > 0 && page > 0) return static_cast<size_t>(pages) * static_cast<size_t>(page);
     }

@@ -29,35 +29,33 @@ VoxelizePass::VoxelizePass(const ShaderLibrary& shaders, ComputePrograms& progra
   hw_conservative_ = epoxy_has_gl_extension("GL_NV_conservative_raster");
   // glClearTexImage is a memset on a software rasteriser, and slow on NVIDIA's 3D textures
   // (voxel_clear.comp)
-  const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-  std::string name = renderer ? renderer : "";
-  compute_clears_ = name.find("llvmpipe") == std::string::npos && name.find("softpipe") == std::string::npos;
+  compute_clears_ = !software_rasterizer();
   // (VCT_COMPUTE_CLEARS=0/1 overrides it: tests run the compute path on llvmpipe too)
   if (const char* e = std::getenv("VCT_COMPUTE_CLEARS")) compute_clears_ = std::string(e) != "0";
 }
 
-void VoxelizePass::clear(GLuint r32ui, const VoxelGridLayout& layout) const {
+void VoxelizePass::clear_attributes(const VoxelGrids& g) {
+  // R32UI textures, or the R32UI views of the RGBA8 ones (0: not allocated for these settings)
+  const GLuint textures[] = {g.coverage.get(), g.packed_emittance.get(), g.normal_view.get(),
+                             g.albedo_view.get(), g.surface_view.get(), g.material.get()};
   const GLuint zero = 0;
-  if (!compute_clears_) {
-    glClearTexImage(r32ui, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
-    return;
+  if (compute_clears_) glUseProgram(programs_.get("voxel_clear.comp", ""));
+  for (GLuint t : textures) {
+    if (!t) continue;
+    if (!compute_clears_) {
+      glClearTexImage(t, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+      continue;
+    }
+    glBindImageTexture(VCT_IMG_MIP_DST, t, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32UI);
+    glDispatchCompute(groups(6 * g.layout.dims.x, 8), groups(g.layout.dims.y, 4), groups(g.layout.dims.z, 4));
   }
-  glBindImageTexture(VCT_IMG_MIP_DST, r32ui, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32UI);
-  glDispatchCompute(groups(6 * layout.dims.x, 8), groups(layout.dims.y, 4), groups(layout.dims.z, 4));
+  if (compute_clears_) glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
+  if (g.hdr_sums) glClearNamedBufferData(g.hdr_sums.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
 }
 
 void VoxelizePass::execute(const GpuScene& scene, const ShadowPass& shadows, const VoxelGrids& g,
                            const Settings& s) {
-  const GLuint zero = 0;
-  if (compute_clears_) glUseProgram(programs_.get("voxel_clear.comp", ""));
-  clear(g.coverage.get(), g.layout);
-  if (g.packed_emittance) clear(g.packed_emittance.get(), g.layout);
-  if (g.normal_view) clear(g.normal_view.get(), g.layout);
-  if (g.albedo_view) clear(g.albedo_view.get(), g.layout);
-  if (g.surface_view) clear(g.surface_view.get(), g.layout);
-  if (g.material) clear(g.material.get(), g.layout);
-  if (compute_clears_) glMemoryBarrier(GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
-  if (g.hdr_sums) glClearNamedBufferData(g.hdr_sums.get(), GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, &zero);
+  clear_attributes(g);
 
   glBindImageTexture(VCT_IMG_COVERAGE, g.coverage.get(), 0, GL_TRUE, 0, GL_READ_WRITE, GL_R32UI);
   if (g.packed_emittance)

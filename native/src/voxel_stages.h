@@ -22,8 +22,8 @@ class VoxelizePass {
   bool hardware_conservative() const { return hw_conservative_; }
 
  private:
-  // Zeroes an R32UI texture (or view) of the grid's packed-face size.
-  void clear(GLuint r32ui, const VoxelGridLayout& layout) const;
+  // Zeroes every attribute the grids hold for these settings (its outputs).
+  void clear_attributes(const VoxelGrids& g);
   GlProgram program_;
   GlFramebuffer empty_fbo_;
   ComputePrograms& programs_;

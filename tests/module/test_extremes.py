@@ -83,21 +83,22 @@ def test_direct_light_is_linear_in_power_and_analytic_until_half_float_max(rende
     assert (power < 1e7) == fits.all() and (power < 1e7 or (~fits).sum() > 0)
 
 
-def room(power, mode, kd=0.5):
-    """A closed 2 x 2 x 1 m room (seen from inside, the camera over the floor) with a spot in its
-    middle pointing up: the floor gets no direct light, only what the ceiling and walls reflect.
-    The brightest voxel radiance is on the ceiling above the light: kd / pi * I / 0.5^2."""
+def room(power, mode, kd=0.5, light_z=0.5):
+    """A closed 2 x 2 x 1 m room (seen from inside, the camera over the floor) with a spot at
+    height light_z in its middle pointing up: the floor gets no direct light, only what the
+    ceiling and walls reflect. The brightest voxel radiance is on the ceiling above the light:
+    kd / pi * I / (1 - light_z)^2."""
     s = vn.Scene()
     m = s.add_material(vn.Material(kd=(kd,) * 3, ks=(0, 0, 0), f0=0.0))
     box(s, (-1, -1, 0), (1, 1, 1), m, inward=True)
     s.world_color = (0.0, 0.0, 0.0)
     intensity = power / (4.0 * math.pi)
-    s.add_light(vn.Light(position=(0, 0, 0.5), direction=(0, 0, 1), intensity=(intensity,) * 3,
+    s.add_light(vn.Light(position=(0, 0, light_z), direction=(0, 0, 1), intensity=(intensity,) * 3,
                          fov=math.radians(120), radius=0.0))
     s.camera = ortho_top_camera(0.8, height=0.4)
     st = settings(gi=True, emittance_mode=mode, voxel_resolution=16, bounces=1, indirect_specular=False,
                   ambient_occlusion=False)
-    return s, st, kd / math.pi * intensity / 0.25
+    return s, st, kd / math.pi * intensity / (1.0 - light_z) ** 2
 
 
 def addon_emittance():
@@ -183,26 +184,19 @@ def test_a_light_almost_touching_a_wall_is_warned_by_the_renderer(renderer, mode
     of its diagonal away) and misses a light 10 cm under the ceiling: there the ceiling's voxels get
     kd / pi * I / d^2 far over the format's limit (12.7 at 10 W in LDR, 1270 at 1 kW in CHDR, on
     the axis; 5.3 and 533 where the voxel faces sample it). The renderer reports what it clipped."""
-    scene, st, _ = room(power, mode)
+    scene, st, _ = room(power, mode, light_z=0.9)
     intensity = power / (4.0 * math.pi)
-    scene2 = vn.Scene()
-    m = scene2.add_material(vn.Material(kd=(0.5,) * 3, ks=(0, 0, 0), f0=0.0))
-    box(scene2, (-1, -1, 0), (1, 1, 1), m, inward=True)
-    scene2.world_color = (0.0, 0.0, 0.0)
-    scene2.add_light(vn.Light(position=(0, 0, 0.9), direction=(0, 0, 1), intensity=(intensity,) * 3,
-                              fov=math.radians(120), radius=0.0))
-    scene2.camera = scene.camera
     spot = SimpleNamespace(intensity=(intensity,) * 3, position=(0, 0, 0.9), radius=0.0, distant=False, name="Spot")
     white = SimpleNamespace(kd=(0.5,) * 3, emission=(0.0,) * 3)
     assert addon_emittance().emittance_clipping({"emittance_mode": mode, "gi": True, "indirect_diffuse": True},
                                                 [white], ["White"], [spot], ((-1, -1, 0), (1, 1, 1))) is None
-    _img, stats = renderer.render(scene2, st, 16, 16)
+    _img, stats = renderer.render(scene, st, 16, 16)
     clip = [w for w in stats["warnings"] if "clips radiance above %g" % LIMIT[mode] in w]
     assert len(clip) == 1, stats["warnings"]
     assert float(clip[0].split("lit up to ")[1].split(" ")[0]) > LIMIT[mode]
     # the same voxels, HDR: nothing to report
     st.emittance_mode = "hdr"
-    assert not [w for w in renderer.render(scene2, st, 16, 16)[1]["warnings"] if "clips" in w]
+    assert not [w for w in renderer.render(scene, st, 16, 16)[1]["warnings"] if "clips" in w]
 
 
 # --- settings at their bounds --------------------------------------------------------------------

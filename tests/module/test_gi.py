@@ -334,6 +334,14 @@ def cornell_with_block(x):
     return s
 
 
+def converged(r, scene, st, frames):
+    """The image after `frames` renders of a 32 x 32 view, which must have converged by then."""
+    for _ in range(frames):
+        img, stats = r.render(scene, st, 32, 32)
+    assert stats["converged"], stats
+    return img
+
+
 @pytest.mark.parametrize("progressive", [False, True])
 def test_bounces_keep_nothing_of_the_last_voxelization(renderer, progressive):
     """The bounce passes write only the voxel faces that hold a surface (a list the fix-up
@@ -345,17 +353,10 @@ def test_bounces_keep_nothing_of_the_last_voxelization(renderer, progressive):
                   indirect_specular=False, grid_override=True, grid_min=(-1.1, -1.1, -0.1),
                   grid_max=(1.1, 1.1, 2.1))
     frames = 4 if progressive else 1  # (progressive: one bounce pass a frame, until converged)
-
-    def converged(r, scene):
-        for _ in range(frames):
-            img, stats = r.render(scene, st, 32, 32)
-        assert stats["converged"], stats
-        return img
-
-    before = converged(renderer, cornell_with_block(-0.5))
-    converged(renderer, cornell_with_block(0.0))  # (progressive: so that all three grids held light)
-    moved = converged(renderer, cornell_with_block(0.5))
-    fresh = converged(vn.Renderer(), cornell_with_block(0.5))
+    before = converged(renderer, cornell_with_block(-0.5), st, frames)
+    converged(renderer, cornell_with_block(0.0), st, frames)  # (progressive: so that all three grids held light)
+    moved = converged(renderer, cornell_with_block(0.5), st, frames)
+    fresh = converged(vn.Renderer(), cornell_with_block(0.5), st, frames)
     err = relmse(moved, fresh)
     assert err <= 1e-6, err
     assert relmse(before, fresh) > 1e-3  # the move is visible
@@ -373,19 +374,12 @@ def test_voxelization_clears_every_attribute_of_the_last_one(monkeypatch, mode, 
                   indirect_specular=False, grid_override=True, grid_min=(-1.1, -1.1, -0.1),
                   grid_max=(1.1, 1.1, 2.1))
     frames = 3 if progressive else 1
-
-    def converged(r, scene):
-        for _ in range(frames):
-            img, stats = r.render(scene, st, 32, 32)
-        assert stats["converged"], stats
-        return img
-
     monkeypatch.setenv("VCT_COMPUTE_CLEARS", "1")
     compute = vn.Renderer()
     monkeypatch.setenv("VCT_COMPUTE_CLEARS", "0")
-    before = converged(compute, cornell_with_block(-0.5))
-    moved = converged(compute, cornell_with_block(0.5))
-    fresh = converged(vn.Renderer(), cornell_with_block(0.5))
+    before = converged(compute, cornell_with_block(-0.5), st, frames)
+    moved = converged(compute, cornell_with_block(0.5), st, frames)
+    fresh = converged(vn.Renderer(), cornell_with_block(0.5), st, frames)
     assert relmse(moved, fresh) <= 1e-6, relmse(moved, fresh)
     assert relmse(before, fresh) > 1e-3  # the move is visible
 
