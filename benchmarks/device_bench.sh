@@ -2,8 +2,10 @@
 # Copied into .gl/ with vct_bench, libepoxy.so.0, libmeshoptimizer.so.2d, the GL loader debs and an
 # atrium snapshot (docs/performance.md "How to reproduce"); run there as
 # `bash .gl/device_bench.sh [orbit]`. Device benchmark (issue 9):
-#   (default) the thesis' Table 7.4 configuration on the atrium, every emittance x raster mode,
-#             GI off, the viewport's light edit, the 1080p/256 target, grid and pixel scaling;
+#   (default) the thesis' Table 7.4 configuration on the atrium, every emittance x raster mode
+#             (3 bounces, and 1 bounce with the G-buffer redrawn as the thesis' voxelization
+#             frames), GI off, the viewport's light edit, the 1080p/256 target, grid and pixel
+#             scaling; `plot_vct_bench.py RESULTS --thesis-table` prints the side-by-side table;
 #   orbit     camera-moved frames (vct_bench --orbit) in that configuration, the LOD on/off, and
 #             1080p/256 with the gather sub-sampled (not yet run: the device was not lent).
 #   readback  issue 9 items 2 and 5: stills' wall vs GPU time at 720p and 4K (float32 read-back),
@@ -27,6 +29,8 @@ for f in $GL/*.deb; do dpkg -x $f /; done; ldconfig
 export LD_LIBRARY_PATH=$PWD/$GL:$LD_LIBRARY_PATH
 [ -e /usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json ] && export __EGL_VENDOR_LIBRARY_FILENAMES=/usr/local/nvidia/share/glvnd/egl_vendor.d/10_nvidia.json
 nvidia-smi --query-gpu=name,driver_version,clocks.max.sm --format=csv,noheader > $OUT/gpu.txt 2>&1
+# (the preamble plot_vct_bench.py --thesis-table prints: date and GPU)
+echo "# date $(date -u +%Y-%m-%dT%H:%MZ); gpu $(cat $OUT/gpu.txt)" >> $OUT/results.txt
 B=$GL/vct_bench; S=$GL/atrium.vctb
 THESIS="--width 1280 --height 720 --voxels 128 --shadow pcss --bounces 3 --cones 9 --threshold 0.95 --step 0.5 --specular 1 --aperture 0.1745 --frames 32"
 run() { name=$1; shift; echo "=== $name $*" >> $OUT/results.txt; timeout 120 $B $S "$@" >> $OUT/results.txt 2>&1; echo "rc $?" >> $OUT/results.txt; }
@@ -92,7 +96,10 @@ else
   for mode in ldr chdr hdr; do
     for raster in off software hardware; do
       run "thesis_${mode}_${raster}" $THESIS --mode $mode --raster $raster --subsample 1
+      # the thesis' voxelization frames: 1 bounce (its section 7.2), the G-buffer drawn every frame
+      run "vox1_${mode}_${raster}" $THESIS --mode $mode --raster $raster --subsample 1 --bounces 1 --orbit 1
     done
+    run "vox1_${mode}_hardware_sub2" $THESIS --mode $mode --raster hardware --subsample 2 --bounces 1 --orbit 1
     run "thesis_${mode}_hardware_sub2" $THESIS --mode $mode --raster hardware --subsample 2
     run "lightedit_${mode}" $THESIS --mode $mode --raster hardware --subsample 2 --progressive 1 --light-edit 1 --revoxelize 0
     run "lightedit_${mode}_sub1" $THESIS --mode $mode --raster hardware --subsample 1 --progressive 1 --light-edit 1 --revoxelize 0

@@ -2,7 +2,7 @@
 """Tables and scaling plots from a device run of benchmarks/device_bench.sh (docs/performance.md).
 
     /usr/bin/python3 benchmarks/plot_vct_bench.py benchmarks/results/vct_bench_h200_2026-12-15.txt \
-        [--plot docs/img/vct_bench_scaling.png] [--triangles-plot docs/img/...png]
+        [--plot docs/img/vct_bench_scaling.png] [--triangles-plot docs/img/...png] [--thesis-table]
 
 Reads the '=== NAME ARGS' blocks (vct_bench's JSON each) and prints, per run, the GPU medians;
 for an `ab` run (device_bench.sh ab) the before/after table of the voxelization, for a
@@ -22,6 +22,100 @@ def parse(path):
         except ValueError:
             pass  # a run that failed: no JSON
     return runs
+
+
+# Spec Tables 7.6 / 7.8 / 7.10 (RTX 2080 Super, Direct3D 11.3, driver 497.09; 1280x720, 128x64x64,
+# Table 7.4's settings; voxelization frames at 1 bounce): (LDR, CHDR, HDR) per row, in ms. "fix"
+# is the format fix plus the opacity fix; "bounce" one bounce pass.
+THESIS = {
+    'off': {'voxelize': (0.41, 0.40, 8.21), 'fix': (0.06, 0.10, 0.11), 'bounce': (2.66, 5.81, 5.68),
+            'mips': (0.06, 0.11, 0.11), 'geometry': (0.22, 0.22, 0.20), 'deferred': (2.36, 2.57, 2.56),
+            'vox_frame': (3.93, 4.21, 11.72), 'bounce_frame': (6.17, 9.26, 9.13)},
+    'software': {'voxelize': (0.88, 0.63, 13.13), 'fix': (0.06, 0.10, 0.11), 'bounce': (3.33, 7.39, 7.30),
+                 'mips': (0.06, 0.11, 0.11), 'geometry': (0.22, 0.22, 0.19), 'deferred': (2.09, 2.28, 2.27),
+                 'vox_frame': (4.14, 4.15, 16.35), 'bounce_frame': (6.56, 10.55, 10.42)},
+    'hardware': {'voxelize': (0.81, 0.58, 13.26), 'fix': (0.06, 0.10, 0.11), 'bounce': (3.35, 7.35, 7.23),
+                 'mips': (0.06, 0.11, 0.11), 'geometry': (0.22, 0.22, 0.20), 'deferred': (2.11, 2.29, 2.27),
+                 'vox_frame': (4.06, 4.09, 16.49), 'bounce_frame': (6.59, 10.50, 10.41)},
+}
+THESIS_GI_OFF_DEFERRED = 0.46
+MODES = ('ldr', 'chdr', 'hdr')
+RASTER_TITLES = {'off': 'no conservative rasterization (Table 7.6)',
+                 'software': 'software conservative rasterization (Table 7.8)',
+                 'hardware': 'hardware conservative rasterization (Table 7.10)'}
+
+
+def preamble(path):
+    """The '# date ...; gpu ...' line device_bench.sh writes before the runs ('' if none)."""
+    for line in open(path):
+        if line.startswith('=== '):
+            break
+        if line.startswith('# date'):
+            return line[2:].strip()
+    return ''
+
+
+def thesis_table(runs, head=''):
+    """The side-by-side table of issue 9 item 1 from a default device_bench.sh run, laid out as the
+    thesis' Tables 7.6 / 7.8 / 7.10 with its numbers beside ours (markdown). Ours: GPU medians of
+    32 frames; the voxelization frame is measured (vox1_*: 1 bounce as the thesis, voxelized and
+    the G-buffer drawn every frame, lights still so shadow maps reused); the bounce frame is
+    composed from the measured passes: one bounce pass (half of thesis_*'s two) + mips + the
+    G-buffer + the deferred pass."""
+    def cell(x):
+        return '%.2f' % x if x is not None else 'n/a'
+    any_run = next(iter(runs.values()))
+    print('\n%s; %s, OpenGL %s; atrium %d triangles (voxelized: its LOD mesh, %d)\n' % (
+        head or 'date unknown', any_run['renderer'], any_run['version'], any_run['triangles'],
+        any_run.get('voxel_triangles', 0)))
+    print('| ms | ' + ' | '.join('%s ours | %s thesis' % (m.upper(), m.upper()) for m in MODES) + ' |')
+    print('| --- |' + ' ---: |' * 6)
+    for raster in ('off', 'software', 'hardware'):
+        th = THESIS[raster]
+        v1 = [runs.get('vox1_%s_%s' % (m, raster)) for m in MODES]
+        v3 = [runs.get('thesis_%s_%s' % (m, raster)) for m in MODES]
+        if not all(v1) or not all(v3):
+            continue
+        g1 = [d['gpu_median_ms'] for d in v1]
+        g3 = [d['gpu_median_ms'] for d in v3]
+        bounce = [0.5 * g['voxel_bounce'] for g in g3]
+        rows = [
+            ('voxelization (1 bounce)', [g['voxelize'] for g in g1], th['voxelize']),
+            ('voxelization, 3 bounces (normals, albedo too)', [g['voxelize'] for g in g3], None),
+            ('fix-up (format + opacity)', [g['voxel_fixup'] for g in g1], th['fix']),
+            ('one bounce pass', bounce, th['bounce']),
+            ('mips (pre-filtering)', [g['voxel_mips'] for g in g1], th['mips']),
+            ('geometry (G-buffer, %d triangles)' % any_run['triangles'], [g['geometry'] for g in g1], th['geometry']),
+            ('deferred (direct + full-rate gather)', [g['deferred'] for g in g1], th['deferred']),
+            ('**full frame, voxelization** (target 1.0 / 1.0 / 2.0)', [d['gpu_frame_median_ms'] for d in v1],
+             th['vox_frame']),
+            ('**full frame, bounce** (target 1.5 / 2.5 / 2.5)',
+             [b + g['voxel_mips'] + g['geometry'] + g['deferred'] for b, g in zip(bounce, g1)], th['bounce_frame']),
+        ]
+        print('| *%s* |' % RASTER_TITLES[raster] + ' |' * 6)
+        for title, ours, theirs in rows:
+            theirs = theirs or (None,) * 3
+            print('| %s | ' % title + ' | '.join('%s | %s' % (cell(o), cell(t)) for o, t in zip(ours, theirs)) + ' |')
+
+        def still(d, g, b):
+            """vox. frame / bounce frame with the camera still: the G-buffer reused, as the renderer
+            does (the thesis redrew it every frame)."""
+            return '%.2f / %.2f' % (d['gpu_frame_median_ms'] - g['geometry'], b + g['voxel_mips'] + g['deferred'])
+        print('| camera still (G-buffer reused): vox. frame / bounce frame | ' + ' | '.join(
+            '%s | ' % still(d, g, b) for d, g, b in zip(v1, g1, bounce)) + ' |')
+        sub = [runs.get('vox1_%s_%s_sub2' % (m, raster)) for m in MODES]
+        if all(sub):
+            gs = [d['gpu_median_ms'] for d in sub]
+            print('| gather sub-sampled 2 x 2: deferred / vox. frame / bounce frame | ' + ' | '.join(
+                '%.2f / %.2f / **%.2f** | ' % (g['deferred'], d['gpu_frame_median_ms'],
+                                               b + g['voxel_mips'] + g['geometry'] + g['deferred'])
+                for g, d, b in zip(gs, sub, bounce)) + ' |')
+            print('| sub-sampled, camera still: vox. frame / bounce frame | ' + ' | '.join(
+                '%s | ' % still(d, g, b) for d, g, b in zip(sub, gs, bounce)) + ' |')
+    off = runs.get('thesis_gi_off')
+    if off:
+        print('| GI off: deferred | %.2f | %.2f |' % (off['gpu_median_ms']['deferred'], THESIS_GI_OFF_DEFERRED)
+              + ' |' * 4)
 
 
 def vox_frame(g):
@@ -96,6 +190,8 @@ def main(argv=None):
     p.add_argument('results')
     p.add_argument('--plot', default=None)
     p.add_argument('--triangles-plot', default=None)
+    p.add_argument('--thesis-table', action='store_true',
+                   help="print the side-by-side table with the thesis' Tables 7.6 / 7.8 / 7.10 (markdown)")
     a = p.parse_args(argv)
     runs = parse(a.results)
     for name, d in runs.items():
@@ -104,6 +200,8 @@ def main(argv=None):
               d.get('voxel_triangles', 0), d['steady_frame_median_ms'],
               ', '.join('%s %.3f' % kv for kv in sorted(g.items()))))
     ab_table(runs)
+    if a.thesis_table:
+        thesis_table(runs, preamble(a.results))
     tri = triangle_runs(runs)
     if tri:
         print('\n%10s %6s %8s %9s %8s %9s %9s' % ('triangles', 'lod', 'vox_tris', 'voxelize', 'shadow',

@@ -142,6 +142,16 @@ using uvec4 = glm::uvec4;
 // The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
 // gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
 #define VCT_BOUNCE_CONES_MAX 9
+// Listed blocks of 4x4x4 faces per bounce work group (voxel_bounce.comp compacts their surface
+// faces, about a quarter of each, onto its 64 invocations; voxel_fixup.comp sizes the dispatch
+// with it). One invocation per cone (GPUs, VCT_BOUNCE_PER_CONE, voxel_stages.cpp): 2 blocks, the
+// most invocations in flight that still fill a group (H100: 1 block 0.64, 2 0.64, 4 0.71 ms);
+// one per face (llvmpipe): 4.
+#ifdef VCT_BOUNCE_PER_CONE
+#define VCT_BOUNCE_LIST_BLOCKS 2
+#else
+#define VCT_BOUNCE_LIST_BLOCKS 4
+#endif
 
 #define VCT_COVERAGE_ONE 65536.0
 

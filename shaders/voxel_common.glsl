@@ -344,20 +344,24 @@ struct Gather {
 // the surface along n (so a surface never occludes itself at grazing cone angles). `radiance`
 // false: an opacity-only grid, only AO is meaningful. Escaping cones see `sky`, or the world's
 // image prefiltered to their aperture (sky_radiance).
-Gather gather_diffuse_cones(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky, int cones) {
+// Cone i of that gather, weighted (the gather is the sum over i of these).
+Gather gather_diffuse_cone(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky, int cones, int i) {
   int count = cone_set_size(cones);
   float ratio = cone_set_ratio(count);
-  mat3 tbn = tangent_frame(n);
-  vec3 origin = p + n * voxel.origin_voxel.w;
+  vec4 c = cone_set_cone(count, i);
+  vec3 dir = normalize(tangent_frame(n) * c.xyz);
+  ConeResult t = cone_trace_from(tex, p + n * voxel.origin_voxel.w, n, dir, ratio, voxel.trace.w);
+  vec3 l = radiance ? t.radiance : vec3(0.0);
+  if (t.escaped) l += (1.0 - t.opacity) * sky_radiance(sky, dir, ratio);  // sky light through what is left
+  return Gather(c.w * l, c.w * (1.0 - t.occlusion));
+}
+
+Gather gather_diffuse_cones(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sky, int cones) {
   Gather g = Gather(vec3(0.0), 0.0);
-  for (int i = 0; i < count; ++i) {
-    vec4 c = cone_set_cone(count, i);
-    vec3 dir = normalize(tbn * c.xyz);
-    ConeResult t = cone_trace_from(tex, origin, n, dir, ratio, voxel.trace.w);
-    vec3 l = radiance ? t.radiance : vec3(0.0);
-    if (t.escaped) l += (1.0 - t.opacity) * sky_radiance(sky, dir, ratio);  // sky light through what is left
-    g.radiance += c.w * l;
-    g.ao += c.w * (1.0 - t.occlusion);
+  for (int i = 0; i < cone_set_size(cones); ++i) {
+    Gather c = gather_diffuse_cone(tex, radiance, p, n, sky, cones, i);
+    g.radiance += c.radiance;
+    g.ao += c.ao;
   }
   return g;
 }

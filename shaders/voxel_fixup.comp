@@ -95,8 +95,10 @@ void main() {
       uint i = atomicAdd(list.count, 1u);
       occupied[i] = block;
       // (groups_x at most 65535, the least GL guarantees: the rest in y)
-      atomicMax(list.groups_x, min(i + 1u, 65535u));
-      atomicMax(list.groups_y, i / 65535u + 1u);
+      // (one bounce work group per VCT_BOUNCE_LIST_BLOCKS listed blocks)
+      uint group = i / uint(VCT_BOUNCE_LIST_BLOCKS);
+      atomicMax(list.groups_x, min(group + 1u, 65535u));
+      atomicMax(list.groups_y, group / 65535u + 1u);
     }
   }
 #endif

@@ -20,6 +20,17 @@ void dispatch_faces(const VoxelGridLayout& g) {
 }
 }  // namespace
 
+// GPUs trace one invocation per cone (the faces of a pass alone left most of an H100's cores
+// idle: two bounce passes 0.81 -> 0.64 ms at 128 voxels, 2.39 -> 2.03 ms at 256;
+// docs/performance.md); llvmpipe, which runs a work group's invocations as SIMD lanes on one
+// core, one per face (per cone: 370 -> 606 ms there). VCT_BOUNCE_PER_CONE=0/1 overrides the
+// choice; the fix-up and the bounce pass of one renderer read it when they are made, so agree.
+std::string bounce_list_define() {
+  bool per_cone = !software_rasterizer();
+  if (const char* e = std::getenv("VCT_BOUNCE_PER_CONE")) per_cone = std::string(e) != "0";
+  return per_cone ? "#define VCT_BOUNCE_PER_CONE\n" : "";
+}
+
 VoxelizePass::VoxelizePass(const ShaderLibrary& shaders, ComputePrograms& programs)
     : program_(shaders.build_program({{GL_VERTEX_SHADER, "voxelize.vert"},
                                       {GL_GEOMETRY_SHADER, "voxelize.geom"},
@@ -139,7 +150,8 @@ void VoxelFixupPass::execute(VoxelGrids& g, int target, int zero_grid, const Set
     glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());
     if (zero_grid < 0 || !g.radiance[zero_grid]) zero_grid = target;  // (then a second write of the same 0s)
     glBindImageTexture(VCT_IMG_BOUNCE_TARGET, g.radiance[zero_grid].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
-    glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) + "#define VCT_FIXUP_LIST\n"));
+    glUseProgram(programs_.get("voxel_fixup.comp", mode_define("VCT_FIXUP_", s.emittance_mode) +
+                                                       "#define VCT_FIXUP_LIST\n" + list_define_));
   }
   dispatch_faces(g.layout);
   g.empty_faces_zero.fill(false);
@@ -167,7 +179,7 @@ void VoxelMipPass::execute(GLuint texture, bool opacity_only, const VoxelGridLay
 }
 
 VoxelBouncePass::VoxelBouncePass(ComputePrograms& programs)
-    : programs_(programs), trace_sampler_(make_voxel_trace_sampler()) {}
+    : programs_(programs), trace_sampler_(make_voxel_trace_sampler()), list_define_(bounce_list_define()) {}
 
 void VoxelBouncePass::execute(VoxelGrids& g, int from, int to) {
   glBindTextureUnit(VCT_TEX_VOXEL_RADIANCE, g.radiance[from].get());
@@ -193,7 +205,7 @@ void VoxelBouncePass::execute(VoxelGrids& g, int from, int to) {
     glMemoryBarrier(GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
     g.empty_faces_zero[to] = true;
   }
-  glUseProgram(programs_.get("voxel_bounce.comp", defines_ + "#define VCT_BOUNCE_LIST\n"));
+  glUseProgram(programs_.get("voxel_bounce.comp", defines_ + "#define VCT_BOUNCE_LIST\n" + list_define_));
   glBindImageTexture(VCT_IMG_MIP_DST, g.radiance[to].get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED, g.occupied.get());
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_OCCUPIED_ARGS, g.occupied_args.get());

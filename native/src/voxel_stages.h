@@ -46,15 +46,20 @@ class VoxelInjectPass {
 
 // Fix-up (spec Figure 5.17). In: coverage and emittance. Out: mip 0 of the traced grid `target`
 // (extinction form) and the direct copy; or, for AO-only grids, mip 0 of the opacity grid.
+// The define of the bounce list's variant (one invocation per cone or per face): the fix-up
+// sizes the bounce pass's dispatch for it (voxel_stages.cpp).
+std::string bounce_list_define();
+
 class VoxelFixupPass {
  public:
-  explicit VoxelFixupPass(ComputePrograms& programs) : programs_(programs) {}
+  explicit VoxelFixupPass(ComputePrograms& programs) : programs_(programs), list_define_(bounce_list_define()) {}
   // Writes every face of grid `target`; with the bounce list also zeroes the faces without a
   // surface of grid `zero_grid` (-1: none), the next bounce pass's target.
   void execute(VoxelGrids& grids, int target, int zero_grid, const Settings& s);
 
  private:
   ComputePrograms& programs_;
+  std::string list_define_;
 };
 
 // Directional mip pre-integration (spec 5.3.6.7). In: mip 0 of `texture`. Out: its other mips.
@@ -79,6 +84,7 @@ class VoxelBouncePass {
   ComputePrograms& programs_;
   GlSampler trace_sampler_;
   std::string defines_;
+  std::string list_define_;
 };
 
 }  // namespace vct

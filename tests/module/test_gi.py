@@ -384,6 +384,27 @@ def test_voxelization_clears_every_attribute_of_the_last_one(monkeypatch, mode, 
     assert relmse(before, fresh) > 1e-3  # the move is visible
 
 
+@pytest.mark.parametrize("cones", [5, 9])
+def test_bounce_pass_per_cone_equals_per_face(monkeypatch, cones):
+    """The bounce pass's two list variants (voxel_bounce.comp): one invocation per cone with
+    the cones summed in shared memory (GPUs) and one per face (llvmpipe) gather the same light.
+    VCT_BOUNCE_PER_CONE=1 runs the GPUs' variant here; it must render as the per-face one,
+    relMSE <= 1e-6 (both sum the same cones in the same order). A work group that lost faces
+    (a dispatch sized for the other variant's blocks per group, a round that skipped a face)
+    leaves them without their bounce light, which the 2-bounce image shows."""
+    def st(bounces=3):
+        return settings(voxel_resolution=32, bounces=bounces, diffuse_cones=cones, emittance_mode="hdr",
+                        indirect_specular=False)
+    scene = cornell_with_block(0.3)
+    monkeypatch.setenv("VCT_BOUNCE_PER_CONE", "1")
+    per_cone = converged(vn.Renderer(), scene, st(), 1)
+    monkeypatch.setenv("VCT_BOUNCE_PER_CONE", "0")
+    per_face = converged(vn.Renderer(), scene, st(), 1)
+    one_bounce = converged(vn.Renderer(), scene, st(1), 1)
+    assert relmse(per_cone, per_face) <= 1e-6, relmse(per_cone, per_face)
+    assert relmse(one_bounce, per_face) > 1e-3  # the bounce passes are visible
+
+
 def test_a_grid_the_gpu_cannot_hold_is_reduced_with_a_warning(renderer):
     if int(renderer.info()["max_3d_texture_size"]) >= 6 * 512:
         pytest.skip("this GPU holds a 512 grid")
