@@ -269,6 +269,7 @@ py::tuple to_python(RenderResult&& res) {
   stats["mesh_uploads"] = res.mesh_uploads;
   stats["uploaded_bytes"] = res.uploaded_bytes;
   stats["transform_updates"] = res.transform_updates;
+  stats["instances_culled"] = res.instances_culled;
   stats["materials_uploaded"] = res.materials_uploaded;
   stats["instances"] = res.instances;
   stats["voxelized"] = res.voxelized;

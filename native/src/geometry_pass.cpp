@@ -65,7 +65,7 @@ bool GeometryPass::execute(const GpuScene& scene, GBuffer& g, uint64_t scene_key
   glDepthMask(GL_TRUE);
   glDisable(GL_CULL_FACE);
   glUseProgram(program_.get());
-  scene.draw_all(true, 0, false, -1, -1, opaque_program_.get());
+  scene.draw_all(true, 0, false, -1, -1, opaque_program_.get(), &view_proj);
   glDisable(GL_FRAMEBUFFER_SRGB);
   check_gl("geometry pass");
   return true;

@@ -1,11 +1,16 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <numeric>
+#include <string>
 
 #include <meshoptimizer.h>
 
 #include "passes.h"
+
+#include <cstdlib>
+#include <string>
 
 namespace vct {
 namespace {
@@ -557,14 +562,47 @@ void GpuScene::prepare_voxel_lod(float max_error) {
   check_gl("voxelization LOD mesh");
 }
 
+bool GpuScene::instance_outside(size_t k, const glm::mat4& view_proj) const {
+  if (k >= fits_.size() || k >= instances.size() || fits_[k].model != instances[k].model) return false;
+  const InstanceFit& f = fits_[k];
+  if (!(f.lo.x <= f.hi.x)) return false;  // (no finite vertex: nothing to judge by)
+  // Per side plane (x <= w, -x <= w, y <= w, -y <= w in clip space, 1 % wider: a jittered or
+  // slightly different projection stays inside), outside when all eight corners are: the plane
+  // is a half-space in world space, so the whole box is then beyond it.
+  int out[4] = {0, 0, 0, 0};
+  for (int corner = 0; corner < 8; ++corner) {
+    const glm::vec4 c = view_proj * glm::vec4(corner & 1 ? f.hi.x : f.lo.x, corner & 2 ? f.hi.y : f.lo.y,
+                                              corner & 4 ? f.hi.z : f.lo.z, 1.0f);
+    const float w = 1.01f * c.w;
+    out[0] += c.x > w;
+    out[1] += -c.x > w;
+    out[2] += c.y > w;
+    out[3] += -c.y > w;
+  }
+  return out[0] == 8 || out[1] == 8 || out[2] == 8 || out[3] == 8;
+}
+
+namespace {
+bool frustum_culling_on() {
+  const char* e = std::getenv("VCT_FRUSTUM_CULL");  // (read per pass: tests switch it)
+  return !(e && std::string(e) == "0");
+}
+}  // namespace
+
 void GpuScene::draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod,
-                        GLint lod_uniform, int alpha_tested, GLuint opaque_program) const {
+                        GLint lod_uniform, int alpha_tested, GLuint opaque_program,
+                        const glm::mat4* cull) const {
+  if (!frustum_culling_on()) cull = nullptr;
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_INSTANCES, instance_buffer.get());
   GLint current = 0;
   if (opaque_program) glGetIntegerv(GL_CURRENT_PROGRAM, &current);
   const GLuint tested_program = static_cast<GLuint>(current);
   GLuint bound = tested_program;
   for (size_t k = 0; k < instance_mesh.size(); ++k) {
+    if (cull && instance_outside(k, *cull)) {
+      ++instances_culled;
+      continue;
+    }
     const GpuMesh& g = meshes[instance_mesh[k]];
     const bool lod = voxel_lod && g.lod_indices;
     glUniform1ui(VCT_LOC_INSTANCE, static_cast<GLuint>(k));

@@ -102,8 +102,17 @@ struct GpuScene {
   // test (1).
   // `opaque_program` (non-zero) is used instead of the current program for the draws of
   // materials without an alpha test, the current one for the others, in the same draw order.
+  // `cull` (non-null): a view-projection whose frustum sides (left, right, bottom, top; not near
+  // or far: the shadow pass pushes vertices along their light ray) an instance's world box must
+  // reach, else it is not drawn (VCT_FRUSTUM_CULL=0 draws every instance).
   void draw_all(bool bind_material_textures, GLint material_uniform, bool voxel_lod = false,
-                GLint lod_uniform = -1, int alpha_tested = -1, GLuint opaque_program = 0) const;
+                GLint lod_uniform = -1, int alpha_tested = -1, GLuint opaque_program = 0,
+                const glm::mat4* cull = nullptr) const;
+  // Whether visible instance k's world box lies wholly outside one side of `view_proj`'s
+  // frustum (false where its box is not known for its current matrix).
+  bool instance_outside(size_t k, const glm::mat4& view_proj) const;
+  // Instances draw_all skipped by culling since the renderer last read it (stats).
+  mutable size_t instances_culled = 0;
   bool any_alpha_tested = false;
 
  private:

@@ -148,6 +148,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
   result.timings_ms = timers_.last_ms();
   result.triangles = gpu_scene_.triangles;
   result.instances = gpu_scene_.instance_mesh.size();
+  result.instances_culled = gpu_scene_.instances_culled;
   result.voxel_triangles = gpu_scene_.voxel_triangles;
   result.lights = gpu_scene_.lights.size();
   result.shadow_maps = static_cast<size_t>(shadow_pass_.layers());
@@ -272,6 +273,7 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
     result.materials_uploaded = up.materials;
   }
   gpu_scene_.upload_lights(scene, settings);
+  gpu_scene_.instances_culled = 0;
   environment_.update(scene);
   environment_.bind();
   // Shadow maps within the GPU's limits (plan_shadow_maps): smaller maps or fewer shadowed lights

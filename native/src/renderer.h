@@ -64,6 +64,7 @@ struct RenderResult {
   size_t transform_updates = 0;  // instance matrices uploaded this frame
   bool materials_uploaded = false;
   size_t instances = 0;          // visible instances drawn
+  size_t instances_culled = 0;   // instance draws skipped this frame: outside a shadow frustum or the view
   bool shadows_drawn = false;  // whether the shadow maps were redrawn (else reused)
   bool voxelized = false;  // whether this frame ran voxel work (voxelization or a bounce pass)
   size_t voxel_triangles = 0;  // of the voxelization LOD mesh (spec 5.2.1)

@@ -125,10 +125,11 @@ bool ShadowPass::execute(const GpuScene& scene, const Settings& settings, uint64
     glNamedBufferSubData(ubo_.get(), 0, sizeof(u), &u);
     // opaque materials depth only; alpha-tested ones (if any) with the shader that cuts them out
     glUseProgram(program_.get());
-    scene.draw_all(false, -1, false, -1, scene.any_alpha_tested ? 0 : -1);
+    // (instances outside this frustum's sides cast nothing into its map)
+    scene.draw_all(false, -1, false, -1, scene.any_alpha_tested ? 0 : -1, 0, &l.view_proj);
     if (scene.any_alpha_tested) {
       glUseProgram(alpha_program_.get());
-      scene.draw_all(true, 0, false, -1, 1);
+      scene.draw_all(true, 0, false, -1, 1, 0, &l.view_proj);
     }
   }
   glDisable(GL_CLIP_DISTANCE0);

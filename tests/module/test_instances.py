@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import ortho_camera, relmse, settings, vn
+from native_scene import add_point_light, box, ortho_camera, relmse, settings, vn
 
 SIZE = 64
 ST = dict(voxel_resolution=32, bounces=1, emittance_mode="hdr", diffuse_cones=9)
@@ -291,3 +291,39 @@ def test_snapshot_keeps_instances(renderer, tmp_path):
     a, _ = renderer.render(scene, settings(**ST), SIZE, SIZE)
     b, _ = renderer.render(loaded, st, SIZE, SIZE)
     assert relmse(b, a) <= 1e-6
+
+
+def test_instances_outside_a_shadow_frustum_or_the_view_are_not_drawn_and_change_nothing(monkeypatch):
+    """Frustum culling (GpuScene::instance_outside): an instance whose world box lies beyond one
+    side of a shadow map's frustum or of the camera's is not drawn. A room of six wall instances
+    with a point light (six 90-degree frusta: each has a wall behind it), blocks on the floor and
+    the camera looking at one wall: culling must skip draws (instances_culled) and leave the image
+    exactly as drawing every instance does (VCT_FRUSTUM_CULL=0), shadows, G-buffer and GI."""
+    s = vn.Scene()
+    wall = s.add_material(vn.Material(kd=(0.7, 0.7, 0.7), ks=(0, 0, 0), f0=0.0))
+    red = s.add_material(vn.Material(kd=(0.8, 0.2, 0.1), ks=(0.2, 0.2, 0.2), f0=0.04))
+    box(s, (-2.0, -2.0, 0.0), (2.0, 2.0, 3.0), wall, inward=True)
+    for x, y in [(-1.2, -1.2), (1.2, -1.0), (0.9, 1.3), (-1.0, 1.1)]:
+        box(s, (x - 0.3, y - 0.3, 0.0), (x + 0.3, y + 0.3, 0.8), red)
+    add_point_light(s, (0.2, -0.3, 2.2), 40.0)
+    # at (0, -1.9, 1.5) looking along +Y, +Z up, 50 degrees: the two front blocks are beside the view
+    eye = np.array([0.0, -1.9, 1.5])
+    view = np.eye(4)
+    view[:3, :3] = [[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]
+    view[:3, 3] = -view[:3, :3] @ eye
+    f, near, far = 1.0 / math.tan(math.radians(25.0)), 0.05, 50.0
+    proj = np.zeros((4, 4))
+    proj[0, 0], proj[1, 1] = f, f
+    proj[2, 2], proj[2, 3], proj[3, 2] = -(far + near) / (far - near), -2.0 * far * near / (far - near), -1.0
+    s.camera = vn.Camera(view, proj, near, far, False)
+    st = settings(voxel_resolution=32, bounces=2, emittance_mode="hdr", indirect_specular=True)
+    images = {}
+    for cull in ("0", "1"):
+        monkeypatch.setenv("VCT_FRUSTUM_CULL", cull)
+        img, stats = vn.Renderer().render(s, st, 48, 48)
+        images[cull] = (img, stats["instances_culled"])
+    assert images["0"][1] == 0
+    # each of the six frusta has at least the wall behind it outside; the view the wall behind it
+    assert images["1"][1] >= 7, images["1"][1]
+    assert np.isfinite(images["1"][0]).all()
+    assert relmse(images["1"][0], images["0"][0]) <= 1e-9, relmse(images["1"][0], images["0"][0])
