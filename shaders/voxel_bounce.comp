@@ -10,7 +10,7 @@
 // (voxel_fixup.comp's list). A wall fills one layer of a block, a quarter of its faces, so an
 // invocation per face of a block left three lanes of four idle; the group first gathers the
 // indices of its blocks' surface faces in shared memory, then each invocation traces one of
-// them (docs/performance.md "Bounce pass: surface faces compacted per work group"). The faces
+// them (docs/performance.md "The bounce pass: surface faces compacted per work group"). The faces
 // without a surface, in these blocks and the others, were zeroed by the fix-up.
 layout(local_size_x = 64) in;
 layout(std430, binding = VCT_SSBO_OCCUPIED) readonly buffer Occupied { uint occupied[]; };
@@ -97,8 +97,8 @@ void main() {
   uint n = live_count;
 #ifdef VCT_BOUNCE_PER_CONE
   // One invocation per cone (64 / cones faces at a time, their cones summed in shared memory):
-  // cones times as many invocations in flight as faces, for a pass whose faces alone leave the
-  // GPU's cores mostly empty.
+  // cones times as many invocations in flight as faces (a pass of faces alone likely left the
+  // GPU's cores short of work: H100 0.81 -> 0.64 ms for two passes at 128 voxels).
   uint cones = uint(bounce_cones()), per_round = 64u / cones;
   for (uint round_first = 0u; round_first < n; round_first += per_round) {  // (uniform)
     uint i = round_first + local / cones, c = local % cones;
