@@ -9,9 +9,6 @@
 
 #include "passes.h"
 
-#include <cstdlib>
-#include <string>
-
 namespace vct {
 namespace {
 

@@ -20,10 +20,10 @@ void dispatch_faces(const VoxelGridLayout& g) {
 }
 }  // namespace
 
-// GPUs trace one invocation per cone (the faces of a pass alone left most of an H100's cores
-// idle: two bounce passes 0.81 -> 0.64 ms at 128 voxels, 2.39 -> 2.03 ms at 256;
-// docs/performance.md); llvmpipe, which runs a work group's invocations as SIMD lanes on one
-// core, one per face (per cone: 370 -> 606 ms there). VCT_BOUNCE_PER_CONE=0/1 overrides the
+// GPUs trace one invocation per cone (two bounce passes on an H100 0.81 -> 0.64 ms at 128 voxels,
+// 2.39 -> 2.03 ms at 256, likely for the invocations in flight; docs/performance.md); llvmpipe,
+// which runs a work group's invocations as SIMD lanes on one core, one per face (per cone there:
+// 635-676 ms against 450-495 ms). VCT_BOUNCE_PER_CONE=0/1 overrides the
 // choice; the fix-up and the bounce pass of one renderer read it when they are made, so agree.
 std::string bounce_list_define() {
   bool per_cone = !software_rasterizer();

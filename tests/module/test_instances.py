@@ -297,7 +297,7 @@ def test_instances_outside_a_shadow_frustum_or_the_view_are_not_drawn_and_change
     """Frustum culling (GpuScene::instance_outside): an instance whose world box lies beyond one
     side of a shadow map's frustum or of the camera's is not drawn. A room of six wall instances
     with a point light (six 90-degree frusta: each has a wall behind it), blocks on the floor and
-    the camera looking at one wall: culling must skip draws (instances_culled) and leave the image
+    the camera looking past two of them: culling must skip draws (instances_culled) and leave the image
     exactly as drawing every instance does (VCT_FRUSTUM_CULL=0), shadows, G-buffer and GI."""
     s = vn.Scene()
     wall = s.add_material(vn.Material(kd=(0.7, 0.7, 0.7), ks=(0, 0, 0), f0=0.0))
@@ -323,7 +323,7 @@ def test_instances_outside_a_shadow_frustum_or_the_view_are_not_drawn_and_change
         img, stats = vn.Renderer().render(s, st, 48, 48)
         images[cull] = (img, stats["instances_culled"])
     assert images["0"][1] == 0
-    # each of the six frusta has at least the wall behind it outside; the view the wall behind it
+    # each of the six frusta has at least the wall behind it outside; the view the two front blocks
     assert images["1"][1] >= 7, images["1"][1]
     assert np.isfinite(images["1"][0]).all()
     assert relmse(images["1"][0], images["0"][0]) <= 1e-9, relmse(images["1"][0], images["0"][0])
