@@ -54,7 +54,9 @@ Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bo
     VCT_SPECULAR_SAMPLES(true);
     ConeResult t = cone_trace(voxel_radiance, origin, d, ratio, voxel.trace.w);
     VCT_SPECULAR_SAMPLES(false);
-    r.specular = t.radiance + (t.escaped ? (1.0 - t.opacity) * sky_radiance(sky, d, ratio) : vec3(0.0));
+    r.specular = t.radiance;
+    float sky_share = cone_sky_share(t);
+    if (sky_share > 0.0) r.specular += sky_share * sky_radiance(sky, d, ratio);
   }
   r.valid = true;
   return r;

@@ -152,7 +152,12 @@ struct ConeResult {
   float opacity;     // accumulated opacity (1 - transmittance)
   float occlusion;   // distance-weighted occlusion for AO (spec 5.3.6.12)
   bool escaped;      // left the grid with transparency left: the rest sees the sky
+  float outside;     // share of the cone that left the scene through its open sides on the way
 };
+
+// The share of a cone that sees the sky: what passed out through the scene's open sides, and
+// all that was left when the cone itself left the grid.
+float cone_sky_share(ConeResult t) { return t.escaped ? 1.0 - t.opacity : t.outside; }
 
 // Distances along dir at which a ray from origin (inside the box [lo, hi]) crosses the box's
 // side on each axis; the smallest is where it leaves.
@@ -196,6 +201,48 @@ float cone_lod(float mid, float cone_ratio, float max_lod) {
   return clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
 }
 
+// How open each side of the content box is near q: 1 - the coverage of its closing face at the
+// side point nearest q, at mip `lod` (x, y, z: the low sides in lo, the high ones in hi).
+void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out vec3 open_hi) {
+  float v = voxel.origin_voxel.w;
+  int level = int(lod);
+  vec3 blo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v;
+  vec3 bhi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * v;
+  ivec3 d = max(voxel.dims.xyz >> level, ivec3(1));
+  vec3 clo = vec3(voxel_content_cell_lo(level)) + 0.5, chi = vec3(voxel_content_cell_hi(level)) + 0.5;
+  for (int i = 0; i < 6; ++i) {
+    int a = i >> 1;
+    bool low = (i & 1) == 0;
+    vec3 p = clamp(q, blo, bhi);
+    p[a] = low ? blo[a] : bhi[a];
+    vec3 c = clamp((p - voxel.origin_voxel.xyz) / (v * exp2(float(level))), clo, chi);
+    c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
+    float face = float(voxel_closing_face(a, low));
+    float closed = voxel_to_coverage(textureLod(tex, vec3((c.x + face) / 6.0, c.y, c.z), float(level))).a;
+    float open = 1.0 - min(closed / (1.0 - exp(-VCT_SIGMA_MAX)), 1.0);  // a full wall: 0
+    if (low) open_lo[a] = open; else open_hi[a] = open;
+  }
+  VCT_COUNT_SAMPLES_ADD(6);
+}
+
+// The share of a cone's cross-section (a disc of radius r around q, normal to dir) inside the
+// content box or beyond a side of it that a surface closes. The rest has left the scene through
+// an open side (a Cornell box's front, a courtyard's sky), where the samples, clamped to the
+// grid, would give it the opacity of the walls inside. Per side, the disc's segment beyond it
+// times how open the side is (open_lo, open_hi: content_sides_open, read once per cone).
+float cone_footprint_inside(vec3 q, vec3 dir, float r, vec3 open_lo, vec3 open_hi) {
+  float v = voxel.origin_voxel.w;
+  vec3 ext = max(r * sqrt(max(1.0 - dir * dir, vec3(0.0))), vec3(1e-6));  // the disc's half-widths
+  vec3 out_lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v - (q - ext);  // > 0: beyond the side
+  vec3 out_hi = (q + ext) - (voxel.origin_voxel.xyz + voxel.content_hi.xyz * v);
+  // The disc's segments beyond the sides (x: the chord's signed distance from the centre over
+  // the half-width; 1: no overlap, share 0).
+  vec3 xl = 1.0 - clamp(out_lo / ext, 0.0, 2.0), xh = 1.0 - clamp(out_hi / ext, 0.0, 2.0);
+  vec3 sl = (acos(xl) - xl * sqrt(max(1.0 - xl * xl, 0.0))) / VCT_PI;
+  vec3 sh = (acos(xh) - xh * sqrt(max(1.0 - xh * xh, 0.0))) / VCT_PI;
+  return clamp(1.0 - dot(open_lo, sl) - dot(open_hi, sh), 0.0, 1.0);
+}
+
 #ifndef VCT_SURFACE_CLEARANCE
 #define VCT_SURFACE_CLEARANCE 1.5
 #endif
@@ -205,7 +252,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float max_lod = float(voxel.dims.w - 1);
   float ao_range = max(voxel.trace2.y, 1e-6);
   vec3 inv_extent = 1.0 / voxel.extent.xyz;
-  ConeResult r = ConeResult(vec3(0.0), 0.0, 0.0, false);
+  ConeResult r = ConeResult(vec3(0.0), 0.0, 0.0, false, 0.0);
   vec3 vc0 = (origin - voxel.origin_voxel.xyz) / v;
   if (any(lessThan(vc0, voxel.content_lo.xyz)) || any(greaterThan(vc0, voxel.content_hi.xyz))) {
     r.escaped = true;
@@ -218,7 +265,14 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   // a room's corner: the wall beside it) starts halfway to the side instead, so the cone still
   // crosses the voxel that holds that wall.
   if (dist >= exit_dist) dist = 0.5 * exit_dist;
-  for (int i = 0; i < 512 && dist < end && r.opacity < voxel.trace.y; ++i) {
+  float inside = 1.0;  // the share of the cone's cross-section still in the scene (it only falls)
+  // How open the content box's sides are where this cone leaves it (cone_footprint_inside), read
+  // once here: a read inside the loop runs on every step on llvmpipe, branch or not (+85 % of
+  // the deferred pass measured).
+  vec3 open_lo, open_hi;
+  content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi);
+  bool any_open = any(greaterThan(max(open_lo, open_hi), vec3(0.0)));
+  for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
     // the walls its midpoint sample cannot see)
     float seg = clamp(dist * cone_ratio, v, v * exp2(max_lod)) * voxel.trace.x;
@@ -240,7 +294,13 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     vec4 s = voxel_sample(tex, (q - voxel.origin_voxel.xyz) * inv_extent, dir, lod);
     float a = 1.0 - exp(-VCT_SIGMA_MAX * s.a * seg / v);
     vec3 e = s.a > 1e-9 ? s.rgb * (a / s.a) : vec3(0.0);
-    float t = 1.0 - r.opacity;
+    // The rays that have left through an open side since the last segment take their share of
+    // the transmittance with them: it sees the sky, and no later sample absorbs it (the same
+    // rays stay outside: scaling each sample's absorption instead would compound it away).
+    float now_inside = any_open ? min(cone_footprint_inside(origin + dir * mid, dir, 0.5 * mid * cone_ratio, open_lo, open_hi), inside) : 1.0;
+    r.outside += (1.0 - r.opacity - r.outside) * (1.0 - now_inside / max(inside, 1e-6));
+    inside = now_inside;
+    float t = 1.0 - r.opacity - r.outside;
     r.radiance += t * e;
     // Obscurance (Zhukov et al. 1998): occluders count less the farther they are.
     r.occlusion += t * a / (1.0 + mid / ao_range);
@@ -269,7 +329,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
     vec4 closing = voxel_to_coverage(textureLod(tex, vec3((c.x + float(face)) / 6.0, c.y, c.z), lod));
     VCT_COUNT_SAMPLES_ADD(1);
-    float t = 1.0 - r.opacity;
+    float t = 1.0 - r.opacity - r.outside;
     r.radiance += t * closing.rgb;
     r.occlusion += t * closing.a / (1.0 + t_side / ao_range);
     r.opacity += t * closing.a;
@@ -277,10 +337,10 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   if (dist < end && r.opacity > 0.0) {
     // Stopped before the grid's border and max_dist (opacity threshold, or out of steps): the
     // unseen rest is assumed to look like what was seen.
-    float rest = 1.0 - r.opacity;
-    r.radiance *= 1.0 / r.opacity;
+    float rest = 1.0 - r.opacity - r.outside;
+    r.radiance *= (1.0 - r.outside) / r.opacity;
     r.occlusion += rest / (1.0 + dist / ao_range);
-    r.opacity = 1.0;
+    r.opacity = 1.0 - r.outside;
   }
   return r;
 }
@@ -352,7 +412,8 @@ Gather gather_diffuse_cone(sampler3D tex, bool radiance, vec3 p, vec3 n, vec3 sk
   vec3 dir = normalize(tangent_frame(n) * c.xyz);
   ConeResult t = cone_trace_from(tex, p + n * voxel.origin_voxel.w, n, dir, ratio, voxel.trace.w);
   vec3 l = radiance ? t.radiance : vec3(0.0);
-  if (t.escaped) l += (1.0 - t.opacity) * sky_radiance(sky, dir, ratio);  // sky light through what is left
+  float sky_share = cone_sky_share(t);  // sky light through what is left
+  if (sky_share > 0.0) l += sky_share * sky_radiance(sky, dir, ratio);
   return Gather(c.w * l, c.w * (1.0 - t.occlusion));
 }
 

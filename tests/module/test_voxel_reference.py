@@ -141,12 +141,49 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     def lod_at(t):  # cone_lod without mip bias: voxels the size of the diameter at distance t
         return min(max(math.log2(max(t * ratio, v) / v), 0.0), info["levels"] - 1)
 
-    rad, op = np.zeros(3), 0.0
+    # the content box (world units), and where the cone leaves it: its cells of mip 0, half a
+    # voxel out, within the grid (voxel_content_exit)
+    blo, bhi = np.array(info["content_lo"]), np.array(info["content_hi"])
+
+    def cells(level):  # the cells of a mip that hold the content box (voxel_content_cell_lo/hi)
+        lo_cell = np.floor((blo - o) / v / 2.0 ** level + 1e-3)
+        return lo_cell, np.maximum(np.ceil((bhi - o) / v / 2.0 ** level - 1e-3) - 1, lo_cell)
+
+    lo0, hi0 = cells(0)
+    elo = np.maximum(o + (lo0 - 0.5) * v, o)
+    ehi = np.minimum(o + (hi0 + 1.5) * v, o + extent)
+    content_exit = max(float(np.min(np.where(d >= 0, ehi - origin, origin - elo) * inv)), 0.0)
+    # how open each side of the content box is where the cone leaves it (content_sides_open)
+    level = int(math.floor(lod_at(content_exit)))
+    n_cells = np.array(mips[level].shape[1:4][::-1], float)
+    lo_c, hi_c = cells(level)
+    opens = {}
+    for a_ in range(3):
+        for low in (True, False):
+            p = np.clip(origin + d * content_exit, blo, bhi)
+            p[a_] = blo[a_] if low else bhi[a_]
+            c = np.clip((p - o) / (v * 2.0 ** level), lo_c + 0.5, hi_c + 0.5) / n_cells
+            sv = sample_level(mips[level], c, 2 * a_ + 1 if low else 2 * a_)
+            closed = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
+            opens[(a_, low)] = 1.0 - min(closed / (1.0 - math.exp(-SIGMA_MAX)), 1.0)
+
+    def inside_share(q, r):  # cone_footprint_inside: the disc beyond the open sides
+        ext = np.maximum(r * np.sqrt(np.maximum(1.0 - d * d, 0.0)), 1e-6)
+        out = 0.0
+        for a_ in range(3):
+            for low in (True, False):
+                depth = (blo[a_] - (q[a_] - ext[a_])) if low else ((q[a_] + ext[a_]) - bhi[a_])
+                x = 1.0 - min(max(depth / ext[a_], 0.0), 2.0)
+                out += opens[(a_, low)] * (math.acos(x) - x * math.sqrt(max(1.0 - x * x, 0.0))) / math.pi
+        return min(max(1.0 - out, 0.0), 1.0)
+
+    rad, op, outside, inside = np.zeros(3), 0.0, 0.0, 1.0
     for _ in range(512):
         if dist >= end:
             break
-        if op >= threshold:
-            rad, op = rad / op, 1.0
+        if op + outside >= threshold:
+            if op > 0:
+                rad, op = rad * (1.0 - outside) / op, 1.0 - outside
             break
         seg = min(max(dist * ratio, v) * step_scale, end - dist)
         mid = dist + 0.5 * seg
@@ -154,8 +191,11 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         s = sample(mips, (origin + d * mid - o) / extent, d, lod)
         a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
         e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
-        rad += (1 - op) * e
-        op += (1 - op) * a
+        now = min(inside_share(origin + d * mid, 0.5 * mid * ratio), inside)
+        outside += (1 - op - outside) * (1.0 - now / max(inside, 1e-6))
+        inside = now
+        rad += (1 - op - outside) * e
+        op += (1 - op - outside) * a
         dist += seg
     if dist >= exit_dist and exit_dist <= max_dist and op < 1.0:
         # the closing face of the content box's side the cone leaves through (at the mip it
@@ -174,8 +214,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         sv = sample_level(mips[level], c, face)
         alpha = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
         closing = sv[:3] * (alpha / sv[3]) if sv[3] > 1e-9 else np.zeros(3)
-        rad += (1 - op) * closing
-        op += (1 - op) * alpha
+        rad += (1 - op - outside) * closing
+        op += (1 - op - outside) * alpha
     return np.array([*rad, op])
 
 
