@@ -268,12 +268,41 @@ def test_open_box_gather_away_from_the_opening(renderer, cones):
     assert np.abs(ratio - 1.0).max() <= 0.03, ratio
 
 
+TRAY_H = 0.25  # the tray: the 2 m box 0.5 m high, its top left out
+TRAY_OPENING = [(-1.0, -1.0, TRAY_H), (1.0, -1.0, TRAY_H), (1.0, 1.0, TRAY_H), (-1.0, 1.0, TRAY_H)]
+# on its walls, facing in: the hemisphere holds the opening above and the walls across
+TRAY_PROBES = [((0.97, y, z), (-1, 0, 0)) for y in (0.0, 0.5) for z in (-0.1, 0.0, 0.1)] + \
+              [((x, -0.97, 0.0), (0, 1, 0)) for x in (0.0, 0.6)]
+
+
+@pytest.mark.parametrize("cones", [9, 16])
+@pytest.mark.parametrize("res", [32, 64])
+def test_open_tray_walls_see_the_sky_through_the_top(renderer, cones, res):
+    """An open tray (a closed box without its top, black world): on its walls the gather is
+    L (1 - F), F the form factor to the top. The cones aimed across the tray reach the far wall
+    with cross-sections that stick out over the tray's rim; that part of them has left the scene
+    and must not take the wall's light (it did: 0.06-0.13 L too bright at 9 cones). Tolerance 5 %
+    of L, the bounce furnace's goal; the 3 % of the closed furnace stays the goal of the open-box
+    test below (the near miss at the rim is still in these numbers)."""
+    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
+                  indirect_specular=False)
+    renderer.render(closed_box(half=(1.0, 1.0, TRAY_H), omit=((2, 1),)), st, 8, 8)
+    voxel = renderer.voxel_grid()["voxel_size"]
+    pts = np.array([p for p, _ in TRAY_PROBES], np.float32)
+    nrm = np.array([n for _, n in TRAY_PROBES], np.float32)
+    got = renderer.gather_diffuse(pts, nrm)[:, 0]
+    truth = np.array([L * (1.0 - form_factor_to_polygon(np.asarray(p, float) + voxel * np.asarray(n, float), n,
+                                                         TRAY_OPENING)) for p, n in TRAY_PROBES])
+    assert np.isfinite(got).all()
+    assert np.abs(got - truth).max() <= 0.05 * L, np.round((got - truth) / L, 3).tolist()
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "cones see walls they do not reach: extinction is filtered (trilinear and mips), and a "
     "wall's optical depth spread over the cells beside it absorbs part of a cone that passes the "
-    "wall without crossing it (docs/accuracy.md, 'Fifth session'). Measured 2026-12-20 at 64 "
-    "voxels, 16 cones: gather / L (1 - F) 1.06-1.53 where the hemisphere holds the opening, 1.11 "
-    "on the floor at the box's centre (VCT_SIGMA_MAX 24: 1.06-1.95 and 1.13)"))
+    "wall without crossing it (docs/accuracy.md, 'Fifth session' and 'Tenth session'). Measured "
+    "2026-12-23 at 64 voxels: |gather - L (1 - F)| up to 0.24 L at 16 cones, 0.37 L at 9 (0.26 "
+    "and 0.38 before the open-side share of the cones), 1.10 x on the floor at the box's centre"))
 @pytest.mark.parametrize("cones", [5, 9, 16])
 def test_open_box_gather_sees_the_opening(renderer, cones):
     """The goal of issue 7's closed furnace (3 %) in an open room, on the absolute scale of L
