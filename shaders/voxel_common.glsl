@@ -267,8 +267,8 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   if (dist >= exit_dist) dist = 0.5 * exit_dist;
   float inside = 1.0;  // the share of the cone's cross-section still in the scene (it only falls)
   // How open the content box's sides are where this cone leaves it (cone_footprint_inside), read
-  // once here: a read inside the loop runs on every step on llvmpipe, branch or not (+85 % of
-  // the deferred pass measured).
+  // once here: read inside the loop, where llvmpipe runs it on every step, branch or not, it
+  // about doubled the deferred pass there (single renders at 960 x 540).
   vec3 open_lo, open_hi;
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi);
   bool any_open = any(greaterThan(max(open_lo, open_hi), vec3(0.0)));
