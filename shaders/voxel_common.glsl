@@ -225,21 +225,24 @@ void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out 
   VCT_COUNT_SAMPLES_ADD(6);
 }
 
-// The share of a cone's cross-section (a disc of radius r around q, normal to dir) inside the
-// content box or beyond a side of it that a surface closes. The rest has left the scene through
-// an open side (a Cornell box's front, a courtyard's sky), where the samples, clamped to the
-// grid, would give it the opacity of the walls inside. Per side, the disc's segment beyond it
-// times how open the side is (open_lo, open_hi: content_sides_open, read once per cone).
-float cone_footprint_inside(vec3 q, vec3 dir, float r, vec3 open_lo, vec3 open_hi) {
+// The share of a cone's cross-section (a disc of radius r around q, normal to the cone; `spread`
+// = sqrt(1 - dir^2), its half-widths along x, y, z per unit radius) inside the content box or
+// beyond a side of it that a surface closes. The rest has left the scene through an open side (a
+// Cornell box's front, a courtyard's sky), where the samples, clamped to the grid, would give it
+// the opacity of the walls inside. Per side, the disc's segment beyond it times how open the side
+// is (open_lo, open_hi: content_sides_open, read once per cone).
+float cone_footprint_inside(vec3 q, vec3 spread, float r, vec3 open_lo, vec3 open_hi) {
   float v = voxel.origin_voxel.w;
-  vec3 ext = max(r * sqrt(max(1.0 - dir * dir, vec3(0.0))), vec3(1e-6));  // the disc's half-widths
+  vec3 ext = max(r * spread, vec3(1e-6));  // the disc's half-widths
   vec3 out_lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v - (q - ext);  // > 0: beyond the side
   vec3 out_hi = (q + ext) - (voxel.origin_voxel.xyz + voxel.content_hi.xyz * v);
-  // The disc's segments beyond the sides (x: the chord's signed distance from the centre over
-  // the half-width; 1: no overlap, share 0).
-  vec3 xl = 1.0 - clamp(out_lo / ext, 0.0, 2.0), xh = 1.0 - clamp(out_hi / ext, 0.0, 2.0);
-  vec3 sl = (acos(xl) - xl * sqrt(max(1.0 - xl * xl, 0.0))) / VCT_PI;
-  vec3 sh = (acos(xh) - xh * sqrt(max(1.0 - xh * xh, 0.0))) / VCT_PI;
+  if (all(lessThanEqual(max(out_lo, out_hi), vec3(0.0)))) return 1.0;  // (most segments)
+  // The disc's segment beyond a side that it crosses over a share u of its width: (acos(1 - 2u)
+  // - (1 - 2u) sqrt(4u (1 - u))) / pi, here as smoothstep(u) + 0.419 u (1 - u) (1 - 2u) (within
+  // 0.007 of it; acos made the H100's deferred pass 1.98 -> 2.66 ms, this 2.25 ms).
+  vec3 ul = clamp(out_lo / (2.0 * ext), 0.0, 1.0), uh = clamp(out_hi / (2.0 * ext), 0.0, 1.0);
+  vec3 sl = ul * ul * (3.0 - 2.0 * ul) + 0.419 * ul * (1.0 - ul) * (1.0 - 2.0 * ul);
+  vec3 sh = uh * uh * (3.0 - 2.0 * uh) + 0.419 * uh * (1.0 - uh) * (1.0 - 2.0 * uh);
   return clamp(1.0 - dot(open_lo, sl) - dot(open_hi, sh), 0.0, 1.0);
 }
 
@@ -272,6 +275,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   vec3 open_lo, open_hi;
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi);
   bool any_open = any(greaterThan(max(open_lo, open_hi), vec3(0.0)));
+  vec3 spread = sqrt(max(1.0 - dir * dir, vec3(0.0)));
   for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
     // the walls its midpoint sample cannot see)
@@ -297,7 +301,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // The rays that have left through an open side since the last segment take their share of
     // the transmittance with them: it sees the sky, and no later sample absorbs it (the same
     // rays stay outside: scaling each sample's absorption instead would compound it away).
-    float now_inside = any_open ? min(cone_footprint_inside(origin + dir * mid, dir, 0.5 * mid * cone_ratio, open_lo, open_hi), inside) : 1.0;
+    float now_inside = any_open ? min(cone_footprint_inside(origin + dir * mid, spread, 0.5 * mid * cone_ratio, open_lo, open_hi), inside) : 1.0;
     r.outside += (1.0 - r.opacity - r.outside) * (1.0 - now_inside / max(inside, 1e-6));
     inside = now_inside;
     float t = 1.0 - r.opacity - r.outside;
