@@ -201,28 +201,36 @@ float cone_lod(float mid, float cone_ratio, float max_lod) {
   return clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
 }
 
+// The content box in world units.
+vec3 voxel_content_world_lo() { return voxel.origin_voxel.xyz + voxel.content_lo.xyz * voxel.origin_voxel.w; }
+vec3 voxel_content_world_hi() { return voxel.origin_voxel.xyz + voxel.content_hi.xyz * voxel.origin_voxel.w; }
+
+// The closing face of the content box's low or high side on axis a (voxel_closing_face) at the
+// side's point p, at mip `level`, in coverage form: p's cell, kept within the cells of this mip
+// that hold the box.
+vec4 voxel_closing_sample(sampler3D tex, vec3 p, int a, bool low_side, int level) {
+  ivec3 d = max(voxel.dims.xyz >> level, ivec3(1));
+  vec3 cell = (p - voxel.origin_voxel.xyz) / (voxel.origin_voxel.w * exp2(float(level)));
+  vec3 c = clamp(cell, vec3(voxel_content_cell_lo(level)) + 0.5, vec3(voxel_content_cell_hi(level)) + 0.5);
+  c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
+  float face = float(voxel_closing_face(a, low_side));
+  VCT_COUNT_SAMPLES_ADD(1);
+  return voxel_to_coverage(textureLod(tex, vec3((c.x + face) / 6.0, c.y, c.z), float(level)));
+}
+
 // How open each side of the content box is near q: 1 - the coverage of its closing face at the
 // side point nearest q, at mip `lod` (x, y, z: the low sides in lo, the high ones in hi).
 void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out vec3 open_hi) {
-  float v = voxel.origin_voxel.w;
-  int level = int(lod);
-  vec3 blo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v;
-  vec3 bhi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * v;
-  ivec3 d = max(voxel.dims.xyz >> level, ivec3(1));
-  vec3 clo = vec3(voxel_content_cell_lo(level)) + 0.5, chi = vec3(voxel_content_cell_hi(level)) + 0.5;
+  vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
   for (int i = 0; i < 6; ++i) {
     int a = i >> 1;
     bool low = (i & 1) == 0;
     vec3 p = clamp(q, blo, bhi);
     p[a] = low ? blo[a] : bhi[a];
-    vec3 c = clamp((p - voxel.origin_voxel.xyz) / (v * exp2(float(level))), clo, chi);
-    c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
-    float face = float(voxel_closing_face(a, low));
-    float closed = voxel_to_coverage(textureLod(tex, vec3((c.x + face) / 6.0, c.y, c.z), float(level))).a;
+    float closed = voxel_closing_sample(tex, p, a, low, int(lod)).a;
     float open = 1.0 - min(closed / (1.0 - exp(-VCT_SIGMA_MAX)), 1.0);  // a full wall: 0
     if (low) open_lo[a] = open; else open_hi[a] = open;
   }
-  VCT_COUNT_SAMPLES_ADD(6);
 }
 
 // The share of a cone's cross-section (a disc of radius r around q, normal to the cone; `spread`
@@ -232,10 +240,9 @@ void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out 
 // the opacity of the walls inside. Per side, the disc's segment beyond it times how open the side
 // is (open_lo, open_hi: content_sides_open, read once per cone).
 float cone_footprint_inside(vec3 q, vec3 spread, float r, vec3 open_lo, vec3 open_hi) {
-  float v = voxel.origin_voxel.w;
   vec3 ext = max(r * spread, vec3(1e-6));  // the disc's half-widths
-  vec3 out_lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v - (q - ext);  // > 0: beyond the side
-  vec3 out_hi = (q + ext) - (voxel.origin_voxel.xyz + voxel.content_hi.xyz * v);
+  vec3 out_lo = voxel_content_world_lo() - (q - ext);  // > 0: beyond the side
+  vec3 out_hi = (q + ext) - voxel_content_world_hi();
   if (all(lessThanEqual(max(out_lo, out_hi), vec3(0.0)))) return 1.0;  // (most segments)
   // The disc's segment beyond a side that it crosses over a share u of its width: (acos(1 - 2u)
   // - (1 - 2u) sqrt(4u (1 - u))) / pi, here as smoothstep(u) + 0.419 u (1 - u) (1 - 2u) (within
@@ -319,20 +326,11 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // would let a share through. The closing face's coverage (and light) where the cone
     // leaves, at the mip it samples there, takes the rest; where nothing closes the side (an
     // open front, a courtyard under the sky) it is 0 and the cone sees the sky.
-    vec3 lo = voxel.origin_voxel.xyz + voxel.content_lo.xyz * v;
-    vec3 hi = voxel.origin_voxel.xyz + voxel.content_hi.xyz * v;
-    vec3 tb = ray_box_side_dists(origin, dir, lo, hi);
+    vec3 tb = ray_box_side_dists(origin, dir, voxel_content_world_lo(), voxel_content_world_hi());
     int a = tb.x <= tb.y && tb.x <= tb.z ? 0 : (tb.y <= tb.z ? 1 : 2);
     float t_side = max(tb[a], 0.0);
-    float lod = floor(cone_lod(t_side, cone_ratio, max_lod));
-    int face = voxel_closing_face(a, dir[a] < 0.0);
-    ivec3 d = max(voxel.dims.xyz >> int(lod), ivec3(1));
-    // cell coordinates of the side's point, kept within the cells of this mip that hold the box
-    vec3 cell = (origin + dir * t_side - voxel.origin_voxel.xyz) / (v * exp2(lod));
-    vec3 c = clamp(cell, vec3(voxel_content_cell_lo(int(lod))) + 0.5, vec3(voxel_content_cell_hi(int(lod))) + 0.5);
-    c = clamp(c / vec3(d), 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
-    vec4 closing = voxel_to_coverage(textureLod(tex, vec3((c.x + float(face)) / 6.0, c.y, c.z), lod));
-    VCT_COUNT_SAMPLES_ADD(1);
+    int level = int(floor(cone_lod(t_side, cone_ratio, max_lod)));
+    vec4 closing = voxel_closing_sample(tex, origin + dir * t_side, a, dir[a] < 0.0, level);
     float t = 1.0 - r.opacity - r.outside;
     r.radiance += t * closing.rgb;
     r.occlusion += t * closing.a / (1.0 + t_side / ao_range);

@@ -173,9 +173,9 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         for a_ in range(3):
             for low in (True, False):
                 depth = (blo[a_] - (q[a_] - ext[a_])) if low else ((q[a_] + ext[a_]) - bhi[a_])
-                if max(depth, 0.0) == 0.0:
+                if depth <= 0.0:
                     continue
-                u = min(max(depth / (2.0 * ext[a_]), 0.0), 1.0)  # the shader's fit of the disc's segment
+                u = min(depth / (2.0 * ext[a_]), 1.0)  # the shader's fit of the disc's segment
                 out += opens[(a_, low)] * (u * u * (3.0 - 2.0 * u) + 0.419 * u * (1.0 - u) * (1.0 - 2.0 * u))
         return min(max(1.0 - out, 0.0), 1.0)
 
