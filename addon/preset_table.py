@@ -16,13 +16,13 @@ PRESETS = {
     # and a cold render's relMSE (spot / area / atrium) is 0.050 / 0.040 / 0.078 against 2
     # bounces' 0.044 / 0.042 / 0.104 (docs/accuracy.md "Sixth session")
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=3, emittance_mode='chdr',
-                  indirect_specular=False, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=0,
+                  near_field_occlusion=True, indirect_specular=False, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
     # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
     # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9). 3 bounces
     # as Draft: 0.047 / 0.046 / 0.050 against 2 bounces' 0.041 / 0.045 / 0.077
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=3, emittance_mode='chdr',
-                    indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
+                    near_field_occlusion=True, indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
     # The gather is sub-sampled (4 x 4 at most) while the sub-sampled gather keeps 180 rows:
     # its error against the full-rate gather depends on the rows it keeps, not on the factor
@@ -38,7 +38,7 @@ PRESETS = {
     # in half the time (2026-12-20, docs/accuracy.md "Speed vs accuracy (2026-12-20, sixth
     # session)")
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=4, emittance_mode='hdr',
-                  indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,
+                  near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,
                   shadow_filter='pcss', shadow_map_size=1024),
 }
 # Every preset sets the same settings, so that switching presets leaves nothing of the last one

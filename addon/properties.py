@@ -170,6 +170,12 @@ class VCTRenderSettings(bpy.types.PropertyGroup):
         description="Darken the sky light by cone-traced occlusion",
         default=True,
     )
+    near_field_occlusion: BoolProperty(
+        name="Near Field",
+        description="Find what lies closer to a surface than the cones start (a voxel) in the "
+                    "depth buffer: contact shadows of indirect light in gaps and corners",
+        default=True,
+    )
     gi_subsample: EnumProperty(
         name="Gather Sub-sampling",
         description="Trace indirect light for one pixel in NxN and upsample it (spec 8.1.8): "

@@ -88,6 +88,7 @@ class VCT_RENDER_PT_cones(VCTButtonsPanel, Panel):
         col.prop(vct, "indirect_diffuse", text="Diffuse")
         col.prop(vct, "indirect_specular", text="Specular")
         col.prop(vct, "ambient_occlusion")
+        col.prop(vct, "near_field_occlusion")
         col = layout.column()
         col.prop(vct, "diffuse_cones")
         col.prop(vct, "gi_subsample")

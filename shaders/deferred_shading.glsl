@@ -167,6 +167,143 @@ vec3 sky_irradiance(vec3 n) {
   return environment_present() ? environment_radiance(n, 2.0 * VCT_PI) : frame.world_color.rgb;
 }
 
+// Near field (docs/gi.md "Near field"). The gather's cones start one voxel off the surface
+// (gather_diffuse_cone) and a voxel holds a surface's light only on the side its normal faces: a
+// drape hanging a few decimetres in front of a wall, the wall behind a column's edge, the riser
+// under a step are passed by every cone, which sees the light beyond them. The depth buffer holds
+// those surfaces at the pixel's resolution. Ground-truth-based ambient occlusion's horizons
+// (Jimenez et al. 2016): in slices of the view through p, the highest surface within a voxel of p
+// on either side bounds the visible arc of the slice, and the cosine-weighted hemisphere is the
+// slices' integral (the projected normal's closed form). The blocked share sees the blocking
+// surface: its voxels' light towards p, as a cone would have read it (in a furnace the walls'
+// own radiance: the near field removes no energy).
+#ifndef VCT_NEAR_SLICES
+#define VCT_NEAR_SLICES 4       // slices of the view through p, evenly spaced on screen
+#endif
+#ifndef VCT_NEAR_STEPS
+#define VCT_NEAR_STEPS 8        // depth samples on either side, over a voxel at p's depth
+#endif
+#define VCT_NEAR_MAX_PIXELS 64.0  // the farthest sample from the pixel, in pixels
+
+struct NearField {
+  float visibility;  // cosine-weighted share of the hemisphere that nothing within a voxel blocks
+  vec3 radiance;     // cosine-weighted light of the blocked share, seen on the blocking surfaces
+};
+
+// The view ray through screen position f (pixels, corner origin) meets the plane through s with
+// normal ns (homogeneous points of the ray at two depths: `a` near, `b` farther).
+vec3 ray_on_plane(vec2 f, vec3 s, vec3 ns) {
+  vec2 ndc = f / frame.shadow_params.zw * 2.0 - 1.0;
+  vec4 a = frame.inv_view_proj * vec4(ndc, 1.0, 1.0), b = frame.inv_view_proj * vec4(ndc, 0.5, 1.0);
+  vec3 o = a.xyz / a.w, d = b.xyz / b.w - o;
+  float den = dot(d, ns);
+  return o + d * (dot(s - o, ns) / (abs(den) > 1e-20 ? den : 1e-20));
+}
+// The same for the rays of a slice's samples: their homogeneous points are affine in the
+// distance t (pixels) along the slice's screen direction (a0, b0 at the pixel centre; da, db per
+// pixel), which saves two matrix products per sample.
+vec3 slice_ray_on_plane(vec4 a0, vec4 da, vec4 b0, vec4 db, float t, vec3 s, vec3 ns) {
+  vec4 a = a0 + t * da, b = b0 + t * db;
+  vec3 o = a.xyz / a.w, d = b.xyz / b.w - o;
+  float den = dot(d, ns);
+  return o + d * (dot(s - o, ns) / (abs(den) > 1e-20 ? den : 1e-20));
+}
+
+// One side of a slice's visible arc (h: its horizon angle from the view vector, g the projected
+// normal's), the integral of cos(theta - g) |sin theta| from 0 to h (eq. 10 of the paper).
+float slice_arc(float h, float g) {
+  return 0.25 * (-cos(2.0 * h - g) + cos(g) + 2.0 * h * sin(g));
+}
+
+NearField near_field(ivec2 pixel, vec3 p, vec3 n, vec3 view_v, float depth, bool radiance) {
+  NearField r = NearField(1.0, vec3(0.0));
+  float radius = voxel.origin_voxel.w;
+  ivec2 size = ivec2(frame.shadow_params.zw);
+  // What lies within a voxel of p projects about as far as a voxel at p's depth across the view.
+  float r_px = min(radius / max(length(world_position_at(pixel + ivec2(1, 0), depth) - p), 1e-20),
+                   VCT_NEAR_MAX_PIXELS);
+  if (r_px < 1.0) return r;  // a voxel under a pixel: nothing to sample
+  vec2 centre = vec2(pixel) + 0.5;
+  float vis = 0.0, open = 0.0;
+  vec3 light = vec3(0.0);
+  for (int k = 0; k < VCT_NEAR_SLICES; ++k) {
+    float phi = (float(k) + 0.5) * (VCT_PI / float(VCT_NEAR_SLICES));
+    vec2 dir = vec2(cos(phi), sin(phi));
+    vec2 ndc0 = centre / frame.shadow_params.zw * 2.0 - 1.0, dndc = dir / frame.shadow_params.zw * 2.0;
+    vec4 a0 = frame.inv_view_proj * vec4(ndc0, 1.0, 1.0), b0 = frame.inv_view_proj * vec4(ndc0, 0.5, 1.0);
+    vec4 da = frame.inv_view_proj * vec4(dndc, 0.0, 0.0);  // (the same for both depths)
+    // the slice: the plane of the view vector and this screen direction
+    vec3 sd = ray_on_plane(centre + dir, p, view_v) - p;
+    sd = normalize(sd - view_v * dot(sd, view_v));
+    vec3 axis = normalize(cross(sd, view_v));
+    vec3 np = n - axis * dot(n, axis);
+    float len = length(np);
+    if (!(len > 1e-6)) continue;
+    float g = (dot(np, sd) >= 0.0 ? 1.0 : -1.0) * acos(clamp(dot(np, view_v) / len, -1.0, 1.0));
+    float h[2];
+    vec3 top[2], top_n[2];
+    for (int side = 0; side < 2; ++side) {
+      float best = -1.0;  // horizon cosine from the view vector (-1: none)
+      top[side] = p;
+      top_n[side] = n;
+      for (int j = 1; j <= VCT_NEAR_STEPS; ++j) {
+        float t = (side == 0 ? 1.0 : -1.0) * r_px * float(j) / float(VCT_NEAR_STEPS);
+        ivec2 q = ivec2(floor(centre + t * dir));
+        if (q == pixel) continue;
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) break;
+        float dq = texelFetch(gbuffer_depth, q, 0).r;
+        if (dq <= 0.0) continue;  // the background
+        // q's surface where the slice crosses it (q's centre lies up to half a pixel off the
+        // slice: on a plane seen obliquely, that alone raised the horizon by 15 %)
+        vec3 sq = world_position_at(q, dq), nq = oct_decode(texelFetch(gbuffer_normal, q, 0).xy);
+        vec3 hit = slice_ray_on_plane(a0, da, b0, da, t, sq, nq);
+        if (!(distance(hit, sq) <= radius)) continue;  // (a surface seen edge-on: q holds no point of the slice)
+        vec3 w = hit - p;
+        float dist = length(w);
+        if (!(dist > 1e-9) || dist > radius) continue;
+        // (faded out over the radius's last quarter: no edge where a surface crosses it)
+        float c = mix(-1.0, dot(w, view_v) / dist, clamp(4.0 * (1.0 - dist / radius), 0.0, 1.0));
+        if (c > best) {
+          best = c;
+          top[side] = hit;
+          top_n[side] = nq;
+        }
+      }
+      float a = acos(clamp(best, -1.0, 1.0));
+      h[side] = side == 0 ? g + min(a - g, 0.5 * VCT_PI) : g + max(-a - g, -0.5 * VCT_PI);
+    }
+    float full = len * (slice_arc(g + 0.5 * VCT_PI, g) + slice_arc(g - 0.5 * VCT_PI, g));
+    float seen = len * (slice_arc(h[0], g) + slice_arc(h[1], g));
+    open += full;
+    vis += seen;
+    for (int side = 0; side < 2 && radiance; ++side) {
+      float edge = side == 0 ? g + 0.5 * VCT_PI : g - 0.5 * VCT_PI;
+      float blocked = len * (slice_arc(edge, g) - slice_arc(h[side], g));
+      if (!(blocked > 1e-5)) continue;
+      // The blocking surface's light towards p, from the mip-0 faces that hold it (the light of
+      // what they hold whatever its coverage: a blend of faces and voxels dilutes it). Two reads,
+      // the better covered counts: along the line of sight, half a voxel into the surface (a
+      // step's riser, seen edge-on from the camera); and the face that p's side of the surface
+      // faces, half a voxel behind the surface along its normal (a wall beside p, which the line
+      // of sight grazes: a furnace's corner read 10 % of its walls' light along it). Where both
+      // hold little (under 5-20 %: the back of a one-sided sheet, whose voxels hold its light
+      // only on the side its normal faces) the side is dark.
+      vec3 d = normalize(top[side] - p);
+      vec3 tn = top_n[side] * (dot(p - top[side], top_n[side]) >= 0.0 ? 1.0 : -1.0);  // towards p
+      vec3 at_d = top[side] + d * (0.5 * radius), at_n = top[side] - tn * (0.5 * radius);
+      vec4 c = voxel_to_coverage(voxel_sample_mip(voxel_radiance, (at_d - voxel.origin_voxel.xyz) / voxel.extent.xyz, d, 0.0));
+      vec4 cn = voxel_to_coverage(voxel_sample_mip(voxel_radiance, (at_n - voxel.origin_voxel.xyz) / voxel.extent.xyz, -tn, 0.0));
+      if (cn.a > c.a) c = cn;
+      if (c.a > 0.05) light += blocked * smoothstep(0.05, 0.2, c.a) * (c.rgb / c.a);
+    }
+  }
+  if (open > 1e-6) {
+    r.visibility = clamp(vis / open, 0.0, 1.0);
+    r.radiance = light / open;
+  }
+  return r;
+}
+
 #ifdef VCT_PASSES
 // This pixel's render passes, filled by shade_pixel (surfaces; deferred.comp fills the background's).
 vec3 pass_values[VCT_PASS_COUNT];
@@ -214,6 +351,11 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
 #elif defined(VCT_GATHER_FULL_RATE)
   if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
 #endif
+  if (want_diffuse && (flags & VCT_GI_NEAR) != 0) {
+    NearField near = near_field(pixel, p, n, v, depth, radiance);
+    ind.diffuse = ind.diffuse * near.visibility + near.radiance;
+    ind.ao *= near.visibility;
+  }
   float n_dot_v = max(dot(n, v), 0.0);
   float fresnel_v = specular_fresnel(f0, n_dot_v);
   vec3 diffuse_weight = kd;  // as phong_brdf: the specular layer adds on top (Cycles 3.4)

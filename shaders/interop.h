@@ -130,6 +130,7 @@ using uvec4 = glm::uvec4;
 #define VCT_GI_NORMALS 16            // voxelization writes normals and albedo (bounces)
 #define VCT_GI_ON 32
 #define VCT_GI_RELIGHT 64            // voxelization keeps what light re-injection needs (surface, material)
+#define VCT_GI_NEAR 128              // near-field occlusion from the depth buffer (deferred pass)
 
 // Traced grids store extinction, not coverage (docs/gi.md): alpha = optical depth across one voxel
 // of that level / VCT_SIGMA_MAX, rgb = radiance * alpha. A full voxel (coverage 1) has optical

@@ -29,6 +29,7 @@ def export_settings(scene, final=True):
         "indirect_diffuse": bool(vct.indirect_diffuse),
         "indirect_specular": bool(vct.indirect_specular),
         "ambient_occlusion": bool(vct.ambient_occlusion),
+        "near_field_occlusion": bool(vct.near_field_occlusion),
         "diffuse_cones": int(vct.diffuse_cones),
         "gi_subsample": int(vct.gi_subsample),
         "gi_subsample_min_rows": int(vct.gi_subsample_min_rows),

@@ -488,6 +488,7 @@ PYBIND11_MODULE(vct_native, m) {
       .def_readwrite("indirect_diffuse", &Settings::indirect_diffuse)
       .def_readwrite("indirect_specular", &Settings::indirect_specular)
       .def_readwrite("ambient_occlusion", &Settings::ambient_occlusion)
+      .def_readwrite("near_field_occlusion", &Settings::near_field_occlusion)
       .def_readwrite("diffuse_cones", &Settings::diffuse_cones)
       .def_readwrite("bounces", &Settings::bounces)
       .def_readwrite("step_scale", &Settings::step_scale)

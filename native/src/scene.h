@@ -167,6 +167,9 @@ struct Settings {
   bool indirect_diffuse = true;
   bool indirect_specular = true;
   bool ambient_occlusion = true;     // darkens the sky light by cone-traced occlusion
+  // The gather's cones start one voxel off the surface: what lies closer (a drape in front of a
+  // wall, a step's riser) is found in the depth buffer instead (docs/gi.md "Near field").
+  bool near_field_occlusion = true;
   int diffuse_cones = 9;             // 1, 5, 9 or 16
   int bounces = 3;                   // indirect bounces: 0 none, 1 the final gather, n > 1 adds n-1 bounce passes
   float step_scale = 0.5f;

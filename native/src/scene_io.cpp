@@ -184,7 +184,8 @@ void load_scene(std::istream& in, const std::string& path, Scene& s, Settings& s
   for (bool Settings::*b : {&Settings::normal_mapping, &Settings::film_transparent, &Settings::gi,
                             &Settings::grid_override, &Settings::animation_grid, &Settings::keep_grid,
                             &Settings::indirect_diffuse, &Settings::indirect_specular,
-                            &Settings::ambient_occlusion, &Settings::progressive, &Settings::hud})
+                            &Settings::ambient_occlusion, &Settings::near_field_occlusion,
+                            &Settings::progressive, &Settings::hud})
     check_byte_range(st.*b, 1, path, "settings flag");
   check_byte_range(st.shadow_filter, 2, path, "shadow filter");
   check_byte_range(st.debug_view, 10, path, "debug view");

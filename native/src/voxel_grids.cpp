@@ -193,6 +193,7 @@ void VoxelUniformBuffer::set(const Settings& s, const VoxelGrids& grids, bool hw
   if (s.indirect_diffuse) flags |= VCT_GI_DIFFUSE;
   if (s.indirect_specular) flags |= VCT_GI_SPECULAR;
   if (s.ambient_occlusion) flags |= VCT_GI_AO;
+  if (s.near_field_occlusion) flags |= VCT_GI_NEAR;
   if (grids.needs.radiance) flags |= VCT_GI_RADIANCE;
   if (grids.needs.normals) flags |= VCT_GI_NORMALS;
   if (grids.needs.relight) flags |= VCT_GI_RELIGHT;

@@ -1,7 +1,7 @@
 // vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]
 //           [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]
 //           [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]
-//           [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
+//           [--near 0|1] [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]
 //           [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--triangles N] [--save FILE.npy]
 //           [--move-lights 0|1] [--soak N]
 // --triangles N scales the snapshot's meshes to about N triangles (drawn, over the instances)
@@ -196,7 +196,7 @@ int main(int argc, char** argv) {
       "usage: vct_bench SCENE.vctb [--width W] [--height H] [--frames N] [--voxels R] [--mode ldr|chdr|hdr]\n"
       "         [--bounces B] [--raster off|software|hardware] [--cones N] [--gi 0|1] [--revoxelize 0|1]\n"
       "         [--step S] [--threshold T] [--shadow none|pcf|pcss] [--shadow-size N] [--specular 0|1]\n"
-      "         [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]\n"
+      "         [--near 0|1] [--aperture RAD] [--subsample 1|2|4] [--progressive 0|1] [--light-edit 0|1] [--orbit 0|1]\n"
       "         [--lod VOXELS] [--half 0|1] [--texel-rate 0|1] [--triangles N] [--save FILE.npy]\n"
       "         [--move-lights 0|1] [--soak N]\n"
       "(what each does: the comment at the top of native/tools/vct_bench.cpp)\n";
@@ -255,6 +255,7 @@ int main(int argc, char** argv) {
                                    : v == "pcf" ? vct::ShadowFilter::Pcf : vct::ShadowFilter::Pcss;
         else if (k == "shadow-size") settings.shadow_map_size = std::atoi(v.c_str());
         else if (k == "specular") settings.indirect_specular = std::atoi(v.c_str()) != 0;
+        else if (k == "near") settings.near_field_occlusion = std::atoi(v.c_str()) != 0;
         else if (k == "aperture") settings.specular_aperture_max = static_cast<float>(std::atof(v.c_str()));
         else if (k == "subsample") settings.gi_subsample = std::atoi(v.c_str());
         else if (k == "progressive") settings.progressive = std::atoi(v.c_str()) != 0;

@@ -70,6 +70,7 @@ def test_settings_map_every_property(default_scene):
     vct.specular_aperture_max = 0.25
     vct.ao_distance_scale = 0.5
     vct.voxel_lod_error = 0.5
+    vct.near_field_occlusion = False
     vct.show_hud = True
     default_scene.render.film_transparent = True
     values = settings_export.export_settings(default_scene, final=False)
@@ -80,7 +81,7 @@ def test_settings_map_every_property(default_scene):
         "gi": False, "voxel_resolution": 128, "grid_override": True,
         "grid_min": (-2.0, -3.0, -4.0), "grid_max": (2.0, 3.0, 4.0), "emittance_mode": "hdr",
         "raster_mode": "hardware", "voxel_lod_error": 0.5, "indirect_diffuse": False, "indirect_specular": False,
-        "ambient_occlusion": False, "diffuse_cones": 16, "gi_subsample": 4, "gi_subsample_min_rows": 720,
+        "ambient_occlusion": False, "near_field_occlusion": False, "diffuse_cones": 16, "gi_subsample": 4, "gi_subsample_min_rows": 720,
         "bounces": 5,
         "progressive": True,
         "step_scale": 0.25, "opacity_threshold": 0.5, "mip_bias": -1.0, "max_distance": 2.0,
