@@ -185,6 +185,8 @@ vec3 sky_irradiance(vec3 n) {
 #endif
 #define VCT_NEAR_MAX_PIXELS 64.0  // the farthest sample from the pixel, in pixels
 
+layout(binding = VCT_TEX_NEAR_FIELD) uniform sampler2D near_field_tex;  // near_field.comp's output
+
 struct NearField {
   float visibility;  // cosine-weighted share of the hemisphere that nothing within a voxel blocks
   vec3 radiance;     // cosine-weighted light of the blocked share, seen on the blocking surfaces
@@ -351,10 +353,10 @@ vec4 shade_pixel(ivec2 pixel, vec2 v_ndc) {
 #elif defined(VCT_GATHER_FULL_RATE)
   if (want_diffuse || want_specular) ind = gather_indirect(p, n, v, ns, want_diffuse, want_specular);
 #endif
-  if (want_diffuse && (flags & VCT_GI_NEAR) != 0) {
-    NearField near = near_field(pixel, p, n, v, depth, radiance);
-    ind.diffuse = ind.diffuse * near.visibility + near.radiance;
-    ind.ao *= near.visibility;
+  if (want_diffuse && (flags & VCT_GI_NEAR) != 0) {  // (near_field.comp, for every pixel)
+    vec4 near = texelFetch(near_field_tex, pixel, 0);
+    ind.diffuse = ind.diffuse * near.a + near.rgb;
+    ind.ao *= near.a;
   }
   float n_dot_v = max(dot(n, v), 0.0);
   float fresnel_v = specular_fresnel(f0, n_dot_v);

@@ -59,6 +59,7 @@ using uvec4 = glm::uvec4;
 #define VCT_TEX_PARAMS 17            // a material's roughness (R), metallic (G), alpha (A) texture
 #define VCT_TEX_GBUFFER_PARAMS 18    // G-buffer: per-pixel roughness (R), metallic (G)
 #define VCT_TEX_ENVIRONMENT_BACKGROUND 19  // the world's image as the camera sees it (a sun taken out of the lighting kept)
+#define VCT_TEX_NEAR_FIELD 20       // the gather's near field (near_field.comp): rgb the blocked share's light, a the visibility
 
 // (image units 0-7: GL guarantees 8, and NVIDIA exposes 8)
 #define VCT_IMG_COVERAGE 0           // r32ui, mip 0: summed surface coverage per face, VCT_COVERAGE_ONE = 1

@@ -11,6 +11,7 @@ namespace vct {
 DeferredPass::DeferredPass(const ShaderLibrary& shaders)
     : programs_(shaders), point_sampler_(make_sampler()) {
   programs_.get("indirect.comp", "");  // built now: a shader error surfaces with the renderer
+  programs_.get("near_field.comp", "");
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MIN_FILTER, GL_NEAREST);
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
@@ -54,6 +55,40 @@ void DeferredPass::set_defines(const std::string& defines) {
   if (defines == defines_) return;
   defines_ = defines;
   lo_key_.clear();
+  near_key_.clear();
+}
+
+void DeferredPass::near_field(const GBuffer& g, bool on, int width, int height, const std::vector<uint8_t>& gather_key,
+                              const std::function<void()>& between_bands) {
+  if (!on) {
+    if (near_) {  // turned off: release it
+      near_.reset();
+      near_w_ = near_h_ = 0;
+      near_bytes_ = 0;
+      near_key_.clear();
+    }
+    return;
+  }
+  if (width != near_w_ || height != near_h_ || !near_) {
+    near_ = make_texture(GL_TEXTURE_2D);
+    glTextureStorage2D(near_.get(), 1, GL_RGBA16F, width, height);
+    near_w_ = width;
+    near_h_ = height;
+    near_bytes_ = static_cast<size_t>(width) * height * 8;
+    near_key_.clear();
+  }
+  if (!gather_key.empty() && gather_key == near_key_) return;
+  near_key_.clear();  // (until every band is done)
+  glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
+  glBindTextureUnit(VCT_TEX_GBUFFER_DEPTH, g.depth.get());
+  glBindSampler(VCT_TEX_GBUFFER_NORMAL, point_sampler_.get());
+  glBindSampler(VCT_TEX_GBUFFER_DEPTH, point_sampler_.get());
+  glUseProgram(programs_.get("near_field.comp", defines_));
+  glBindImageTexture(1, near_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
+  dispatch_bands(width, height, between_bands);
+  glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+  near_key_ = gather_key;
+  check_gl("near field pass");
 }
 
 void DeferredPass::set_shadow_filter(int filter) {
@@ -123,12 +158,17 @@ bool DeferredPass::execute(const GpuScene& scene, const GBuffer& g, const Shadow
     pass_bytes_ = 0;
   }
   pass_mask_ = passes;
+  if (near_) {
+    glBindTextureUnit(VCT_TEX_NEAR_FIELD, near_.get());
+    glBindSampler(VCT_TEX_NEAR_FIELD, point_sampler_.get());
+  }
   glUseProgram(shading_program(passes != 0, gi_subsample));
   glBindImageTexture(0, target, 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   if (passes) glBindImageTexture(1, pass_array_.get(), 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_RGBA32F);
   dispatch_bands(width, height, between_bands);
   glMemoryBarrier(GL_FRAMEBUFFER_BARRIER_BIT | GL_TEXTURE_UPDATE_BARRIER_BIT | GL_SHADER_IMAGE_ACCESS_BARRIER_BIT);
   for (GLuint unit = 0; unit <= VCT_TEX_INDIRECT_LO_SPEC; ++unit) glBindSampler(unit, 0);
+  glBindSampler(VCT_TEX_NEAR_FIELD, 0);
   check_gl("deferred pass");
   return gathered || gi_subsample <= 1;
 }

@@ -240,10 +240,20 @@ class DeferredPass {
                GLuint target, int width, int height, int gi_subsample,
                const std::vector<uint8_t>& gather_key, const std::function<void()>& between_bands,
                uint32_t passes = 0);
+  // The gather's near field (docs/gi.md "Near field", shaders/near_field.comp), for every pixel
+  // into an RGBA16F texture that execute() reads (rgb: the blocked share's light, a: the
+  // visibility), allocated only while `on`; off releases it. Reused while `gather_key` stays the
+  // same. A pass of its own: inside the shading pass, which keeps the cone tracer's registers
+  // live, it cost an H100 1.8 ms at 1080p.
+  void near_field(const GBuffer& gbuffer, bool on, int width, int height, const std::vector<uint8_t>& gather_key,
+                  const std::function<void()>& between_bands);
   // The last execute's pass `id` (VCT_PASS_*, one it wrote), its first `channels` (1 or 3) as
   // float [height][width][channels], row 0 = bottom.
   std::vector<float> read_pass(int id, int channels) const;
-  void invalidate() { lo_key_.clear(); }
+  void invalidate() {
+    lo_key_.clear();
+    near_key_.clear();
+  }
   // Builds the shaders again with `defines` prepended (vct_bench's VCT_COUNT_SAMPLES variant).
   void set_defines(const std::string& defines);
   // The shading program is built for the shadow filter it runs (VCT_SHADOW_FILTER_MAX,
@@ -254,6 +264,7 @@ class DeferredPass {
   // the others one with the full-rate gather or with the upsampling of the sub-sampled one.
   void set_gather(bool on) { gather_ = on; }
   size_t memory_bytes() const { return lo_bytes_; }
+  size_t near_field_bytes() const { return near_bytes_; }
   size_t pass_bytes() const { return pass_bytes_; }
 
  private:
@@ -269,6 +280,10 @@ class DeferredPass {
   int lo_w_ = 0, lo_h_ = 0;
   size_t lo_bytes_ = 0;
   std::vector<uint8_t> lo_key_;  // what the sub-sampled gather was computed from
+  GlTexture near_;
+  int near_w_ = 0, near_h_ = 0;
+  size_t near_bytes_ = 0;
+  std::vector<uint8_t> near_key_;  // what the near field was computed from
   GlTexture pass_array_;         // the render passes asked for, a layer each
   int pass_w_ = 0, pass_h_ = 0, pass_layers_ = 0;
   uint32_t pass_mask_ = 0;

@@ -166,6 +166,7 @@ void Renderer::fill_stats(RenderResult& result, int width, int height) const {
                          {"gbuffer", gbuffer_.bytes},
                          {"output", static_cast<size_t>(width) * height * 16}});
   if (deferred_pass_.memory_bytes()) result.memory_bytes["indirect_subsampled"] = deferred_pass_.memory_bytes();
+  if (deferred_pass_.near_field_bytes()) result.memory_bytes["near_field"] = deferred_pass_.near_field_bytes();
   if (environment_.memory_bytes()) result.memory_bytes["environment"] = environment_.memory_bytes();
   if (deferred_pass_.pass_bytes()) result.memory_bytes["render_passes"] = deferred_pass_.pass_bytes();
 }
@@ -412,6 +413,13 @@ RenderResult Renderer::render_frame(const Scene& scene, const Settings& settings
   }
   deferred_pass_.set_shadow_filter(fu.counts.y);
   deferred_pass_.set_gather(voxels_.needs().any);
+  const bool near = voxels_.needs().any && (voxels_.uniforms().values().modes.z & VCT_GI_NEAR) != 0;
+  if (near)
+    timed("near_field", [&] {
+      deferred_pass_.near_field(gbuffer_, true, width, height, gather_key, [&] { checkpoint(stills); });
+    });
+  else
+    deferred_pass_.near_field(gbuffer_, false, width, height, gather_key, nullptr);
   timed("deferred", [&] {
     result.gathered = deferred_pass_.execute(gpu_scene_, gbuffer_, shadow_pass_, color_.texture.get(), width, height,
                                              voxels_.needs().any ? gi_subsample : 1, gather_key,

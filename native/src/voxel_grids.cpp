@@ -193,7 +193,10 @@ void VoxelUniformBuffer::set(const Settings& s, const VoxelGrids& grids, bool hw
   if (s.indirect_diffuse) flags |= VCT_GI_DIFFUSE;
   if (s.indirect_specular) flags |= VCT_GI_SPECULAR;
   if (s.ambient_occlusion) flags |= VCT_GI_AO;
-  if (s.near_field_occlusion) flags |= VCT_GI_NEAR;
+  // (the near field is computed, near_field.comp, only where a pass reads it: the diffuse gather or AO)
+  if (s.near_field_occlusion && (s.indirect_diffuse || s.ambient_occlusion || s.debug_view == DebugView::AmbientOcclusion ||
+                                 s.debug_view == DebugView::IndirectDiffuse))
+    flags |= VCT_GI_NEAR;
   if (grids.needs.radiance) flags |= VCT_GI_RADIANCE;
   if (grids.needs.normals) flags |= VCT_GI_NORMALS;
   if (grids.needs.relight) flags |= VCT_GI_RELIGHT;
