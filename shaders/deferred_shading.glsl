@@ -212,7 +212,7 @@ vec3 slice_ray_on_plane(vec4 a0, vec4 da, vec4 b0, vec4 db, float t, vec3 s, vec
 }
 
 // One side of a slice's visible arc (h: its horizon angle from the view vector, g the projected
-// normal's), the integral of cos(theta - g) |sin theta| from 0 to h (eq. 10 of the paper).
+// normal's), the integral of cos(theta - g) |sin theta| from 0 to h (the paper's inner integral).
 float slice_arc(float h, float g) {
   return 0.25 * (-cos(2.0 * h - g) + cos(g) + 2.0 * h * sin(g));
 }
