@@ -192,20 +192,12 @@ struct NearField {
   vec3 radiance;     // cosine-weighted light of the blocked share, seen on the blocking surfaces
 };
 
-// The view ray through screen position f (pixels, corner origin) meets the plane through s with
-// normal ns (homogeneous points of the ray at two depths: `a` near, `b` farther).
-vec3 ray_on_plane(vec2 f, vec3 s, vec3 ns) {
-  vec2 ndc = f / frame.shadow_params.zw * 2.0 - 1.0;
-  vec4 a = frame.inv_view_proj * vec4(ndc, 1.0, 1.0), b = frame.inv_view_proj * vec4(ndc, 0.5, 1.0);
-  vec3 o = a.xyz / a.w, d = b.xyz / b.w - o;
-  float den = dot(d, ns);
-  return o + d * (dot(s - o, ns) / (abs(den) > 1e-20 ? den : 1e-20));
-}
-// The same for the rays of a slice's samples: their homogeneous points are affine in the
-// distance t (pixels) along the slice's screen direction (a0, b0 at the pixel centre; da, db per
-// pixel), which saves two matrix products per sample.
-vec3 slice_ray_on_plane(vec4 a0, vec4 da, vec4 b0, vec4 db, float t, vec3 s, vec3 ns) {
-  vec4 a = a0 + t * da, b = b0 + t * db;
+// Where the view ray through the slice's screen point at distance t (pixels) from the pixel centre
+// meets the plane through s with normal ns. The ray's homogeneous points at two depths are affine
+// in t (a0 near, b0 farther at the centre; dt per pixel, the same for both depths), which saves two
+// matrix products per sample.
+vec3 slice_ray_on_plane(vec4 a0, vec4 b0, vec4 dt, float t, vec3 s, vec3 ns) {
+  vec4 a = a0 + t * dt, b = b0 + t * dt;
   vec3 o = a.xyz / a.w, d = b.xyz / b.w - o;
   float den = dot(d, ns);
   return o + d * (dot(s - o, ns) / (abs(den) > 1e-20 ? den : 1e-20));
@@ -233,9 +225,9 @@ NearField near_field(ivec2 pixel, vec3 p, vec3 n, vec3 view_v, float depth, bool
     vec2 dir = vec2(cos(phi), sin(phi));
     vec2 ndc0 = centre / frame.shadow_params.zw * 2.0 - 1.0, dndc = dir / frame.shadow_params.zw * 2.0;
     vec4 a0 = frame.inv_view_proj * vec4(ndc0, 1.0, 1.0), b0 = frame.inv_view_proj * vec4(ndc0, 0.5, 1.0);
-    vec4 da = frame.inv_view_proj * vec4(dndc, 0.0, 0.0);  // (the same for both depths)
+    vec4 dt = frame.inv_view_proj * vec4(dndc, 0.0, 0.0);  // (per pixel along the slice)
     // the slice: the plane of the view vector and this screen direction
-    vec3 sd = ray_on_plane(centre + dir, p, view_v) - p;
+    vec3 sd = slice_ray_on_plane(a0, b0, dt, 1.0, p, view_v) - p;
     sd = normalize(sd - view_v * dot(sd, view_v));
     vec3 axis = normalize(cross(sd, view_v));
     vec3 np = n - axis * dot(n, axis);
@@ -258,7 +250,7 @@ NearField near_field(ivec2 pixel, vec3 p, vec3 n, vec3 view_v, float depth, bool
         // q's surface where the slice crosses it (q's centre lies up to half a pixel off the
         // slice: on a plane seen obliquely, that alone raised the horizon by 15 %)
         vec3 sq = world_position_at(q, dq), nq = oct_decode(texelFetch(gbuffer_normal, q, 0).xy);
-        vec3 hit = slice_ray_on_plane(a0, da, b0, da, t, sq, nq);
+        vec3 hit = slice_ray_on_plane(a0, b0, dt, t, sq, nq);
         if (!(distance(hit, sq) <= radius)) continue;  // (a surface seen edge-on: q holds no point of the slice)
         vec3 w = hit - p;
         float dist = length(w);

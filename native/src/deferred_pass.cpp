@@ -16,7 +16,7 @@ DeferredPass::DeferredPass(const ShaderLibrary& shaders)
   glSamplerParameteri(point_sampler_.get(), GL_TEXTURE_MAG_FILTER, GL_NEAREST);
 }
 
-void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const {
+void DeferredPass::bind_gbuffer(const GBuffer& g) const {
   glBindTextureUnit(VCT_TEX_GBUFFER_ALBEDO, g.albedo.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
   glBindTextureUnit(VCT_TEX_GBUFFER_MATERIAL, g.material.get());
@@ -25,6 +25,10 @@ void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const Sh
   for (GLuint unit : {VCT_TEX_GBUFFER_ALBEDO, VCT_TEX_GBUFFER_NORMAL, VCT_TEX_GBUFFER_MATERIAL,
                       VCT_TEX_GBUFFER_DEPTH, VCT_TEX_GBUFFER_PARAMS})
     glBindSampler(unit, point_sampler_.get());
+}
+
+void DeferredPass::bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const {
+  bind_gbuffer(g);
   shadows.bind_for_sampling();
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, VCT_SSBO_LIGHTS, scene.light_buffer.get());
 }
@@ -79,10 +83,7 @@ void DeferredPass::near_field(const GBuffer& g, bool on, int width, int height, 
   }
   if (!gather_key.empty() && gather_key == near_key_) return;
   near_key_.clear();  // (until every band is done)
-  glBindTextureUnit(VCT_TEX_GBUFFER_NORMAL, g.normal.get());
-  glBindTextureUnit(VCT_TEX_GBUFFER_DEPTH, g.depth.get());
-  glBindSampler(VCT_TEX_GBUFFER_NORMAL, point_sampler_.get());
-  glBindSampler(VCT_TEX_GBUFFER_DEPTH, point_sampler_.get());
+  bind_gbuffer(g);
   glUseProgram(programs_.get("near_field.comp", defines_));
   glBindImageTexture(1, near_.get(), 0, GL_FALSE, 0, GL_WRITE_ONLY, GL_RGBA16F);
   dispatch_bands(width, height, between_bands);

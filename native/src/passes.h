@@ -268,6 +268,7 @@ class DeferredPass {
   size_t pass_bytes() const { return pass_bytes_; }
 
  private:
+  void bind_gbuffer(const GBuffer& g) const;  // its textures, point-sampled
   void bind_inputs(const GpuScene& scene, const GBuffer& g, const ShadowPass& shadows) const;
   void dispatch_bands(int width, int height, const std::function<void()>& between) const;
   std::string defines_;

@@ -22,6 +22,27 @@ def ortho_camera(view, half_size, near, far):
     return vn.Camera(np.asarray(view, float), proj, near, far, True)
 
 
+def perspective_camera(eye, target, fov_deg, aspect, near=0.1, far=100.0):
+    """Perspective camera at `eye` looking at `target` (+Z up), OpenGL projection as Blender's;
+    returns (camera, world -> camera matrix, projection matrix)."""
+    eye, target = np.asarray(eye, float), np.asarray(target, float)
+    f = target - eye
+    f /= np.linalg.norm(f)
+    up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
+    s = np.cross(f, up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    view = np.eye(4)
+    view[0, :3], view[1, :3], view[2, :3] = s, u, -f
+    view[:3, 3] = -view[:3, :3] @ eye
+    t = 1.0 / math.tan(math.radians(fov_deg) / 2.0)
+    proj = np.zeros((4, 4))
+    proj[0, 0], proj[1, 1] = t / aspect, t
+    proj[2, 2], proj[2, 3] = -(far + near) / (far - near), -2.0 * far * near / (far - near)
+    proj[3, 2] = -1.0
+    return vn.Camera(view, proj, near, far, False), view, proj
+
+
 def ortho_top_camera(half_size, height=10.0, center=(0.0, 0.0), near=None, far=None):
     """Orthographic camera at `height` looking down -Z, covering [-half, half]^2 around center;
     near / far default to 0.01 and 2 times the height."""

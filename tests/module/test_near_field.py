@@ -13,33 +13,11 @@ buffer. Expected values are closed forms, independent of the shader code:
 
 Tolerance: 3 % (issue 7's closed-furnace goal).
 """
-import math
-
 import numpy as np
 import pytest
-from native_scene import box, quad, settings, vn
+from native_scene import box, perspective_camera, quad, settings, vn
 
 SKY = 0.5
-
-
-def look_at_camera(eye, target, fov_deg=50.0, near=0.05, far=50.0, up=(0.0, 0.0, 1.0)):
-    """Perspective camera (OpenGL conventions, as Blender gives them); returns (camera, view, proj)."""
-    eye, target, up = (np.asarray(v, float) for v in (eye, target, up))
-    f = target - eye
-    f /= np.linalg.norm(f)
-    s = np.cross(f, up)
-    s /= np.linalg.norm(s)
-    u = np.cross(s, f)
-    view = np.eye(4)
-    view[0, :3], view[1, :3], view[2, :3] = s, u, -f
-    view[:3, 3] = -view[:3, :3] @ eye
-    t = 1.0 / math.tan(math.radians(fov_deg) / 2.0)
-    proj = np.zeros((4, 4))
-    proj[0, 0] = proj[1, 1] = t
-    proj[2, 2] = -(far + near) / (far - near)
-    proj[2, 3] = -2.0 * far * near / (far - near)
-    proj[3, 2] = -1.0
-    return vn.Camera(view, proj, near, far, False), view, proj
 
 
 def pixel_rays(view, proj, size):
@@ -74,7 +52,7 @@ def test_an_open_plane_is_unchanged_from_any_angle(renderer):
     quad(s, [[-4, -4, 0], [4, -4, 0], [4, 4, 0], [-4, 4, 0]], [0, 0, 1], m)
     s.world_color = (SKY, SKY, SKY)
     for eye in ((0.0, -5.0, 1.0), (0.0, -3.0, 3.0), (2.0, 1.0, 4.0)):  # 11 to 60 degrees up
-        s.camera, _, _ = look_at_camera(eye, (0.0, 0.0, 0.0))
+        s.camera, _, _ = perspective_camera(eye, (0.0, 0.0, 0.0), 50.0, 1.0, near=0.05, far=50.0)
         for view in ("ao", "indirect_diffuse"):
             on = render(renderer, s, 48, voxel_resolution=32, debug_view=view, indirect_specular=False)
             off = render(renderer, s, 48, voxel_resolution=32, debug_view=view, indirect_specular=False,
@@ -99,7 +77,7 @@ def test_a_floor_beside_a_wall_loses_the_walls_share_within_a_voxel(renderer):
     s = floor_and_wall()
     size = 96
     eye, target = (0.3, -1.0, 1.2), (0.0, 1.0, 0.2)
-    s.camera, view, proj = look_at_camera(eye, target, fov_deg=60.0)
+    s.camera, view, proj = perspective_camera(eye, target, 60.0, 1.0, near=0.05, far=50.0)
     kw = dict(voxel_resolution=32, debug_view="ao", indirect_specular=False)
     on = render(renderer, s, size, **kw)[..., 0]
     off = render(renderer, s, size, near_field_occlusion=False, **kw)[..., 0]
@@ -132,7 +110,7 @@ def test_the_near_field_keeps_a_furnace_s_energy_in_its_corners(renderer, rho):
     m = s.add_material(vn.Material(kd=(rho,) * 3, ks=(0, 0, 0), f0=0.0, emission=(emission,) * 3))
     box(s, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), m, inward=True)
     s.world_color = (0.0, 0.0, 0.0)
-    s.camera, _, _ = look_at_camera((-0.5, -0.5, -0.3), (1.0, 1.0, 1.0), fov_deg=70.0)  # into a corner
+    s.camera, _, _ = perspective_camera((-0.5, -0.5, -0.3), (1.0, 1.0, 1.0), 70.0, 1.0, near=0.05, far=50.0)  # into a corner
     size = 64
     kw = dict(voxel_resolution=32, emittance_mode="hdr", bounces=1, indirect_specular=False)
     ind = render(renderer, s, size, debug_view="indirect_diffuse", **kw)

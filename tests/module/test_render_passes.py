@@ -10,29 +10,10 @@ import math
 
 import numpy as np
 import pytest
-from native_scene import box, ortho_top_camera, pixel_of, plane_scene, quad, relmse, settings, vn, world_of
+from native_scene import (box, ortho_top_camera, perspective_camera, pixel_of, plane_scene, quad, relmse,
+                          settings, vn, world_of)
 
 ALL = [name for name, _ in vn.RENDER_PASSES]
-
-
-def perspective_camera(eye, target, fov_deg, aspect, near=0.1, far=100.0):
-    """Perspective camera at `eye` looking at `target` (+Z up), OpenGL projection as Blender's."""
-    eye, target = np.asarray(eye, float), np.asarray(target, float)
-    f = target - eye
-    f /= np.linalg.norm(f)
-    up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.99 else np.array([0.0, 1.0, 0.0])
-    s = np.cross(f, up)
-    s /= np.linalg.norm(s)
-    u = np.cross(s, f)
-    view = np.eye(4)
-    view[0, :3], view[1, :3], view[2, :3] = s, u, -f
-    view[:3, 3] = -view[:3, :3] @ eye
-    t = 1.0 / math.tan(math.radians(fov_deg) / 2.0)
-    proj = np.zeros((4, 4))
-    proj[0, 0], proj[1, 1] = t / aspect, t
-    proj[2, 2], proj[2, 3] = -(far + near) / (far - near), -2.0 * far * near / (far - near)
-    proj[3, 2] = -1.0
-    return vn.Camera(view, proj, near, far, False), view
 
 
 def recompose(p):
@@ -61,7 +42,7 @@ def open_room():
                          fov=math.radians(120), cone_cos=math.cos(math.radians(55)), cone_smooth=0.1,
                          radius=0.1))
     s.world_color = (0.3, 0.4, 0.6)
-    s.camera, _ = perspective_camera((0.5, -5.0, 3.2), (0.0, 0.5, 0.6), 60.0, 1.5)
+    s.camera, _, _ = perspective_camera((0.5, -5.0, 3.2), (0.0, 0.5, 0.6), 60.0, 1.5)
     return s
 
 
@@ -104,7 +85,7 @@ def test_data_passes_of_a_plane_facing_the_camera(renderer):
     m = s.add_material(vn.Material(kd=kd, ks=(1, 1, 1), ns=20.0, f0=0.04, emission=emission))
     quad(s, [[-3, -3, 1], [3, -3, 1], [3, 3, 1], [-3, 3, 1]], [0, 0, 1], m)
     s.world_color = (0.1, 0.2, 0.3)
-    s.camera, _ = perspective_camera((0.2, 0.1, 8.0), (0.2, 0.1, 0.0), 60.0, 1.0)
+    s.camera, _, _ = perspective_camera((0.2, 0.1, 8.0), (0.2, 0.1, 0.0), 60.0, 1.0)
     _, stats = render(renderer, s, passes=["depth", "normal", "diffuse_color", "emission", "environment",
                                            "glossy_color"], size=(64, 64), gi=False)
     p = stats["passes"]
@@ -139,11 +120,11 @@ def test_pixels_a_surface_left_read_as_background(renderer, gi_subsample):
                          fov=math.radians(160)))
     world = (0.1, 0.2, 0.3)
     s.world_color = world
-    s.camera, _ = perspective_camera((0.2, 0.1, 3.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # the plane fills the view
+    s.camera, _, _ = perspective_camera((0.2, 0.1, 3.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # the plane fills the view
     _, first = render(renderer, s, size=(64, 64), gi_subsample=gi_subsample)
     assert (first["passes"]["depth"][..., 0] < 1e9).all()
     assert first["passes"]["normal"][..., 2].min() > 0.99 and first["passes"]["emission"].min() > 0.4
-    s.camera, _ = perspective_camera((0.2, 0.1, 20.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # now the middle only
+    s.camera, _, _ = perspective_camera((0.2, 0.1, 20.0), (0.2, 0.1, 0.0), 60.0, 1.0)  # now the middle only
     img, stats = render(renderer, s, size=(64, 64), gi_subsample=gi_subsample)
     p = stats["passes"]
     bg = p["depth"][..., 0] > 1e9
