@@ -141,6 +141,15 @@ using uvec4 = glm::uvec4;
 // bounce; docs/accuracy.md "Fifth session"). Mip 0 is written as (radiance, 0 or 1).
 #define VCT_SIGMA_MAX 6.0
 
+// Cones sample the mip this many levels finer than the one whose cells are their diameter
+// (cone_lod; docs/gi.md "The cone's mip"). Trilinear filtering of that level spreads what it
+// holds over a tent two cells wide on top of the cell's own box: about twice the cone's
+// cross-section, so a cone near a floor or an open side absorbs the floor before any of its rays
+// reach it (the Cornell boxes' open front: a cone read 0.30 where the voxels' own rays read 0.19).
+// A whole level (the tent as wide as the cone) is closer for the boxes and loses the atrium's
+// thin-column light; half a level is the measured compromise (docs/accuracy.md "Twelfth session").
+#define VCT_CONE_MIP_OFFSET 0.5
+
 // The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
 // gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
 #define VCT_BOUNCE_CONES_MAX 9

@@ -190,13 +190,14 @@ float voxel_content_exit(vec3 origin, vec3 dir, int level) {
 // segment is clipped at the grid's border or max_dist, so no surface near the border is skipped
 // and nothing jumps as a segment crosses it. The first voxel along the direction is skipped
 // (Listing 12). A trace that stops at the opacity threshold fills the rest with what it has seen.
-// The mip a cone of this ratio samples at distance `mid`: voxels the size of its diameter, moved
-// by the mip bias. A positive bias may coarsen the sample only up to voxels the size of the
-// distance travelled: a coarser voxel would contain the cone's origin and spread what lies ahead
-// of it over what lies behind (a wall 1.5 voxels away absorbed 93 % instead of all).
+// The mip a cone of this ratio samples at distance `mid`: voxels VCT_CONE_MIP_OFFSET levels finer
+// than its diameter (their filtered footprint about the cone's), moved by the mip bias. A positive
+// bias may coarsen the sample only up to voxels the size of the distance travelled: a coarser
+// voxel would contain the cone's origin and spread what lies ahead of it over what lies behind (a
+// wall 1.5 voxels away absorbed 93 % instead of all).
 float cone_lod(float mid, float cone_ratio, float max_lod) {
   float v = voxel.origin_voxel.w;
-  float base_lod = log2(max(mid * cone_ratio, v) / v);
+  float base_lod = log2(max(mid * cone_ratio * exp2(-VCT_CONE_MIP_OFFSET), v) / v);
   if (voxel.trace.z < 0.0) return clamp(base_lod + voxel.trace.z, 0.0, max_lod);
   return clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
 }

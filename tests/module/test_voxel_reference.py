@@ -100,6 +100,7 @@ def _interop_define(name):
 
 
 SIGMA_MAX = _interop_define("VCT_SIGMA_MAX")  # (the renderer's constant, read from shaders/interop.h)
+CONE_MIP_OFFSET = _interop_define("VCT_CONE_MIP_OFFSET")
 
 
 def to_extinction(level):
@@ -138,8 +139,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     end = min(exit_dist, max_dist)
     dist = v / max(abs(d).max(), 1e-6)
 
-    def lod_at(t):  # cone_lod without mip bias: voxels the size of the diameter at distance t
-        return min(max(math.log2(max(t * ratio, v) / v), 0.0), info["levels"] - 1)
+    def lod_at(t):  # cone_lod without mip bias: VCT_CONE_MIP_OFFSET levels finer than the diameter
+        return min(max(math.log2(max(t * ratio * 2.0 ** -CONE_MIP_OFFSET, v) / v), 0.0), info["levels"] - 1)
 
     # the content box (world units), and where the cone leaves it: its cells of mip 0, half a
     # voxel out, within the grid (voxel_content_exit)
