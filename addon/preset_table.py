@@ -2,9 +2,9 @@
 (vct_native.Settings attribute names and values), read by the add-on (presets.py) and by the
 speed/accuracy sweep (tests/cycles/gi_vct.py, benchmarks/gi_tradeoff.py). Plain Python: no bpy.
 
-Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-20): at
-three budgets, the setting with the lowest relMSE against Cycles averaged over the three
-scenes. VIEWPORT entries only concern the interactive viewport.
+Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-20; Final's
+bounces 2026-12-24): at three budgets, the setting with the lowest relMSE against Cycles averaged
+over the three scenes. VIEWPORT entries only concern the interactive viewport.
 """
 
 PRESETS = {
@@ -30,14 +30,14 @@ PRESETS = {
     # with 4 x 4 and at 640 x 360 with 2 x 2; 360 rows 0.00029; cornell_spot 1e-5), a fiftieth of
     # the preset's error against Cycles (0.036), while 4 x 4 at 1280 x 720 takes the atrium's
     # still from 14.1 to 8.9 s on llvmpipe (the 16-cone gather traced every pixel: 31 s).
-    # 192 x 108 (the Cycles comparisons) keeps the full rate. 4 bounces: the front's knee in the
-    # sweep of 2026-12-20 (docs/accuracy.md "Speed vs accuracy"): relMSE 0.0100 / 0.0152 / 0.0370
-    # (spot / area / atrium) against 5 bounces' 0.0107 / 0.0148 / 0.0355 for 70 % of the time;
-    # past 4 the Cornell spot box gets brighter than Cycles again (mean 1.009 -> 1.028 -> 1.039).
-    # The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX): 0.0102 / 0.0156 / 0.0362
-    # in half the time (2026-12-20, docs/accuracy.md "Speed vs accuracy (2026-12-20, sixth
-    # session)")
-    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=4, emittance_mode='hdr',
+    # 192 x 108 (the Cycles comparisons) keeps the full rate. 5 bounces (4 from 2026-12-20 to
+    # 2026-12-24): since the cones sample half a mip finer (docs/gi.md "The cone's mip") every
+    # bounce brings the three scenes closer to Cycles, and the 5th is the front's knee in the sweep
+    # of 2026-12-24 (docs/accuracy.md "Speed vs accuracy (2026-12-24, twelfth session)"): relMSE
+    # 0.0063 / 0.0128 / 0.0259 (spot / area / atrium) against 4 bounces' 0.0067 / 0.0140 / 0.0285
+    # (mean 0.0150 against 0.0164) for a bounce pass more, 0.1-0.3 s of the atrium's 1280 x 720
+    # still; a 6th buys 3 % more. The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
+    'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
                   near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,
                   shadow_filter='pcss', shadow_map_size=1024),
 }
@@ -54,7 +54,7 @@ VIEWPORT = {
 DESCRIPTIONS = {
     'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 3 bounces, no specular cones",
     'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 3 bounces, long steps",
-    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 4 bounces, HDR emittance",
+    'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 5 bounces, HDR emittance",
 }
 
 # Renderer values -> the add-on's property values (enum identifiers are strings, upper case).

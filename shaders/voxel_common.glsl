@@ -191,13 +191,16 @@ float voxel_content_exit(vec3 origin, vec3 dir, int level) {
 // and nothing jumps as a segment crosses it. The first voxel along the direction is skipped
 // (Listing 12). A trace that stops at the opacity threshold fills the rest with what it has seen.
 // The mip a cone of this ratio samples at distance `mid`: voxels VCT_CONE_MIP_OFFSET levels finer
-// than its diameter (their filtered footprint about the cone's), moved by the mip bias. A positive
-// bias may coarsen the sample only up to voxels the size of the distance travelled: a coarser
-// voxel would contain the cone's origin and spread what lies ahead of it over what lies behind (a
-// wall 1.5 voxels away absorbed 93 % instead of all).
+// than its diameter (their filtered footprint about the cone's), but never finer than the segment
+// it stands for (diameter x step scale: a step of one diameter samples the diameter's level, else
+// the samples leave gaps along the cone), moved by the mip bias. A positive bias may coarsen the
+// sample only up to voxels the size of the distance travelled: a coarser voxel would contain the
+// cone's origin and spread what lies ahead of it over what lies behind (a wall 1.5 voxels away
+// absorbed 93 % instead of all).
 float cone_lod(float mid, float cone_ratio, float max_lod) {
   float v = voxel.origin_voxel.w;
-  float base_lod = log2(max(mid * cone_ratio * exp2(-VCT_CONE_MIP_OFFSET), v) / v);
+  float finer = clamp(-log2(voxel.trace.x), 0.0, VCT_CONE_MIP_OFFSET);
+  float base_lod = log2(max(mid * cone_ratio * exp2(-finer), v) / v);
   if (voxel.trace.z < 0.0) return clamp(base_lod + voxel.trace.z, 0.0, max_lod);
   return clamp(base_lod + min(voxel.trace.z, max(log2(mid / v) - base_lod, 0.0)), 0.0, max_lod);
 }

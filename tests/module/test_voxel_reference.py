@@ -139,8 +139,10 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     end = min(exit_dist, max_dist)
     dist = v / max(abs(d).max(), 1e-6)
 
-    def lod_at(t):  # cone_lod without mip bias: VCT_CONE_MIP_OFFSET levels finer than the diameter
-        return min(max(math.log2(max(t * ratio * 2.0 ** -CONE_MIP_OFFSET, v) / v), 0.0), info["levels"] - 1)
+    finer = min(max(-math.log2(step_scale), 0.0), CONE_MIP_OFFSET)
+
+    def lod_at(t):  # cone_lod without mip bias: up to VCT_CONE_MIP_OFFSET levels finer than the diameter
+        return min(max(math.log2(max(t * ratio * 2.0 ** -finer, v) / v), 0.0), info["levels"] - 1)
 
     # the content box (world units), and where the cone leaves it: its cells of mip 0, half a
     # voxel out, within the grid (voxel_content_exit)
