@@ -2,27 +2,30 @@
 (vct_native.Settings attribute names and values), read by the add-on (presets.py) and by the
 speed/accuracy sweep (tests/cycles/gi_vct.py, benchmarks/gi_tradeoff.py). Plain Python: no bpy.
 
-Chosen from the measured front of docs/accuracy.md (benchmarks/gi_tradeoff.py, 2026-12-20; Final's
-bounces 2026-12-24): at three budgets, the setting with the lowest relMSE against Cycles averaged
-over the three scenes. VIEWPORT entries only concern the interactive viewport.
+Chosen from the measured fronts of docs/accuracy.md: Final from the cold renders' front
+(benchmarks/gi_tradeoff.py, 2026-12-24), Draft and Preview from the viewport's (orbit frames,
+2026-12-24); at each budget the setting with the lowest relMSE against Cycles averaged over the
+three scenes. VIEWPORT entries only concern the interactive viewport.
 """
 
 PRESETS = {
-    # The interactive one: in the viewport every orbit frame is the gather (atrium, 640 x 360,
-    # llvmpipe: 9 cones 470 ms a frame, 5 cones 423 ms, 5 cones without the specular cone less
-    # again); 5 cones, no specular cone and hardware PCF shadows (not PCSS's 32 taps per light
-    # and pixel) make it the fastest, at a cost in accuracy. 3 bounces since CHDR keeps the mean
-    # (2026-12-20): the viewport runs one bounce pass a frame, so an orbit frame costs the same,
-    # and a cold render's relMSE (spot / area / atrium) is 0.050 / 0.040 / 0.078 against 2
-    # bounces' 0.044 / 0.042 / 0.104 (docs/accuracy.md "Sixth session")
-    'DRAFT': dict(voxel_resolution=32, diffuse_cones=5, bounces=3, emittance_mode='chdr',
-                  near_field_occlusion=True, indirect_specular=False, step_scale=0.5, gi_subsample=2, gi_subsample_min_rows=0,
+    # Draft and Preview are the viewport's presets, chosen from its own front (2026-12-24,
+    # docs/accuracy.md "Viewport presets"): an orbit frame of the atrium at 640 x 360 on llvmpipe
+    # (bounces converged, voxels reused: the G-buffer, the near field and the gather) against the
+    # three scenes' mean relMSE. The gather sub-sampled 4 x 4 makes the cones cheap there, so 9
+    # cones cost about what 5 did, for a third less error; the near field is then the larger part
+    # of a frame on llvmpipe (0.4-0.5 s at 640 x 360; about a millisecond at 1080p on an H200).
+    # Draft: 32 voxels, 9 cones, no near field, no specular cone, PCF shadows: 390-520 ms a frame,
+    # relMSE 0.0128 / 0.0179 / 0.0762 (spot / area / atrium; the Draft before: 5 cones, the near
+    # field, 2 x 2: 960-990 ms, 0.0310 / 0.0310 / 0.0741).
+    'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=3, emittance_mode='chdr',
+                  near_field_occlusion=False, indirect_specular=False, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
-    # 5 cones, not the front's 9: in the viewport every orbit frame is the gather (atrium at
-    # 640 x 360 on llvmpipe, 2026-12-15: 408 ms a frame with 5 cones, 483 ms with 9). 3 bounces
-    # as Draft: 0.047 / 0.046 / 0.050 against 2 bounces' 0.041 / 0.045 / 0.077
-    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=5, bounces=3, emittance_mode='chdr',
-                    near_field_occlusion=True, indirect_specular=True, step_scale=1.0, gi_subsample=2, gi_subsample_min_rows=0,
+    # Preview: the renderer's defaults with the gather sub-sampled 4 x 4: 870-1260 ms a frame,
+    # relMSE 0.0131 / 0.0203 / 0.0406 (the Preview before: 5 cones, step 1.0, 2 x 2: 1200-1270 ms,
+    # 0.0321 / 0.0351 / 0.0417).
+    'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=3, emittance_mode='chdr',
+                    near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
     # The gather is sub-sampled (4 x 4 at most) while the sub-sampled gather keeps 180 rows:
     # its error against the full-rate gather depends on the rows it keeps, not on the factor
@@ -52,8 +55,8 @@ VIEWPORT = {
 }
 
 DESCRIPTIONS = {
-    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 5 diffuse cones, 3 bounces, no specular cones",
-    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 5 diffuse cones, 3 bounces, long steps",
+    'DRAFT': "Fastest: quarter resolution viewport, 32 voxels, 9 diffuse cones sub-sampled 4x4, 3 bounces, no near field, no specular cones",
+    'PREVIEW': "Interactive: half resolution viewport, 64 voxels, 9 diffuse cones sub-sampled 4x4, 3 bounces",
     'FINAL': "Quality: full resolution, 64 voxels, 16 diffuse cones, 5 bounces, HDR emittance",
 }
 
