@@ -51,3 +51,5 @@ def pytest_collection_modifyitems(config, items):
         elif (name == "test_gi_vs_cycles.py" and GI_REFERENCE_FIXTURE in item.fixturenames
               and not os.path.isdir(refs)):
             item.add_marker(no_refs)
+        elif name == "test_gi_convergence.py" and not os.path.isdir(refs):
+            item.add_marker(no_refs)

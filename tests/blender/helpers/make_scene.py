@@ -93,11 +93,14 @@ def no_camera(scene):
 
 
 def mesh_camera(scene):
-    """The cube itself is the scene camera (Blender allows any object)."""
+    """The cube itself is the scene camera (Blender allows any object). It is hidden from the
+    render: visible, it would enclose the view, and the image would be its unlit inside (black in
+    Cycles; in VCT the sky through its one-sided walls, about the world's 0.05)."""
     small(scene)
     cube = bpy.data.objects["Cube"]
     cube.location = (0.0, -6.0, 1.0)
     cube.rotation_euler = (1.4, 0.0, 0.0)
+    cube.hide_render = True
     bpy.ops.mesh.primitive_plane_add(size=4.0, location=(0.0, 0.0, 0.0))
     scene.camera = cube
 
