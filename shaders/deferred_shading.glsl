@@ -31,8 +31,7 @@ struct Indirect {
 };
 
 // Final gather (spec 5.3.6.9): diffuse cones over the hemisphere (gather_diffuse), one specular
-// cone along the reflection, AO from the same traces; all start one voxel off the surface (the
-// diffuse cones VCT_NEAR_REACH voxels while the near field answers for what lies closer).
+// cone along the reflection, AO from the same traces; all start one voxel off the surface.
 Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bool want_specular) {
   Indirect r = Indirect(vec3(0.0), vec3(0.0), 1.0, false);
   int flags = voxel.modes.z;
@@ -41,10 +40,8 @@ Indirect gather_indirect(vec3 p, vec3 n, vec3 v, float ns, bool want_diffuse, bo
   vec3 origin = p + n * voxel.origin_voxel.w;
   vec3 sky = frame.world_color.rgb;
   if (want_diffuse) {
-    // (with the near field on, the cones start where it ends: VCT_NEAR_REACH voxels off)
-    vec3 pg = (flags & VCT_GI_NEAR) != 0 ? p + n * (voxel.origin_voxel.w * (VCT_NEAR_REACH - 1.0)) : p;
-    Gather g = radiance ? gather_diffuse(voxel_radiance, true, pg, n, sky)
-                        : gather_diffuse(voxel_opacity, false, pg, n, sky);
+    Gather g = radiance ? gather_diffuse(voxel_radiance, true, p, n, sky)
+                        : gather_diffuse(voxel_opacity, false, p, n, sky);
     r.diffuse = g.radiance;
     r.ao = g.ao;
   }
@@ -170,12 +167,12 @@ vec3 sky_irradiance(vec3 n) {
   return environment_present() ? environment_radiance(n, 2.0 * VCT_PI) : frame.world_color.rgb;
 }
 
-// Near field (docs/gi.md "Near field"). The gather's cones start off the surface (one voxel in
-// gather_diffuse_cone, VCT_NEAR_REACH with the near field on) and a voxel holds a surface's light only on the side its normal faces: a
+// Near field (docs/gi.md "Near field"). The gather's cones start one voxel off the surface
+// (gather_diffuse_cone) and a voxel holds a surface's light only on the side its normal faces: a
 // drape hanging a few decimetres in front of a wall, the wall behind a column's edge, the riser
 // under a step are passed by every cone, which sees the light beyond them. The depth buffer holds
 // those surfaces at the pixel's resolution. Ground-truth-based ambient occlusion's horizons
-// (Jimenez et al. 2016): in slices of the view through p, the highest surface within the reach of p
+// (Jimenez et al. 2016): in slices of the view through p, the highest surface within a voxel of p
 // on either side bounds the visible arc of the slice, and the cosine-weighted hemisphere is the
 // slices' integral (the projected normal's closed form). The blocked share sees the blocking
 // surface: its voxels' light towards p, as a cone would have read it (in a furnace the walls'
@@ -184,14 +181,14 @@ vec3 sky_irradiance(vec3 n) {
 #define VCT_NEAR_SLICES 4       // slices of the view through p, evenly spaced on screen
 #endif
 #ifndef VCT_NEAR_STEPS
-#define VCT_NEAR_STEPS 8        // depth samples on either side, over the reach at p's depth
+#define VCT_NEAR_STEPS 8        // depth samples on either side, over a voxel at p's depth
 #endif
 #define VCT_NEAR_MAX_PIXELS 64.0  // the farthest sample from the pixel, in pixels
 
 layout(binding = VCT_TEX_NEAR_FIELD) uniform sampler2D near_field_tex;  // near_field.comp's output
 
 struct NearField {
-  float visibility;  // cosine-weighted share of the hemisphere that nothing within the reach blocks
+  float visibility;  // cosine-weighted share of the hemisphere that nothing within a voxel blocks
   vec3 radiance;     // cosine-weighted light of the blocked share, seen on the blocking surfaces
 };
 
@@ -214,12 +211,12 @@ float slice_arc(float h, float g) {
 
 NearField near_field(ivec2 pixel, vec3 p, vec3 n, vec3 view_v, float depth, bool radiance) {
   NearField r = NearField(1.0, vec3(0.0));
-  float radius = voxel.origin_voxel.w * VCT_NEAR_REACH;
+  float radius = voxel.origin_voxel.w;
   ivec2 size = ivec2(frame.shadow_params.zw);
-  // What lies within the reach of p projects about as far as the reach at p's depth across the view.
+  // What lies within a voxel of p projects about as far as a voxel at p's depth across the view.
   float r_px = min(radius / max(length(world_position_at(pixel + ivec2(1, 0), depth) - p), 1e-20),
                    VCT_NEAR_MAX_PIXELS);
-  if (r_px < 1.0) return r;  // the reach under a pixel: nothing to sample
+  if (r_px < 1.0) return r;  // a voxel under a pixel: nothing to sample
   vec2 centre = vec2(pixel) + 0.5;
   float vis = 0.0, open = 0.0;
   vec3 light = vec3(0.0);
@@ -287,7 +284,7 @@ NearField near_field(ivec2 pixel, vec3 p, vec3 n, vec3 view_v, float depth, bool
       // only on the side its normal faces) the side is dark.
       vec3 d = normalize(top[side] - p);
       vec3 tn = top_n[side] * (dot(p - top[side], top_n[side]) >= 0.0 ? 1.0 : -1.0);  // towards p
-      vec3 at_d = top[side] + d * (0.5 * voxel.origin_voxel.w), at_n = top[side] - tn * (0.5 * voxel.origin_voxel.w);
+      vec3 at_d = top[side] + d * (0.5 * radius), at_n = top[side] - tn * (0.5 * radius);
       vec4 c = voxel_to_coverage(voxel_sample_mip(voxel_radiance, (at_d - voxel.origin_voxel.xyz) / voxel.extent.xyz, d, 0.0));
       vec4 cn = voxel_to_coverage(voxel_sample_mip(voxel_radiance, (at_n - voxel.origin_voxel.xyz) / voxel.extent.xyz, -tn, 0.0));
       if (cn.a > c.a) c = cn;

@@ -150,14 +150,6 @@ using uvec4 = glm::uvec4;
 // thin-column light; half a level is the measured compromise (docs/accuracy.md "Twelfth session").
 #define VCT_CONE_MIP_OFFSET 0.5
 
-// How far the final gather's near field reaches (deferred_shading.glsl near_field), in voxels;
-// while it is on, the final gather's diffuse cones start that far off the surface instead of one
-// voxel, so that the depth buffer answers for [0, reach] and the cones for what lies beyond. At
-// one voxel the near field's share moved with the voxels' size and the error grew as they shrank
-// (the spot box +4.6 % from 64 to 128 voxels, Final); 1.5 converges in every series, 2 loses at
-// 32 voxels (docs/accuracy.md "Twelfth session").
-#define VCT_NEAR_REACH 1.5
-
 // The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
 // gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
 #define VCT_BOUNCE_CONES_MAX 9

@@ -1,14 +1,13 @@
-"""The near field of the final gather (docs/gi.md "Near field"): what lies within its reach of a
-surface, which the gather's cones (starting that far off the surface) pass, found in the depth
+"""The near field of the final gather (docs/gi.md "Near field"): what lies within a voxel of a
+surface, which the gather's cones (starting a voxel off the surface) pass, found in the depth
 buffer. Expected values are closed forms, independent of the shader code:
 
 - An open plane has nothing above it: the near field changes nothing, seen from any angle (a
   horizon estimator that measures the view's own foreshortening darkened oblique planes by 15 %).
 - A floor beside a wall: the cosine-weighted share of the hemisphere that the wall blocks within
   a distance R of a floor point x from it is (acos(a) - a sqrt(1 - a^2)) / pi, a = x / R (the area
-  of the projected hemisphere's disc beyond the chord at a). The near field reaches VCT_NEAR_REACH
-  voxels and fades out over its last quarter, so its share lies between that of R = 0.75 and 1
-  reach.
+  of the projected hemisphere's disc beyond the chord at a). The near field reaches one voxel and
+  fades out over its last quarter, so its share lies between that of R = 0.75 voxel and 1 voxel.
 - A closed furnace (walls emitting L, albedo rho): the blocked directions see the walls, which
   hold L; the near field removes no energy, corners included.
 
@@ -17,9 +16,6 @@ Tolerance: 3 % (issue 7's closed-furnace goal).
 import numpy as np
 import pytest
 from native_scene import box, perspective_camera, quad, settings, vn
-from test_voxel_reference import _interop_define
-
-REACH = _interop_define("VCT_NEAR_REACH")  # the near field's reach, in voxels (shaders/interop.h)
 
 SKY = 0.5
 
@@ -77,7 +73,7 @@ def floor_and_wall():
     return s
 
 
-def test_a_floor_beside_a_wall_loses_the_walls_share_within_the_reach(renderer):
+def test_a_floor_beside_a_wall_loses_the_walls_share_within_a_voxel(renderer):
     s = floor_and_wall()
     size = 96
     eye, target = (0.3, -1.0, 1.2), (0.0, 1.0, 0.2)
@@ -96,17 +92,15 @@ def test_a_floor_beside_a_wall_loses_the_walls_share_within_the_reach(renderer):
     floor[:8, :] = floor[-8:, :] = floor[:, :8] = floor[:, -8:] = False
     x = 1.0 - hit[..., 1]  # distance from the wall
     got = on / np.maximum(off, 1e-9)
-    r = REACH * v
-    lo = 1.0 - wall_blocked_share(x, r) - 0.03          # the whole reach
-    hi = 1.0 - wall_blocked_share(x, 0.75 * r) + 0.03   # only the unfaded three quarters
-    near = floor & (x < 0.5 * r) & (off > 0.05)
-    far = floor & (x > 1.05 * r) & (off > 0.05)
+    lo = 1.0 - wall_blocked_share(x, v) - 0.03          # the whole voxel
+    hi = 1.0 - wall_blocked_share(x, 0.75 * v) + 0.03   # only the unfaded three quarters
+    near = floor & (x < 0.5 * v) & (off > 0.05)
+    far = floor & (x > 1.05 * v) & (off > 0.05)
     assert near.sum() >= 20 and far.sum() >= 100, (near.sum(), far.sum())
     bad = near & ((got < lo) | (got > hi))
     assert not bad.any(), list(zip(x[bad][:5] / v, got[bad][:5], lo[bad][:5], hi[bad][:5]))
     assert got[near].min() < 0.8, "the wall's share within half a voxel is at least 0.31"
-    # (with the near field on the cones start at the reach, not a voxel off: their AO moves 0.1 %)
-    assert np.abs(got[far] - 1.0).max() <= 3e-3, "beyond its reach the near field sees nothing"
+    assert np.abs(got[far] - 1.0).max() <= 1e-3, "beyond a voxel the near field sees nothing"
 
 
 @pytest.mark.parametrize("rho", [0.5, 0.8])
