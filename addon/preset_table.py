@@ -22,7 +22,7 @@ PRESETS = {
                   near_field_occlusion=False, indirect_specular=False, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
     # Preview: the renderer's defaults with the gather sub-sampled 4 x 4: 870-1260 ms a frame,
-    # relMSE 0.0131 / 0.0203 / 0.0406 (the Preview before: 5 cones, step 1.0, 2 x 2: 1200-1270 ms,
+    # relMSE 0.0132 / 0.0204 / 0.0413 (the Preview before: 5 cones, step 1.0, 2 x 2: 1200-1270 ms,
     # 0.0321 / 0.0351 / 0.0417).
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=3, emittance_mode='chdr',
                     near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
@@ -37,9 +37,9 @@ PRESETS = {
     # 2026-12-24): since the cones sample half a mip finer (docs/gi.md "The cone's mip") every
     # bounce brings the three scenes closer to Cycles, and the 5th is the front's knee in the sweep
     # of 2026-12-24 (docs/accuracy.md "Speed vs accuracy (2026-12-24, twelfth session)"): relMSE
-    # 0.0068 / 0.0131 / 0.0257 (spot / area / atrium) against 4 bounces' 0.0072 / 0.0143 / 0.0282
-    # (mean 0.0152 against 0.0165) for a bounce pass more, 0.1-0.3 s of the atrium's 1280 x 720
-    # still; a 6th buys 2.6 % more. The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
+    # 0.0063 / 0.0128 / 0.0259 (spot / area / atrium) against 4 bounces' 0.0067 / 0.0140 / 0.0285
+    # (mean 0.0150 against 0.0164) for a bounce pass more, 0.1-0.3 s of the atrium's 1280 x 720
+    # still; a 6th buys 2.7 % more. The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
                   near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,
                   shadow_filter='pcss', shadow_map_size=1024),

@@ -21,9 +21,9 @@ bounces, the last column of "default"; Final with its bounce passes capped at 9 
 session, 2026-12-23) with the open-side share of the cones (docs/accuracy.md "Tenth session"):
 Final 0.0096 / 0.0158 / 0.0352 (mean 0.984 / 0.941 / 0.954), default 0.0157 / 0.0217 / 0.0380
 (mean 0.948 / 0.909 / 0.918); then (twelfth session, 2026-12-24) with the near field, the cones
-half a mip finer, the near field's reach and Final at 5 bounces (docs/accuracy.md "Twelfth
-session"): Final 0.0068 / 0.0131 / 0.0257 (SSIM 0.982 / 0.975 / 0.951, mean 0.996 / 0.956 /
-0.947), default 0.0121 / 0.0197 / 0.0355 (mean 0.943 / 0.909 / 0.900):
+half a mip finer and Final at 5 bounces (docs/accuracy.md "Twelfth session"): Final 0.0063 /
+0.0128 / 0.0259 (SSIM 0.984 / 0.976 / 0.952, mean 0.996 / 0.955 / 0.946), default 0.0120 /
+0.0196 / 0.0362 (mean 0.942 / 0.908 / 0.897):
                               relMSE                            SSIM                      mean VCT/Cycles
   cornell_spot  default       0.185 -> 0.031 -> 0.031 -> 0.025 -> 0.019  0.663 -> 0.929 -> 0.930 -> 0.945 -> 0.956  0.556 -> 0.893 -> 0.905 -> 0.892 -> 0.971
                 final         0.093 -> 0.018 -> 0.021 -> 0.010  0.852 -> 0.958 -> 0.959 -> 0.974  0.694 -> 0.989 -> 1.064 -> 1.009
