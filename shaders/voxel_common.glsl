@@ -223,38 +223,46 @@ vec4 voxel_closing_sample(sampler3D tex, vec3 p, int a, bool low_side, int level
 }
 
 // How open each side of the content box is near q: 1 - the coverage of its closing face at the
-// side point nearest q, at mip `lod` (x, y, z: the low sides in lo, the high ones in hi).
-void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out vec3 open_hi) {
+// side point nearest q, at mip `lod` (x, y, z: the low sides in lo, the high ones in hi), and the
+// light of the surface that closes it there (light[2a] the low side of axis a, light[2a + 1] the
+// high one; the light of what the face holds, whatever its coverage).
+void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out vec3 open_hi,
+                        out vec3 light[6]) {
   vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
   for (int i = 0; i < 6; ++i) {
     int a = i >> 1;
     bool low = (i & 1) == 0;
     vec3 p = clamp(q, blo, bhi);
     p[a] = low ? blo[a] : bhi[a];
-    float closed = voxel_closing_sample(tex, p, a, low, int(lod)).a;
-    float open = 1.0 - min(closed / (1.0 - exp(-VCT_SIGMA_MAX)), 1.0);  // a full wall: 0
+    vec4 c = voxel_closing_sample(tex, p, a, low, int(lod));
+    float open = 1.0 - min(c.a / (1.0 - exp(-VCT_SIGMA_MAX)), 1.0);  // a full wall: 0
     if (low) open_lo[a] = open; else open_hi[a] = open;
+    light[i] = c.a > 1e-4 ? c.rgb / c.a : vec3(0.0);  // the closing surface's own light
   }
 }
 
-// The share of a cone's cross-section (a disc of radius r around q, normal to the cone; `spread`
-// = sqrt(1 - dir^2), its half-widths along x, y, z per unit radius) inside the content box or
-// beyond a side of it that a surface closes. The rest has left the scene through an open side (a
-// Cornell box's front, a courtyard's sky), where the samples, clamped to the grid, would give it
-// the opacity of the walls inside. Per side, the disc's segment beyond it times how open the side
-// is (open_lo, open_hi: content_sides_open, read once per cone).
-float cone_footprint_inside(vec3 q, vec3 spread, float r, vec3 open_lo, vec3 open_hi) {
+// A cone's cross-section (a disc of radius r around q, normal to the cone; `spread` = sqrt(1 -
+// dir^2), its half-widths along x, y, z per unit radius) beyond the sides of the content box:
+// per side, the disc's segment beyond it, as a share of the disc (sl: the low sides, sh: the high
+// ones). False where the disc lies inside the box (most segments). The rays of that segment have
+// met the side: they left the scene where it is open (a Cornell box's front, a courtyard's sky),
+// and met the surface that closes it where it is closed (the floor under a cone aimed along it);
+// the samples, clamped to the grid, would give them the walls inside instead (docs/gi.md "Open
+// sides" and "Closed sides").
+bool cone_footprint_beyond(vec3 q, vec3 spread, float r, out vec3 sl, out vec3 sh) {
   vec3 ext = max(r * spread, vec3(1e-6));  // the disc's half-widths
   vec3 out_lo = voxel_content_world_lo() - (q - ext);  // > 0: beyond the side
   vec3 out_hi = (q + ext) - voxel_content_world_hi();
-  if (all(lessThanEqual(max(out_lo, out_hi), vec3(0.0)))) return 1.0;  // (most segments)
+  sl = vec3(0.0);
+  sh = vec3(0.0);
+  if (all(lessThanEqual(max(out_lo, out_hi), vec3(0.0)))) return false;
   // The disc's segment beyond a side that it crosses over a share u of its width: (acos(1 - 2u)
   // - (1 - 2u) sqrt(4u (1 - u))) / pi, here as smoothstep(u) + 0.419 u (1 - u) (1 - 2u) (within
   // 0.007 of it; acos made the H100's deferred pass 1.98 -> 2.66 ms, this 2.25 ms).
   vec3 ul = clamp(out_lo / (2.0 * ext), 0.0, 1.0), uh = clamp(out_hi / (2.0 * ext), 0.0, 1.0);
-  vec3 sl = ul * ul * (3.0 - 2.0 * ul) + 0.419 * ul * (1.0 - ul) * (1.0 - 2.0 * ul);
-  vec3 sh = uh * uh * (3.0 - 2.0 * uh) + 0.419 * uh * (1.0 - uh) * (1.0 - 2.0 * uh);
-  return clamp(1.0 - dot(open_lo, sl) - dot(open_hi, sh), 0.0, 1.0);
+  sl = ul * ul * (3.0 - 2.0 * ul) + 0.419 * ul * (1.0 - ul) * (1.0 - 2.0 * ul);
+  sh = uh * uh * (3.0 - 2.0 * uh) + 0.419 * uh * (1.0 - uh) * (1.0 - 2.0 * uh);
+  return true;
 }
 
 #ifndef VCT_SURFACE_CLEARANCE
@@ -280,12 +288,13 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   // crosses the voxel that holds that wall.
   if (dist >= exit_dist) dist = 0.5 * exit_dist;
   float inside = 1.0;  // the share of the cone's cross-section still in the scene (it only falls)
-  // How open the content box's sides are where this cone leaves it (cone_footprint_inside), read
-  // once here: read inside the loop, where llvmpipe runs it on every step, branch or not, it
-  // about doubled the deferred pass there (single renders at 960 x 540).
-  vec3 open_lo, open_hi;
-  content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi);
-  bool any_open = any(greaterThan(max(open_lo, open_hi), vec3(0.0)));
+  // How open the content box's sides are where this cone leaves it, and the light of what closes
+  // them (cone_footprint_beyond), read once here: read inside the loop, where llvmpipe runs it on
+  // every step, branch or not, it about doubled the deferred pass there (single renders at
+  // 960 x 540).
+  vec3 open_lo, open_hi, side_light[6];
+  content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi, side_light);
+  float gone_open = 0.0, gone_closed = 0.0;  // the disc's shares beyond open / closed sides so far
   vec3 spread = sqrt(max(1.0 - dir * dir, vec3(0.0)));
   for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
@@ -309,12 +318,41 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     vec4 s = voxel_sample(tex, (q - voxel.origin_voxel.xyz) * inv_extent, dir, lod);
     float a = 1.0 - exp(-VCT_SIGMA_MAX * s.a * seg / v);
     vec3 e = s.a > 1e-9 ? s.rgb * (a / s.a) : vec3(0.0);
-    // The rays that have left through an open side since the last segment take their share of
-    // the transmittance with them: it sees the sky, and no later sample absorbs it (the same
-    // rays stay outside: scaling each sample's absorption instead would compound it away).
-    float now_inside = any_open ? min(cone_footprint_inside(origin + dir * mid, spread, 0.5 * mid * cone_ratio, open_lo, open_hi), inside) : 1.0;
-    r.outside += (1.0 - r.opacity - r.outside) * (1.0 - now_inside / max(inside, 1e-6));
-    inside = now_inside;
+    // The rays that have crossed a side since the last segment take their share of the
+    // transmittance with them: through an open side it sees the sky (outside), at a closed one
+    // the surface that closes it, absorbed there with that surface's light (the floor under a
+    // cone aimed along it, which the axis' samples do not see: at the foot of a wall a
+    // horizontal cone read 0.05 where the voxels' ray march reads 0.37). No later sample absorbs
+    // it again (the same rays stay beyond: scaling each sample's absorption instead would
+    // compound it away). Where the sides' segments overlap (a corner) their sum is scaled to the
+    // disc.
+    vec3 sl, sh;
+    if (cone_footprint_beyond(origin + dir * mid, spread, 0.5 * mid * cone_ratio, sl, sh)) {
+      float o = dot(open_lo, sl) + dot(open_hi, sh);
+      vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
+      float c = dot(cl, vec3(1.0)) + dot(ch, vec3(1.0));
+      float scale = min(1.0, 1.0 / max(o + c, 1e-6));  // (the sides' segments overlap in corners)
+      o *= scale;
+      c *= scale;
+      float d_open = max(o - gone_open, 0.0), d_closed = max(c - gone_closed, 0.0);
+      if (d_open + d_closed > 0.0) {
+        float frac = (1.0 - r.opacity - r.outside) / max(inside, 1e-6);
+        d_open = min(d_open, inside);
+        d_closed = min(d_closed, inside - d_open);
+        r.outside += frac * d_open;
+        if (d_closed > 0.0) {
+          vec3 light = (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
+                        ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(dot(cl + ch, vec3(1.0)), 1e-6);
+          float absorbed = frac * d_closed;
+          r.radiance += absorbed * light;
+          r.occlusion += absorbed / (1.0 + mid / ao_range);
+          r.opacity += absorbed;
+        }
+        inside -= d_open + d_closed;
+        gone_open = max(gone_open, o);
+        gone_closed = max(gone_closed, c);
+      }
+    }
     float t = 1.0 - r.opacity - r.outside;
     r.radiance += t * e;
     // Obscurance (Zhukov et al. 1998): occluders count less the farther they are.

@@ -160,7 +160,7 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     level = int(math.floor(lod_at(content_exit)))
     n_cells = np.array(mips[level].shape[1:4][::-1], float)
     lo_c, hi_c = cells(level)
-    opens = {}
+    opens, lights = {}, {}
     for a_ in range(3):
         for low in (True, False):
             p = np.clip(origin + d * content_exit, blo, bhi)
@@ -169,20 +169,21 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             sv = sample_level(mips[level], c, 2 * a_ + 1 if low else 2 * a_)
             closed = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
             opens[(a_, low)] = 1.0 - min(closed / (1.0 - math.exp(-SIGMA_MAX)), 1.0)
+            lights[(a_, low)] = sv[:3] / sv[3] if closed > 1e-4 else np.zeros(3)
 
-    def inside_share(q, r):  # cone_footprint_inside: the disc beyond the open sides
+    def beyond(q, r):  # cone_footprint_beyond: the disc's shares beyond each side (None: inside)
         ext = np.maximum(r * np.sqrt(np.maximum(1.0 - d * d, 0.0)), 1e-6)
-        out = 0.0
+        shares, crossed = {}, False
         for a_ in range(3):
             for low in (True, False):
                 depth = (blo[a_] - (q[a_] - ext[a_])) if low else ((q[a_] + ext[a_]) - bhi[a_])
-                if depth <= 0.0:
-                    continue
-                u = min(depth / (2.0 * ext[a_]), 1.0)  # the shader's fit of the disc's segment
-                out += opens[(a_, low)] * (u * u * (3.0 - 2.0 * u) + 0.419 * u * (1.0 - u) * (1.0 - 2.0 * u))
-        return min(max(1.0 - out, 0.0), 1.0)
+                crossed = crossed or depth > 0.0
+                u = min(max(depth / (2.0 * ext[a_]), 0.0), 1.0)  # the shader's fit of the disc's segment
+                shares[(a_, low)] = u * u * (3.0 - 2.0 * u) + 0.419 * u * (1.0 - u) * (1.0 - 2.0 * u)
+        return shares if crossed else None
 
     rad, op, outside, inside = np.zeros(3), 0.0, 0.0, 1.0
+    gone_open = gone_closed = 0.0
     for _ in range(512):
         if dist >= end:
             break
@@ -196,9 +197,25 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         s = sample(mips, (origin + d * mid - o) / extent, d, lod)
         a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
         e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
-        now = min(inside_share(origin + d * mid, 0.5 * mid * ratio), inside)
-        outside += (1 - op - outside) * (1.0 - now / max(inside, 1e-6))
-        inside = now
+        shares = beyond(origin + d * mid, 0.5 * mid * ratio)
+        if shares is not None:  # rays beyond an open side see the sky, beyond a closed one its surface
+            o_ = sum(opens[k] * shares[k] for k in shares)
+            cl = {k: (1.0 - opens[k]) * shares[k] for k in shares}
+            c_ = sum(cl.values())
+            scale = min(1.0, 1.0 / max(o_ + c_, 1e-6))
+            o_, c_ = o_ * scale, c_ * scale
+            d_open, d_closed = max(o_ - gone_open, 0.0), max(c_ - gone_closed, 0.0)
+            if d_open + d_closed > 0.0:
+                frac = (1 - op - outside) / max(inside, 1e-6)
+                d_open = min(d_open, inside)
+                d_closed = min(d_closed, inside - d_open)
+                outside += frac * d_open
+                if d_closed > 0.0:
+                    light = sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
+                    rad += frac * d_closed * light
+                    op += frac * d_closed
+                inside -= d_open + d_closed
+                gone_open, gone_closed = max(gone_open, o_), max(gone_closed, c_)
         rad += (1 - op - outside) * e
         op += (1 - op - outside) * a
         dist += seg
