@@ -23,7 +23,10 @@ Final 0.0096 / 0.0158 / 0.0352 (mean 0.984 / 0.941 / 0.954), default 0.0157 / 0.
 (mean 0.948 / 0.909 / 0.918); then (twelfth session, 2026-12-24) with the near field, the cones
 half a mip finer and Final at 5 bounces (docs/accuracy.md "Twelfth session"): Final 0.0063 /
 0.0128 / 0.0259 (SSIM 0.984 / 0.976 / 0.952, mean 0.996 / 0.955 / 0.946), default 0.0120 /
-0.0196 / 0.0362 (mean 0.942 / 0.908 / 0.897):
+0.0196 / 0.0362 (mean 0.942 / 0.908 / 0.897); then (thirteenth session, 2026-12-24) with the
+cones' rays beyond a closed side meeting its surface (docs/accuracy.md "Thirteenth session"):
+Final 0.0062 / 0.0123 / 0.0252 (SSIM 0.984 / 0.976 / 0.952, mean 1.000 / 0.962 / 0.954), default
+0.0101 / 0.0176 / 0.0328 (mean 0.947 / 0.916 / 0.912):
                               relMSE                            SSIM                      mean VCT/Cycles
   cornell_spot  default       0.185 -> 0.031 -> 0.031 -> 0.025 -> 0.019  0.663 -> 0.929 -> 0.930 -> 0.945 -> 0.956  0.556 -> 0.893 -> 0.905 -> 0.892 -> 0.971
                 final         0.093 -> 0.018 -> 0.021 -> 0.010  0.852 -> 0.958 -> 0.959 -> 0.974  0.694 -> 0.989 -> 1.064 -> 1.009
