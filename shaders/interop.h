@@ -150,6 +150,11 @@ using uvec4 = glm::uvec4;
 // thin-column light; half a level is the measured compromise (docs/accuracy.md "Twelfth session").
 #define VCT_CONE_MIP_OFFSET 0.5
 
+// Where a cone reads the light of a closed side of the content box that its cross-section
+// crosses: this many times the distance at which the disc first reaches the side's plane
+// (cone_trace_from; docs/gi.md "Closed sides").
+#define VCT_CLOSED_READ 3.0
+
 // The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
 // gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
 #define VCT_BOUNCE_CONES_MAX 9

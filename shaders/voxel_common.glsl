@@ -296,6 +296,29 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi, side_light);
   float gone_open = 0.0, gone_closed = 0.0;  // the disc's shares beyond open / closed sides so far
   vec3 spread = sqrt(max(1.0 - dir * dir, vec3(0.0)));
+  // The rays beyond a closed side meet it from where the disc first reaches it (t_c) on, not
+  // where the cone leaves: a cone along a floor leaves over the front edge, far from the floor
+  // its lower rays meet at the foot of a wall. The closing face is read again at VCT_CLOSED_READ
+  // x t_c, where a cone grazing the plane has about half of its share beyond (at 3 t_c the
+  // disc's segment is 58 % of the half it tends to), at the cone's mip there. A side the disc
+  // reaches only where the cone leaves keeps the exit point's read.
+  {
+    vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
+    for (int i = 0; i < 6; ++i) {
+      int a = i >> 1;
+      bool low = (i & 1) == 0;
+      if ((low ? open_lo[a] : open_hi[a]) >= 1.0) continue;  // (nothing closes it)
+      // the disc's edge reaches the side's plane: origin + t (dir -+ ratio / 2 spread) on axis a
+      float toward = 0.5 * cone_ratio * spread[a] + (low ? -dir[a] : dir[a]);
+      float gap = max(low ? origin[a] - blo[a] : bhi[a] - origin[a], 0.0);
+      float tk = toward > 1e-6 ? VCT_CLOSED_READ * gap / toward : exit_dist;
+      if (tk >= exit_dist) continue;
+      vec3 p = clamp(origin + dir * tk, blo, bhi);
+      p[a] = low ? blo[a] : bhi[a];
+      vec4 c = voxel_closing_sample(tex, p, a, low, int(cone_lod(tk, cone_ratio, max_lod)));
+      if (c.a > 1e-4) side_light[i] = c.rgb / c.a;
+    }
+  }
   for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
     // the walls its midpoint sample cannot see)

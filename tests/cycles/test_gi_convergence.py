@@ -10,9 +10,9 @@ as in test_gi_vs_cycles.py; the 2 % is the issue's, not a margin on today's outp
   voxels    32 -> 64 -> 128 at the defaults and with the Final preset
 
 Measured 2026-12-24 (2-core AMD EPYC, llvmpipe), after the cones' rays beyond a closed side
-of the scene took its surface's light (docs/gi.md "Closed sides"): 26 of the 30 steps hold and
-four do not (NOT_MET, strict xfail: each is over 2.5 %, so a change that mends one is told to
-take it off the list). docs/accuracy.md "Thirteenth session" has the table.
+of the scene took its surface's light, read where they meet it (docs/gi.md "Closed sides"): 28
+of the 30 steps hold and two do not (NOT_MET, strict xfail: each is over 2.5 %, so a change that
+mends one is told to take it off the list). docs/accuracy.md "Thirteenth session" has the table.
 About 35 renders, 1.5 min on two cores.
 """
 import pytest
@@ -30,10 +30,8 @@ SERIES = {
 GROWTH = 1.02  # issue 7: "error falls (or stays within 2 %)"
 # Not met yet (measured 2026-12-24, thirteenth session).
 NOT_MET = {
-    ('cornell_spot', 'bounces-final'): "5 -> 6 bounces +4.3 % (the mean passes Cycles': 1.000 -> 1.009)",
-    ('atrium', 'cones'): '9 -> 16 cones +3.6 % (the mean falls: 0.912 -> 0.908)',
-    ('cornell_spot', 'voxels-final'): '64 -> 128 voxels +2.9 %',
-    ('atrium', 'voxels-final'): '64 -> 128 voxels +2.9 %',
+    ('cornell_spot', 'bounces-final'): "5 -> 6 bounces +3.8 % (the mean passes Cycles': 1.002 -> 1.011)",
+    ('atrium', 'cones'): '9 -> 16 cones +2.7 %',
 }
 
 

@@ -101,6 +101,7 @@ def _interop_define(name):
 
 SIGMA_MAX = _interop_define("VCT_SIGMA_MAX")  # (the renderer's constant, read from shaders/interop.h)
 CONE_MIP_OFFSET = _interop_define("VCT_CONE_MIP_OFFSET")
+CLOSED_READ = _interop_define("VCT_CLOSED_READ")
 
 
 def to_extinction(level):
@@ -170,6 +171,26 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             closed = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
             opens[(a_, low)] = 1.0 - min(closed / (1.0 - math.exp(-SIGMA_MAX)), 1.0)
             lights[(a_, low)] = sv[:3] / sv[3] if closed > 1e-4 else np.zeros(3)
+    # a closed side's light again where the disc first reaches it, times VCT_CLOSED_READ
+    spread = np.sqrt(np.maximum(1.0 - d * d, 0.0))
+    for a_ in range(3):
+        for low in (True, False):
+            if opens[(a_, low)] >= 1.0:
+                continue
+            toward = 0.5 * ratio * spread[a_] + (-d[a_] if low else d[a_])
+            gap = max(origin[a_] - blo[a_] if low else bhi[a_] - origin[a_], 0.0)
+            tk = CLOSED_READ * gap / toward if toward > 1e-6 else content_exit
+            if tk >= content_exit:
+                continue
+            lv = int(math.floor(lod_at(tk)))
+            nc = np.array(mips[lv].shape[1:4][::-1], float)
+            lo_k, hi_k = cells(lv)
+            p = np.clip(origin + d * tk, blo, bhi)
+            p[a_] = blo[a_] if low else bhi[a_]
+            c = np.clip((p - o) / (v * 2.0 ** lv), lo_k + 0.5, hi_k + 0.5) / nc
+            sv = sample_level(mips[lv], c, 2 * a_ + 1 if low else 2 * a_)
+            if sv[3] > 0 and 1.0 - math.exp(-SIGMA_MAX * sv[3]) > 1e-4:
+                lights[(a_, low)] = sv[:3] / sv[3]
 
     def beyond(q, r):  # cone_footprint_beyond: the disc's shares beyond each side (None: inside)
         ext = np.maximum(r * np.sqrt(np.maximum(1.0 - d * d, 0.0)), 1e-6)
