@@ -18,13 +18,13 @@ PRESETS = {
     # Draft: 32 voxels, 9 cones, no near field, no specular cone, PCF shadows: 390-520 ms a frame,
     # relMSE 0.0128 / 0.0179 / 0.0762 (spot / area / atrium; the Draft before: 5 cones, the near
     # field, 2 x 2: 960-990 ms, 0.0310 / 0.0310 / 0.0741); since the closed sides (docs/gi.md)
-    # 0.0111 / 0.0162 / 0.0763.
+    # 0.0109 / 0.0157 / 0.0793.
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=3, emittance_mode='chdr',
                   near_field_occlusion=False, indirect_specular=False, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
     # Preview: the renderer's defaults with the gather sub-sampled 4 x 4: 870-1260 ms a frame,
     # relMSE 0.0132 / 0.0204 / 0.0413 (the Preview before: 5 cones, step 1.0, 2 x 2: 1200-1270 ms,
-    # 0.0321 / 0.0351 / 0.0417); since the closed sides 0.0116 / 0.0187 / 0.0380.
+    # 0.0321 / 0.0351 / 0.0417); since the closed sides 0.0115 / 0.0183 / 0.0403.
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=3, emittance_mode='chdr',
                     near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
@@ -41,8 +41,8 @@ PRESETS = {
     # 0.0063 / 0.0128 / 0.0259 (spot / area / atrium) against 4 bounces' 0.0067 / 0.0140 / 0.0285
     # (mean 0.0150 against 0.0164) for a bounce pass more, 0.1-0.3 s of the atrium's 1280 x 720
     # still; a 6th buys 2.7 % more. Since the closed sides (the sweep of the thirteenth session,
-    # docs/accuracy.md "Speed vs accuracy (2026-12-24, thirteenth session)") 0.0062 / 0.0123 /
-    # 0.0252, still on the front; the 5th bounce buys 5.8 %, a 6th 1.4 %.
+    # docs/accuracy.md "Speed vs accuracy (2026-12-24, thirteenth session)") 0.0062 / 0.0121 /
+    # 0.0257, still on the front; the 5th bounce buys 7 %, a 6th 1.4 %.
     # The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
                   near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,

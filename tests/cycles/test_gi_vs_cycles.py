@@ -25,8 +25,8 @@ half a mip finer and Final at 5 bounces (docs/accuracy.md "Twelfth session"): Fi
 0.0128 / 0.0259 (SSIM 0.984 / 0.976 / 0.952, mean 0.996 / 0.955 / 0.946), default 0.0120 /
 0.0196 / 0.0362 (mean 0.942 / 0.908 / 0.897); then (thirteenth session, 2026-12-24) with the
 cones' rays beyond a closed side meeting its surface (docs/accuracy.md "Thirteenth session"):
-Final 0.0062 / 0.0123 / 0.0252 (SSIM 0.984 / 0.976 / 0.952, mean 1.000 / 0.962 / 0.954), default
-0.0101 / 0.0176 / 0.0328 (mean 0.947 / 0.916 / 0.912):
+Final 0.0062 / 0.0121 / 0.0257 (SSIM 0.985 / 0.977 / 0.951, mean 1.002 / 0.965 / 0.952), default
+0.0101 / 0.0172 / 0.0345 (mean 0.948 / 0.919 / 0.908):
                               relMSE                            SSIM                      mean VCT/Cycles
   cornell_spot  default       0.185 -> 0.031 -> 0.031 -> 0.025 -> 0.019  0.663 -> 0.929 -> 0.930 -> 0.945 -> 0.956  0.556 -> 0.893 -> 0.905 -> 0.892 -> 0.971
                 final         0.093 -> 0.018 -> 0.021 -> 0.010  0.852 -> 0.958 -> 0.959 -> 0.974  0.694 -> 0.989 -> 1.064 -> 1.009
