@@ -42,7 +42,7 @@ PRESETS = {
     # (mean 0.0150 against 0.0164) for a bounce pass more, 0.1-0.3 s of the atrium's 1280 x 720
     # still; a 6th buys 2.7 % more. Since the closed sides (the sweep of the thirteenth session,
     # docs/accuracy.md "Speed vs accuracy (2026-12-24, thirteenth session)") 0.0062 / 0.0121 /
-    # 0.0257, still on the front; the 5th bounce buys 7 %, a 6th 1.4 %.
+    # 0.0257, still on the front; the 5th bounce buys 7 %, a 6th 1.5 %.
     # The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
                   near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,

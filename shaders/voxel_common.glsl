@@ -225,7 +225,7 @@ vec4 voxel_closing_sample(sampler3D tex, vec3 p, int a, bool low_side, int level
 // How open each side of the content box is near q: 1 - the coverage of its closing face at the
 // side point nearest q, at mip `lod` (x, y, z: the low sides in lo, the high ones in hi), and the
 // light of the surface that closes it there (light[2a] the low side of axis a, light[2a + 1] the
-// high one; the light of what the face holds, whatever its coverage).
+// high one; the light of what the face holds, whatever its coverage above 1e-4, else 0).
 void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out vec3 open_hi,
                         out vec3 light[6]) {
   vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
@@ -289,9 +289,9 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   if (dist >= exit_dist) dist = 0.5 * exit_dist;
   float inside = 1.0;  // the share of the cone's cross-section still in the scene (it only falls)
   // How open the content box's sides are where this cone leaves it, and the light of what closes
-  // them (cone_footprint_beyond), read once here: read inside the loop, where llvmpipe runs it on
-  // every step, branch or not, it about doubled the deferred pass there (single renders at
-  // 960 x 540).
+  // them (cone_footprint_beyond), read once here (the light of closed sides once more below):
+  // read inside the loop, where llvmpipe runs it on every step, branch or not, it about doubled
+  // the deferred pass there (single renders at 960 x 540).
   vec3 open_lo, open_hi, side_light[6];
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi, side_light);
   float gone_open = 0.0, gone_closed = 0.0;  // the disc's shares beyond open / closed sides so far
@@ -299,9 +299,10 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   // The rays beyond a closed side meet it from where the disc first reaches it (t_c) on, not
   // where the cone leaves: a cone along a floor leaves over the front edge, far from the floor
   // its lower rays meet at the foot of a wall. The closing face is read again at VCT_CLOSED_READ
-  // x t_c, where a cone grazing the plane has about half of its share beyond (at 3 t_c the
-  // disc's segment is 58 % of the half it tends to), at the cone's mip there. A side the disc
-  // reaches only where the cone leaves keeps the exit point's read.
+  // x t_c, at the cone's mip there: for a cone grazing the plane about the median of the rays
+  // that meet it (at 3 t_c the disc's segment beyond is 29 % of the disc, 58 % of the half it
+  // tends to). Where VCT_CLOSED_READ x t_c lies at or past the exit, the exit point's read
+  // stands.
   {
     vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
     for (int i = 0; i < 6; ++i) {
