@@ -354,10 +354,10 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     if (cone_footprint_beyond(origin + dir * mid, spread, 0.5 * mid * cone_ratio, sl, sh)) {
       float o = dot(open_lo, sl) + dot(open_hi, sh);
       vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
-      float c = dot(cl, vec3(1.0)) + dot(ch, vec3(1.0));
-      float scale = min(1.0, 1.0 / max(o + c, 1e-6));  // (the sides' segments overlap in corners)
+      float c_all = dot(cl + ch, vec3(1.0));
+      float scale = min(1.0, 1.0 / max(o + c_all, 1e-6));  // (the sides' segments overlap in corners)
       o *= scale;
-      c *= scale;
+      float c = c_all * scale;
       float d_open = max(o - gone_open, 0.0), d_closed = max(c - gone_closed, 0.0);
       if (d_open + d_closed > 0.0) {
         float frac = (1.0 - r.opacity - r.outside) / max(inside, 1e-6);
@@ -366,7 +366,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
         r.outside += frac * d_open;
         if (d_closed > 0.0) {
           vec3 light = (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
-                        ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(dot(cl + ch, vec3(1.0)), 1e-6);
+                        ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(c_all, 1e-6);
           float absorbed = frac * d_closed;
           r.radiance += absorbed * light;
           r.occlusion += absorbed / (1.0 + mid / ao_range);

@@ -48,8 +48,7 @@ def pytest_collection_modifyitems(config, items):
         name = os.path.basename(str(item.fspath))
         if name in GUI_ONLY:
             item.add_marker(gui)
-        elif (name == "test_gi_vs_cycles.py" and GI_REFERENCE_FIXTURE in item.fixturenames
-              and not os.path.isdir(refs)):
-            item.add_marker(no_refs)
-        elif name == "test_gi_convergence.py" and not os.path.isdir(refs):
+        elif not os.path.isdir(refs) and (
+                name == "test_gi_convergence.py"
+                or (name == "test_gi_vs_cycles.py" and GI_REFERENCE_FIXTURE in item.fixturenames)):
             item.add_marker(no_refs)

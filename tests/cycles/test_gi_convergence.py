@@ -51,7 +51,7 @@ def snapshots(tmp_path_factory):
     return gi_vct.build_snapshots(SCENES, str(tmp_path_factory.mktemp('gi_convergence')))
 
 
-_CACHE = {}
+_CACHE, _REFS = {}, {}  # relMSE per (scene, preset, change); the reference image per scene
 
 
 def relmse(snapshots, name, preset, **change):
@@ -59,8 +59,9 @@ def relmse(snapshots, name, preset, **change):
     if key not in _CACHE:
         settings = dict(gi_vct.PRESETS[preset])
         settings.update(change)
-        ref, _ = gi_vct.load_reference(name)
-        _CACHE[key] = gi_vct.metrics(gi_vct.Render(snapshots[name], name=name, **settings).rgb, ref)['relmse']
+        if name not in _REFS:
+            _REFS[name] = gi_vct.load_reference(name)[0]
+        _CACHE[key] = gi_vct.metrics(gi_vct.Render(snapshots[name], name=name, **settings).rgb, _REFS[name])['relmse']
     return _CACHE[key]
 
 

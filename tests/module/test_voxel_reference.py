@@ -153,21 +153,24 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         lo_cell = np.floor((blo - o) / v / 2.0 ** level + 1e-3)
         return lo_cell, np.maximum(np.ceil((bhi - o) / v / 2.0 ** level - 1e-3) - 1, lo_cell)
 
+    def closing_sample(p, a_, low, level):  # voxel_closing_sample: p's cell, kept within the box's cells
+        lo_k, hi_k = cells(level)
+        n_k = np.array(mips[level].shape[1:4][::-1], float)
+        c = np.clip((p - o) / (v * 2.0 ** level), lo_k + 0.5, hi_k + 0.5) / n_k
+        return sample_level(mips[level], c, 2 * a_ + 1 if low else 2 * a_)
+
     lo0, hi0 = cells(0)
     elo = np.maximum(o + (lo0 - 0.5) * v, o)
     ehi = np.minimum(o + (hi0 + 1.5) * v, o + extent)
     content_exit = max(float(np.min(np.where(d >= 0, ehi - origin, origin - elo) * inv)), 0.0)
     # how open each side of the content box is where the cone leaves it (content_sides_open)
     level = int(math.floor(lod_at(content_exit)))
-    n_cells = np.array(mips[level].shape[1:4][::-1], float)
-    lo_c, hi_c = cells(level)
     opens, lights = {}, {}
     for a_ in range(3):
         for low in (True, False):
             p = np.clip(origin + d * content_exit, blo, bhi)
             p[a_] = blo[a_] if low else bhi[a_]
-            c = np.clip((p - o) / (v * 2.0 ** level), lo_c + 0.5, hi_c + 0.5) / n_cells
-            sv = sample_level(mips[level], c, 2 * a_ + 1 if low else 2 * a_)
+            sv = closing_sample(p, a_, low, level)
             closed = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
             opens[(a_, low)] = 1.0 - min(closed / (1.0 - math.exp(-SIGMA_MAX)), 1.0)
             lights[(a_, low)] = sv[:3] / sv[3] if closed > 1e-4 else np.zeros(3)
@@ -182,18 +185,14 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             tk = CLOSED_READ * gap / toward if toward > 1e-6 else content_exit
             if tk >= content_exit:
                 continue
-            lv = int(math.floor(lod_at(tk)))
-            nc = np.array(mips[lv].shape[1:4][::-1], float)
-            lo_k, hi_k = cells(lv)
             p = np.clip(origin + d * tk, blo, bhi)
             p[a_] = blo[a_] if low else bhi[a_]
-            c = np.clip((p - o) / (v * 2.0 ** lv), lo_k + 0.5, hi_k + 0.5) / nc
-            sv = sample_level(mips[lv], c, 2 * a_ + 1 if low else 2 * a_)
+            sv = closing_sample(p, a_, low, int(math.floor(lod_at(tk))))
             if sv[3] > 0 and 1.0 - math.exp(-SIGMA_MAX * sv[3]) > 1e-4:
                 lights[(a_, low)] = sv[:3] / sv[3]
 
     def beyond(q, r):  # cone_footprint_beyond: the disc's shares beyond each side (None: inside)
-        ext = np.maximum(r * np.sqrt(np.maximum(1.0 - d * d, 0.0)), 1e-6)
+        ext = np.maximum(r * spread, 1e-6)
         shares, crossed = {}, False
         for a_ in range(3):
             for low in (True, False):
@@ -243,18 +242,10 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     if dist >= exit_dist and exit_dist <= max_dist and op < 1.0:
         # the closing face of the content box's side the cone leaves through (at the mip it
         # samples there, clamped to the cells that hold the box), composited behind the rest
-        clo, chi = np.array(info["content_lo"]), np.array(info["content_hi"])
-        tb = np.where(d >= 0, chi - origin, origin - clo) * inv
+        tb = np.where(d >= 0, bhi - origin, origin - blo) * inv
         a_ = int(np.argmin(tb))
         t_side = max(float(tb[a_]), 0.0)
-        level = int(math.floor(lod_at(t_side)))
-        face = 2 * a_ + 1 if d[a_] < 0 else 2 * a_
-        cell_size = v * 2.0 ** level
-        n = np.array(mips[level].shape[1:4][::-1], float)
-        lo_cell = np.floor((clo - o) / v / 2.0 ** level + 1e-3)
-        hi_cell = np.maximum(np.ceil((chi - o) / v / 2.0 ** level - 1e-3) - 1, lo_cell)
-        c = np.clip((origin + d * t_side - o) / cell_size, lo_cell + 0.5, hi_cell + 0.5) / n
-        sv = sample_level(mips[level], c, face)
+        sv = closing_sample(origin + d * t_side, a_, d[a_] < 0, int(math.floor(lod_at(t_side))))
         alpha = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
         closing = sv[:3] * (alpha / sv[3]) if sv[3] > 1e-9 else np.zeros(3)
         rad += (1 - op - outside) * closing
