@@ -12,7 +12,8 @@ as in test_gi_vs_cycles.py; the 2 % is the issue's, not a margin on today's outp
 Measured 2026-12-24 (2-core AMD EPYC, llvmpipe), after the cones' rays beyond a closed side
 of the scene took its surface's light, read where they meet it (docs/gi.md "Closed sides"): 28
 of the 30 steps hold and two do not (NOT_MET, strict xfail: each is over 2.5 %, so a change that
-mends one is told to take it off the list). docs/accuracy.md "Thirteenth session" has the table.
+mends one is told to take it off the list). docs/accuracy.md "Thirteenth session" has the table,
+"Fourteenth session" the cause.
 About 35 renders, 1.5 min on two cores.
 """
 import pytest
@@ -30,7 +31,12 @@ SERIES = {
 GROWTH = 1.02  # issue 7: "error falls (or stays within 2 %)"
 # Not met yet (measured 2026-12-24, thirteenth session).
 NOT_MET = {
+    # each VCT bounce carries 2-9 % more light than Cycles' same bounce (a cone's axis gives its
+    # whole cross-section the surface it meets first: light lands near the lit floor), so 5
+    # bounces reach Cycles' 8 and a 6th overshoots (docs/accuracy.md "Fourteenth session")
     ('cornell_spot', 'bounces-final'): "5 -> 6 bounces +3.8 % (the mean passes Cycles': 1.002 -> 1.011)",
+    # the narrower 16 cones have more axes along edges: the same single-axis error, 3 x the 9
+    # cones' at the analytic lit floor (test_furnace.py)
     ('atrium', 'cones'): '9 -> 16 cones +2.7 %',
 }
 

@@ -11,6 +11,8 @@ form, independent of the shader code.
 - Open box: the closed box with one wall left out and a black world: the gather at a point is
   L (1 - F), F the cosine-weighted form factor from the point to the opening (Lambert's polygon
   formula, the opening clipped to the point's hemisphere).
+- Lit floor: the closed box with black walls and a floor that emits L: the gather is L F, F the
+  form factor to the floor (the same formula), a light field that varies from wall to wall.
 
 Tolerances are the goals of issue 7: 3 % (closed), 5 % (bounces), 2 % (open).
 """
@@ -310,3 +312,64 @@ def test_open_box_gather_sees_the_opening(renderer, cones):
     got, voxel = _open_box_gather(renderer, cones, OPEN_BOX_PROBES)
     truth = open_box_truth(OPEN_BOX_PROBES, voxel)
     assert np.abs(got - truth).max() <= 0.03 * L, np.round(got / truth, 3).tolist()
+
+
+# The lit floor: the closed box with black walls and a floor that emits L, the world black. At a
+# point the gather is L F, F the form factor to the floor (the polygon formula above). Unlike the
+# closed furnace, where every wall looks alike, the light here depends on where a ray lands: it
+# measures how the cones share their cross-section between the surfaces they reach.
+LIT_FLOOR = [(-1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (1.0, 1.0, -1.0), (1.0, -1.0, -1.0)]
+# the ceiling facing down, and a wall facing in from 10 cm over the floor to 10 cm under the top
+LIT_FLOOR_PROBES = [((x, 0.1, 0.97), (0, 0, -1)) for x in (-0.6, 0.0, 0.5)] + \
+                   [((0.97, y, z), (-1, 0, 0)) for y in (0.0, 0.6)
+                    for z in (-0.9, -0.6, -0.3, 0.0, 0.3, 0.6, 0.9)]
+
+
+def _lit_floor_gather(renderer, cones, res):
+    s = vn.Scene()
+    black = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0))
+    lit = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(L,) * 3))
+    box(s, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), black, inward=True, omit=((2, -1),))
+    box(s, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), lit, inward=True,
+        omit=((2, 1), (0, 1), (0, -1), (1, 1), (1, -1)))  # the floor alone
+    s.world_color = (0.0, 0.0, 0.0)
+    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)
+    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
+                  indirect_specular=False)
+    renderer.render(s, st, 8, 8)
+    voxel = renderer.voxel_grid()["voxel_size"]
+    pts = np.array([p for p, _ in LIT_FLOOR_PROBES], np.float32)
+    nrm = np.array([n for _, n in LIT_FLOOR_PROBES], np.float32)
+    got = renderer.gather_diffuse(pts, nrm)[:, 0]
+    truth = np.array([L * form_factor_to_polygon(np.asarray(p, float) + voxel * np.asarray(n, float), n,
+                                                  LIT_FLOOR) for p, n in LIT_FLOOR_PROBES])
+    assert np.isfinite(got).all()
+    return got, truth
+
+
+@pytest.mark.parametrize("cones", [5, 9, 16])
+@pytest.mark.parametrize("res", [32, 64])
+def test_lit_floor_keeps_its_light_over_the_probes(renderer, cones, res):
+    """The light the probes gather together (their mean) within the bounce furnace's 5 %: the
+    cones may put it in the wrong place (the test below), but they neither lose nor make it.
+    Measured 2026-12-24: 0.98-1.00 of L F's mean."""
+    got, truth = _lit_floor_gather(renderer, cones, res)
+    assert abs(got.mean() / truth.mean() - 1.0) <= 0.05, (got.mean() / truth.mean(), np.round(got / truth, 2).tolist())
+
+
+@pytest.mark.parametrize("cones", [
+    pytest.param(5, marks=pytest.mark.xfail(strict=True, reason=(
+        "the 5 cones (70 degrees) seen from the ceiling: 1.7-1.8 x L F, 0.18 L too bright; on the "
+        "upper wall 0.7-0.8 x (measured 2026-12-24, docs/accuracy.md 'Fourteenth session')"))),
+    9,
+    pytest.param(16, marks=pytest.mark.xfail(strict=True, reason=(
+        "a cone whose axis meets a black wall before the floor gives its whole cross-section the "
+        "wall (the samples absorb it uniformly), though part of its rays reach the floor first: "
+        "from the ceiling 0.72-0.87 x L F, up to 0.07 L too dark (measured 2026-12-24, "
+        "docs/accuracy.md 'Fourteenth session')"))),
+])
+def test_lit_floor_gather_at_each_probe(renderer, cones):
+    """Each probe within 5 % of L of L F (the tray's tolerance, on the absolute scale of L: near
+    the top, L F is small and a relative error there says little). At 64 voxels."""
+    got, truth = _lit_floor_gather(renderer, cones, 64)
+    assert np.abs(got - truth).max() <= 0.05 * L, np.round((got - truth) / L, 3).tolist()
