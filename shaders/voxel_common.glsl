@@ -296,6 +296,20 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi, side_light);
   float gone_open = 0.0, gone_closed = 0.0;  // the disc's shares beyond open / closed sides so far
   vec3 spread = sqrt(max(1.0 - dir * dir, vec3(0.0)));
+  // Where the disc first reaches a side's plane: its edge moves toward the low side of axis a at
+  // ratio / 2 spread_a - dir_a per unit of distance. Before that no segment lies beyond a side,
+  // and the footprint test is skipped (the same images; the H200's deferred pass at 1080p / 256
+  // voxels 2.90 -> 2.66 ms, docs/performance.md).
+  float t_first = 1e30;
+  {
+    vec3 toward_lo = 0.5 * cone_ratio * spread - dir, toward_hi = 0.5 * cone_ratio * spread + dir;
+    vec3 gap_lo = max(origin - voxel_content_world_lo(), vec3(0.0));
+    vec3 gap_hi = max(voxel_content_world_hi() - origin, vec3(0.0));
+    for (int a = 0; a < 3; ++a) {
+      if (toward_lo[a] > 1e-6) t_first = min(t_first, gap_lo[a] / toward_lo[a]);
+      if (toward_hi[a] > 1e-6) t_first = min(t_first, gap_hi[a] / toward_hi[a]);
+    }
+  }
   // The rays beyond a closed side meet it from where the disc first reaches it (t_c) on, not
   // where the cone leaves: a cone along a floor leaves over the front edge, far from the floor
   // its lower rays meet at the foot of a wall. The closing face is read again at VCT_CLOSED_READ
@@ -351,7 +365,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // compound it away). Where the sides' segments overlap (a corner) their sum is scaled to the
     // disc.
     vec3 sl, sh;
-    if (cone_footprint_beyond(origin + dir * mid, spread, 0.5 * mid * cone_ratio, sl, sh)) {
+    if (mid >= t_first && cone_footprint_beyond(origin + dir * mid, spread, 0.5 * mid * cone_ratio, sl, sh)) {
       float o = dot(open_lo, sl) + dot(open_hi, sh);
       vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
       float c_all = dot(cl + ch, vec3(1.0));

@@ -217,6 +217,7 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         s = sample(mips, (origin + d * mid - o) / extent, d, lod)
         a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
         e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
+        # (the shader skips this before the disc can reach a side's plane, t_first: the same result)
         shares = beyond(origin + d * mid, 0.5 * mid * ratio)
         if shares is not None:  # rays beyond an open side see the sky, beyond a closed one its surface
             o_ = sum(opens[k] * shares[k] for k in shares)
