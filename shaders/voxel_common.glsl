@@ -296,37 +296,28 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   content_sides_open(tex, origin + dir * exit_dist, cone_lod(exit_dist, cone_ratio, max_lod), open_lo, open_hi, side_light);
   float gone_open = 0.0, gone_closed = 0.0;  // the disc's shares beyond open / closed sides so far
   vec3 spread = sqrt(max(1.0 - dir * dir, vec3(0.0)));
-  // Where the disc first reaches a side's plane: its edge moves toward the low side of axis a at
-  // ratio / 2 spread_a - dir_a per unit of distance. Before that no segment lies beyond a side,
-  // and the footprint test is skipped (the same images; the H200's deferred pass at 1080p / 256
-  // voxels 2.90 -> 2.66 ms, docs/performance.md).
+  // Where the disc first reaches each side's plane (t_side): its edge moves toward the low side of
+  // axis a at ratio / 2 spread_a - dir_a per unit of distance. Before the first of them (t_first)
+  // no segment lies beyond a side, and the footprint test is skipped (the same images; the
+  // H200's deferred pass at 1080p / 256 voxels 2.90 -> 2.66 ms, docs/performance.md).
+  // The rays beyond a closed side meet it from t_side on, not where the cone leaves: a cone along
+  // a floor leaves over the front edge, far from the floor its lower rays meet at the foot of a
+  // wall. The closing face is read again at VCT_CLOSED_READ x t_side, at the cone's mip there:
+  // for a cone grazing the plane about the median of the rays that meet it (at 3 t_side the
+  // disc's segment beyond is 29 % of the disc, 58 % of the half it tends to). Where that lies at
+  // or past the exit, the exit point's read stands.
   float t_first = 1e30;
-  {
-    vec3 toward_lo = 0.5 * cone_ratio * spread - dir, toward_hi = 0.5 * cone_ratio * spread + dir;
-    vec3 gap_lo = max(origin - voxel_content_world_lo(), vec3(0.0));
-    vec3 gap_hi = max(voxel_content_world_hi() - origin, vec3(0.0));
-    for (int a = 0; a < 3; ++a) {
-      if (toward_lo[a] > 1e-6) t_first = min(t_first, gap_lo[a] / toward_lo[a]);
-      if (toward_hi[a] > 1e-6) t_first = min(t_first, gap_hi[a] / toward_hi[a]);
-    }
-  }
-  // The rays beyond a closed side meet it from where the disc first reaches it (t_c) on, not
-  // where the cone leaves: a cone along a floor leaves over the front edge, far from the floor
-  // its lower rays meet at the foot of a wall. The closing face is read again at VCT_CLOSED_READ
-  // x t_c, at the cone's mip there: for a cone grazing the plane about the median of the rays
-  // that meet it (at 3 t_c the disc's segment beyond is 29 % of the disc, 58 % of the half it
-  // tends to). Where VCT_CLOSED_READ x t_c lies at or past the exit, the exit point's read
-  // stands.
   {
     vec3 blo = voxel_content_world_lo(), bhi = voxel_content_world_hi();
     for (int i = 0; i < 6; ++i) {
       int a = i >> 1;
       bool low = (i & 1) == 0;
-      if ((low ? open_lo[a] : open_hi[a]) >= 1.0) continue;  // (nothing closes it)
-      // the disc's edge reaches the side's plane: origin + t (dir -+ ratio / 2 spread) on axis a
       float toward = 0.5 * cone_ratio * spread[a] + (low ? -dir[a] : dir[a]);
-      float gap = max(low ? origin[a] - blo[a] : bhi[a] - origin[a], 0.0);
-      float tk = toward > 1e-6 ? VCT_CLOSED_READ * gap / toward : exit_dist;
+      if (toward <= 1e-6) continue;  // (the disc never reaches this side)
+      float t_side = max(low ? origin[a] - blo[a] : bhi[a] - origin[a], 0.0) / toward;
+      t_first = min(t_first, t_side);
+      if ((low ? open_lo[a] : open_hi[a]) >= 1.0) continue;  // (nothing closes it)
+      float tk = VCT_CLOSED_READ * t_side;
       if (tk >= exit_dist) continue;
       vec3 p = clamp(origin + dir * tk, blo, bhi);
       p[a] = low ? blo[a] : bhi[a];
