@@ -77,10 +77,16 @@ OPEN_BOX_PROBES = [((0.0, y, -0.97), (0, 0, 1)) for y in (-0.5, 0.0, 0.5, 0.8)] 
 OPEN_BOX_AWAY = [((0.0, y, 0.0), (0, -1, 0)) for y in (-0.5, 0.0, 0.5, 0.8, 0.95)]
 
 
+def form_factors(probes, offset, polygon):
+    """F of each probe (point, normal) to the polygon, from where the gather starts: `offset`
+    (one voxel) off the point along n."""
+    return np.array([form_factor_to_polygon(np.asarray(p, float) + offset * np.asarray(n, float), n, polygon)
+                     for p, n in probes])
+
+
 def open_box_truth(probes, offset):
-    """L (1 - F) from where the gather starts: `offset` (one voxel) off the point along n."""
-    return np.array([L * (1.0 - form_factor_to_polygon(np.asarray(p, float) + offset * np.asarray(nn, float),
-                                                       nn, OPENING)) for p, nn in probes])
+    """L (1 - F), F to the opening."""
+    return L * (1.0 - form_factors(probes, offset, OPENING))
 
 
 def interior_probes(voxel):
@@ -228,13 +234,21 @@ def test_closed_furnace_in_an_elongated_room(renderer, cones):
     assert np.abs(ratio - 1.0).max() <= 0.03, (ratio.min(), ratio.max())
 
 
-def _open_box_gather(renderer, cones, probes, res=64):
+def gather_at(renderer, scene, probes, cones, res=64):
+    """The renderer's diffuse gather (red) at probes [(point, normal)] of `scene`, after one bounce
+    in HDR, and the voxel size."""
     st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
                   indirect_specular=False)
-    renderer.render(closed_box(omit=OPEN_SIDE), st, 8, 8)
+    renderer.render(scene, st, 8, 8)
     pts = np.array([p for p, _ in probes], np.float32)
     nrm = np.array([n for _, n in probes], np.float32)
-    return renderer.gather_diffuse(pts, nrm)[:, 0], renderer.voxel_grid()["voxel_size"]
+    got = renderer.gather_diffuse(pts, nrm)[:, 0]
+    assert np.isfinite(got).all()
+    return got, renderer.voxel_grid()["voxel_size"]
+
+
+def _open_box_gather(renderer, cones, probes, res=64):
+    return gather_at(renderer, closed_box(omit=OPEN_SIDE), probes, cones, res)
 
 
 def test_open_box_form_factors_are_right():
@@ -286,16 +300,8 @@ def test_open_tray_walls_see_the_sky_through_the_top(renderer, cones, res):
     and must not take the wall's light (it did: 0.06-0.13 L too bright at 9 cones). Tolerance 5 %
     of L, the bounce furnace's goal; the 3 % of the closed furnace stays the goal of the open-box
     test below (the near miss at the rim is still in these numbers)."""
-    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
-                  indirect_specular=False)
-    renderer.render(closed_box(half=(1.0, 1.0, TRAY_H), omit=((2, 1),)), st, 8, 8)
-    voxel = renderer.voxel_grid()["voxel_size"]
-    pts = np.array([p for p, _ in TRAY_PROBES], np.float32)
-    nrm = np.array([n for _, n in TRAY_PROBES], np.float32)
-    got = renderer.gather_diffuse(pts, nrm)[:, 0]
-    truth = np.array([L * (1.0 - form_factor_to_polygon(np.asarray(p, float) + voxel * np.asarray(n, float), n,
-                                                         TRAY_OPENING)) for p, n in TRAY_PROBES])
-    assert np.isfinite(got).all()
+    got, voxel = gather_at(renderer, closed_box(half=(1.0, 1.0, TRAY_H), omit=((2, 1),)), TRAY_PROBES, cones, res)
+    truth = L * (1.0 - form_factors(TRAY_PROBES, voxel, TRAY_OPENING))
     assert np.abs(got - truth).max() <= 0.05 * L, np.round((got - truth) / L, 3).tolist()
 
 
@@ -326,25 +332,12 @@ LIT_FLOOR_PROBES = [((x, 0.1, 0.97), (0, 0, -1)) for x in (-0.6, 0.0, 0.5)] + \
 
 
 def _lit_floor_gather(renderer, cones, res):
-    s = vn.Scene()
-    black = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0))
+    s = closed_box(emission=0.0, omit=((2, -1),))  # black walls, no floor
     lit = s.add_material(vn.Material(kd=(0.0,) * 3, ks=(0, 0, 0), f0=0.0, emission=(L,) * 3))
-    box(s, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), black, inward=True, omit=((2, -1),))
     box(s, (-1.0, -1.0, -1.0), (1.0, 1.0, 1.0), lit, inward=True,
         omit=((2, 1), (0, 1), (0, -1), (1, 1), (1, -1)))  # the floor alone
-    s.world_color = (0.0, 0.0, 0.0)
-    s.camera = ortho_top_camera(0.9, height=0.5, near=0.01, far=3.0)
-    st = settings(voxel_resolution=res, diffuse_cones=cones, emittance_mode="hdr", bounces=1,
-                  indirect_specular=False)
-    renderer.render(s, st, 8, 8)
-    voxel = renderer.voxel_grid()["voxel_size"]
-    pts = np.array([p for p, _ in LIT_FLOOR_PROBES], np.float32)
-    nrm = np.array([n for _, n in LIT_FLOOR_PROBES], np.float32)
-    got = renderer.gather_diffuse(pts, nrm)[:, 0]
-    truth = np.array([L * form_factor_to_polygon(np.asarray(p, float) + voxel * np.asarray(n, float), n,
-                                                  LIT_FLOOR) for p, n in LIT_FLOOR_PROBES])
-    assert np.isfinite(got).all()
-    return got, truth
+    got, voxel = gather_at(renderer, s, LIT_FLOOR_PROBES, cones, res)
+    return got, L * form_factors(LIT_FLOOR_PROBES, voxel, LIT_FLOOR)
 
 
 @pytest.mark.parametrize("cones", [5, 9, 16])
