@@ -155,6 +155,12 @@ using uvec4 = glm::uvec4;
 // (cone_trace_from; docs/gi.md "Closed sides").
 #define VCT_CLOSED_READ 3.0
 
+// The geometric walk that finds the share of a cone's rays which leave through an open side of
+// the content box before they meet a closed one (cone_open_first_share): this many steps, spaced
+// evenly in log distance from where the cone's disc first reaches a side to the cone's end
+// (docs/gi.md "Open sides: the rays that leave are set aside").
+#define VCT_OPEN_STEPS 20
+
 // The bounce passes trace at most this many diffuse cones per voxel face, whatever the final
 // gather's set (docs/gi.md "Bounce cones"; the thesis' Table 7.4 uses 9 for both).
 #define VCT_BOUNCE_CONES_MAX 9

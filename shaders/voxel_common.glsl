@@ -268,6 +268,80 @@ bool cone_footprint_beyond(vec3 q, vec3 spread, float r, out vec3 sl, out vec3 s
 #ifndef VCT_SURFACE_CLEARANCE
 #define VCT_SURFACE_CLEARANCE 1.5
 #endif
+// The part of a sample's density that the surfaces closing the content box's sides ahead of the
+// cone put there: their coverage (closed_lo / closed_hi, as the cone's exit read has it) times the
+// trilinear weight of the side's cell at the sample's mip, for each face the sample blends
+// (voxel_sample_mip's weights). A cone's rays bound for an open side never meet those surfaces,
+// though a coarse sample's filter reaches them (cone_trace_from).
+float voxel_closing_density_mip(vec3 tc, vec3 dir, float level, vec3 closed_lo, vec3 closed_hi) {
+  int l = int(level);
+  ivec3 d = max(voxel.dims.xyz >> l, ivec3(1));
+  vec3 c = clamp(tc, 0.5 / vec3(d), 1.0 - 0.5 / vec3(d));
+  vec3 w = abs(dir) / max(abs(dir.x) + abs(dir.y) + abs(dir.z), 1e-6);
+  float sum = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    bool high = dir[a] >= 0.0;
+    float closed = high ? closed_hi[a] : closed_lo[a];
+    if (closed <= 0.0) continue;
+    float x = c[a] * float(d[a]) - 0.5;  // in texel centres
+    float side_cell = float(high ? voxel_content_cell_hi(l)[a] : voxel_content_cell_lo(l)[a]);
+    float weight = clamp(1.0 - (high ? side_cell - x : x - side_cell), 0.0, 1.0);
+    // (a full wall's coverage, 1 - exp(-VCT_SIGMA_MAX), is density 1)
+    float coverage = closed * (1.0 - exp(-VCT_SIGMA_MAX));
+    sum += w[a] * weight * min(-log(1.0 - coverage) / VCT_SIGMA_MAX, 1.0);
+  }
+  return sum;
+}
+
+// The same blended across two mips as voxel_sample blends them (per mip-0 voxel width).
+float voxel_closing_density(vec3 tc, vec3 dir, float lod, vec3 closed_lo, vec3 closed_hi) {
+  float lo = floor(lod);
+  float a = voxel_closing_density_mip(tc, dir, lo, closed_lo, closed_hi) * exp2(-lo);
+  if (lo == lod) return a;
+  return mix(a, voxel_closing_density_mip(tc, dir, lo + 1.0, closed_lo, closed_hi) * exp2(-lo - 1.0), lod - lo);
+}
+
+// The share of a cone's rays that leave through an open side of the content box before they
+// meet a closed one, from its geometry alone: the disc's segments beyond the sides
+// (cone_footprint_beyond) from t0 (where the disc first reaches a side) to t1 (the cone's end),
+// at VCT_OPEN_STEPS distances spaced evenly in log distance. A ray beyond two sides crossed the
+// first of them: each step's new rays (the growth of the union of the segments, 1 - prod(1 -
+// s_i), exact for a square disc) are shared among the sides in proportion to each side's own
+// growth, and counted for the open ones as far as they are open.
+float cone_open_first_share(vec3 origin, vec3 dir, vec3 spread, float cone_ratio, float t0, float t1,
+                            vec3 open_lo, vec3 open_hi) {
+  if (!(t1 > t0)) return 0.0;
+  float gone[6] = float[6](0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+  float gone_all = 0.0, share = 0.0;
+  float step_ratio = exp2(log2(t1 / t0) / float(VCT_OPEN_STEPS));
+  float t = t0;
+  for (int k = 0; k < VCT_OPEN_STEPS && gone_all < 0.995; ++k) {
+    t *= step_ratio;
+    vec3 sl, sh;
+    if (!cone_footprint_beyond(origin + dir * t, spread, 0.5 * t * cone_ratio, sl, sh)) continue;
+    float s[6] = float[6](sl.x, sh.x, sl.y, sh.y, sl.z, sh.z);
+    float keep = 1.0, grow = 0.0, grow_open = 0.0;
+    for (int i = 0; i < 6; ++i) {
+      keep *= 1.0 - s[i];
+      float g = max(s[i] - gone[i], 0.0);
+      grow += g;
+      grow_open += g * ((i & 1) == 0 ? open_lo[i >> 1] : open_hi[i >> 1]);
+      gone[i] = max(gone[i], s[i]);
+    }
+    float all_beyond = 1.0 - keep;
+    if (all_beyond > gone_all && grow > 0.0) share += (all_beyond - gone_all) * grow_open / grow;
+    gone_all = max(gone_all, all_beyond);
+  }
+  return share;
+}
+
+// The light of the closed sides whose segments are cl (low sides) and ch (high ones), weighted by
+// those segments.
+vec3 closed_sides_light(vec3 cl, vec3 ch, vec3 side_light[6]) {
+  return (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
+          ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(dot(cl + ch, vec3(1.0)), 1e-6);
+}
+
 ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir, float cone_ratio,
                            float max_dist) {
   float v = voxel.origin_voxel.w;
@@ -287,7 +361,6 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   // a room's corner: the wall beside it) starts halfway to the side instead, so the cone still
   // crosses the voxel that holds that wall.
   if (dist >= exit_dist) dist = 0.5 * exit_dist;
-  float inside = 1.0;  // the share of the cone's cross-section still in the scene (it only falls)
   // How open the content box's sides are where this cone leaves it, and the light of what closes
   // them (cone_footprint_beyond), read once here (the light of closed sides once more below):
   // read inside the loop, where llvmpipe runs it on every step, branch or not, it about doubled
@@ -325,6 +398,20 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
       if (c.a > 1e-4) side_light[i] = c.rgb / c.a;
     }
   }
+  // The rays that leave through an open side before they meet a closed one (a Cornell box's
+  // front, a courtyard's sky) are set aside (share_open of the cross-section, t_open of the
+  // transmittance): the samples absorb them only with what lies inside the scene, not with the
+  // surfaces that close the other sides, which a coarse sample's filter reaches first. Traced as
+  // one, the cone gave the walls beside an opening the rays bound for it: in a box open on one
+  // side 1.12-1.16 x the closed form's light, against 0.95-0.98 x with the opening closed by a
+  // black wall (docs/gi.md "Open sides: the rays that leave are set aside"). The others
+  // (share_closed, t_closed) are traced as before and meet the closed sides.
+  float share_open = 0.0;
+  if (t_first < 1e29 && any(greaterThan(max(open_lo, open_hi), vec3(0.0))))
+    share_open = cone_open_first_share(origin, dir, spread, cone_ratio, t_first, max_dist, open_lo, open_hi);
+  bool sets_aside = share_open > 0.0;
+  float share_closed = 1.0 - share_open;
+  float t_open = share_open, t_closed = share_closed;
   for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
     // (no longer than the coarsest mip's cells: past the lod clamp a segment would step over
     // the walls its midpoint sample cannot see)
@@ -344,9 +431,15 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // above it: 1.5 voxels of clearance.
     float footprint = v * exp2(lod);
     q += surface_n * max(0.0, VCT_SURFACE_CLEARANCE * footprint - (dot(dir, surface_n) * mid + v));
-    vec4 s = voxel_sample(tex, (q - voxel.origin_voxel.xyz) * inv_extent, dir, lod);
+    vec3 tc = (q - voxel.origin_voxel.xyz) * inv_extent;
+    vec4 s = voxel_sample(tex, tc, dir, lod);
     float a = 1.0 - exp(-VCT_SIGMA_MAX * s.a * seg / v);
     vec3 e = s.a > 1e-9 ? s.rgb * (a / s.a) : vec3(0.0);
+    // (the rays set aside: the sample without the closing surfaces, its light in proportion)
+    float a_open = a;
+    if (sets_aside)
+      a_open = 1.0 - exp(-VCT_SIGMA_MAX * max(s.a - voxel_closing_density(tc, dir, lod, 1.0 - open_lo, 1.0 - open_hi), 0.0) * seg / v);
+    vec3 e_open = s.a > 1e-9 ? s.rgb * (a_open / s.a) : vec3(0.0);
     // The rays that have crossed a side since the last segment take their share of the
     // transmittance with them: through an open side it sees the sky (outside), at a closed one
     // the surface that closes it, absorbed there with that surface's light (the floor under a
@@ -365,31 +458,61 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
       float c = c_all * scale;
       float d_open = max(o - gone_open, 0.0), d_closed = max(c - gone_closed, 0.0);
       if (d_open + d_closed > 0.0) {
-        float frac = (1.0 - r.opacity - r.outside) / max(inside, 1e-6);
-        d_open = min(d_open, inside);
-        d_closed = min(d_closed, inside - d_open);
-        r.outside += frac * d_open;
-        if (d_closed > 0.0) {
-          vec3 light = (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
-                        ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(c_all, 1e-6);
-          float absorbed = frac * d_closed;
-          r.radiance += absorbed * light;
+        // (each as far as its own share lasts)
+        if (d_open > 0.0 && share_open > 1e-6) {
+          float take = min(d_open, share_open), left = t_open * take / share_open;
+          r.outside += left;
+          t_open -= left;
+          share_open -= take;
+        }
+        if (d_closed > 0.0 && share_closed > 1e-6) {
+          float take = min(d_closed, share_closed), absorbed = t_closed * take / share_closed;
+          r.radiance += absorbed * closed_sides_light(cl, ch, side_light);
           r.occlusion += absorbed / (1.0 + mid / ao_range);
           r.opacity += absorbed;
+          t_closed -= absorbed;
+          share_closed -= take;
         }
-        inside -= d_open + d_closed;
         gone_open = max(gone_open, o);
         gone_closed = max(gone_closed, c);
       }
     }
-    float t = 1.0 - r.opacity - r.outside;
-    r.radiance += t * e;
+    r.radiance += t_closed * e + t_open * e_open;
     // Obscurance (Zhukov et al. 1998): occluders count less the farther they are.
-    r.occlusion += t * a / (1.0 + mid / ao_range);
-    r.opacity += t * a;
+    r.occlusion += (t_closed * a + t_open * a_open) / (1.0 + mid / ao_range);
+    r.opacity += t_closed * a + t_open * a_open;
+    t_closed *= 1.0 - a;
+    t_open *= 1.0 - a_open;
     dist += seg;
   }
   r.escaped = dist >= exit_dist && exit_dist <= max_dist;
+  if (r.escaped && sets_aside) {
+    // Left through an open side, the axis leaves rays inside that meet a closed side farther on
+    // (the wall beside the opening): the disc goes on beyond the exit, without samples, while its
+    // segments beyond the closed sides grow.
+    float t = max(dist, t_first);
+    for (int k = 0; k < VCT_OPEN_STEPS && share_closed > 1e-3 && t < max_dist; ++k) {
+      t = min(1.25 * t, max_dist);
+      vec3 sl, sh;
+      if (!cone_footprint_beyond(origin + dir * t, spread, 0.5 * t * cone_ratio, sl, sh)) continue;
+      float o = dot(open_lo, sl) + dot(open_hi, sh);
+      vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
+      float c_all = dot(cl + ch, vec3(1.0));
+      float c = c_all * min(1.0, 1.0 / max(o + c_all, 1e-6));
+      float d_closed = c - gone_closed;
+      if (d_closed <= 0.0) continue;
+      float take = min(d_closed, share_closed), absorbed = t_closed * take / share_closed;
+      r.radiance += absorbed * closed_sides_light(cl, ch, side_light);
+      r.occlusion += absorbed / (1.0 + t / ao_range);
+      r.opacity += absorbed;
+      t_closed -= absorbed;
+      share_closed -= take;
+      gone_closed = c;
+    }
+    // and what is left of the rays set aside has left
+    r.outside += t_open;
+    t_open = 0.0;
+  }
   if (r.escaped && r.opacity < 1.0) {
     // Leaving the scene through a side of the content box that a surface closes (a room's wall
     // on the grid's border): the rays left meet that surface. The segments cross only the part
@@ -402,7 +525,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     float t_side = max(tb[a], 0.0);
     int level = int(floor(cone_lod(t_side, cone_ratio, max_lod)));
     vec4 closing = voxel_closing_sample(tex, origin + dir * t_side, a, dir[a] < 0.0, level);
-    float t = 1.0 - r.opacity - r.outside;
+    float t = t_closed;
     r.radiance += t * closing.rgb;
     r.occlusion += t * closing.a / (1.0 + t_side / ao_range);
     r.opacity += t * closing.a;
@@ -428,8 +551,12 @@ ConeResult cone_trace(sampler3D tex, vec3 origin, vec3 dir, float cone_ratio, fl
 int cone_set_size(int n) { return n >= 16 ? 16 : (n >= 9 ? 9 : (n >= 5 ? 5 : 1)); }
 
 float cone_set_ratio(int n) {
-  // 2 tan(aperture / 2): 1 cone 120 deg, 5 cones 70 deg, 9 cones 55 deg, 16 cones 40 deg.
-  return n >= 16 ? 0.7279 : (n >= 9 ? 1.0411 : (n >= 5 ? 1.4004 : 3.4641));
+  // 2 tan(aperture / 2): 1 cone 120 deg, 5 cones 70 deg, 9 cones 55 deg, 16 cones 45 deg. The 16
+  // cones were 40 deg (their solid angles summing to the hemisphere's) until 2026-12-24: at 45 they
+  // overlap as the 9 do, the ideal cones' quadrature error falls 7 %, the lit floor's worst probe
+  // 0.071 -> 0.043 L, and the atrium's 16 cones are no longer worse than its 9 (docs/gi.md
+  // "Cone sets").
+  return n >= 16 ? 0.8284 : (n >= 9 ? 1.0411 : (n >= 5 ? 1.4004 : 3.4641));
 }
 
 // Polar angle of the rings of each set (the centre cone is at 0).

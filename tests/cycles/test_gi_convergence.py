@@ -9,11 +9,13 @@ as in test_gi_vs_cycles.py; the 2 % is the issue's, not a margin on today's outp
   bounces   3 -> 4 -> 5 at the defaults, 4 -> 5 -> 6 with the Final preset
   voxels    32 -> 64 -> 128 at the defaults and with the Final preset
 
-Measured 2026-12-24 (2-core AMD EPYC, llvmpipe), after the cones' rays beyond a closed side
-of the scene took its surface's light, read where they meet it (docs/gi.md "Closed sides"): 28
-of the 30 steps hold and two do not (NOT_MET, strict xfail: each is over 2.5 %, so a change that
-mends one is told to take it off the list). docs/accuracy.md "Thirteenth session" has the table,
-"Fourteenth session" the cause.
+Measured 2026-12-24 (2-core AMD EPYC, llvmpipe), since the rays bound for an open side are set
+aside from the cones and the 16 cones are 45 degrees wide (docs/gi.md "Open sides: the rays that
+leave are set aside", "Cone sets"): all 30 steps hold, the largest growth +1.2 % (the spot box's
+defaults, 32 -> 64 voxels). Before, two did not: the spot box's Final 5 -> 6 bounces (+3.8 %:
+the walls beside its open front took the rays bound for it, so each bounce carried more light
+than Cycles') and the atrium's 9 -> 16 cones (+2.7 %). docs/accuracy.md "Fifteenth session" has
+the table.
 About 35 renders, 1.5 min on two cores.
 """
 import pytest
@@ -29,16 +31,8 @@ SERIES = {
     'voxels-final': ('final', 'voxel_resolution', (32, 64, 128)),
 }
 GROWTH = 1.02  # issue 7: "error falls (or stays within 2 %)"
-# Not met yet (measured 2026-12-24, thirteenth session).
-NOT_MET = {
-    # each VCT bounce carries 2-9 % more light than Cycles' same bounce (a cone's axis gives its
-    # whole cross-section the surface it meets first: light lands near the lit floor), so 5
-    # bounces reach Cycles' 8 and a 6th overshoots (docs/accuracy.md "Fourteenth session")
-    ('cornell_spot', 'bounces-final'): "5 -> 6 bounces +3.8 % (the mean passes Cycles': 1.002 -> 1.011)",
-    # the narrower 16 cones have more axes along edges: the same single-axis error, 3 x the 9
-    # cones' at the analytic lit floor (test_furnace.py)
-    ('atrium', 'cones'): '9 -> 16 cones +2.7 %',
-}
+# Steps not met yet (strict xfail, with the measured growth): none since 2026-12-24.
+NOT_MET = {}
 
 
 def _cases():

@@ -305,12 +305,29 @@ def test_open_tray_walls_see_the_sky_through_the_top(renderer, cones, res):
     assert np.abs(got - truth).max() <= 0.05 * L, np.round((got - truth) / L, 3).tolist()
 
 
+@pytest.mark.parametrize("cones", [5, 9, 16])
+@pytest.mark.parametrize("res", [32, 64])
+def test_open_box_keeps_its_light(renderer, cones, res):
+    """The light the open box's probes gather together (their mean) within the bounce furnace's
+    5 % of L (1 - F)'s mean. The rays bound for the opening are set aside from the cones
+    (docs/gi.md "Open sides: the rays that leave are set aside"): before, the walls beside the
+    opening took them, 1.12-1.16 x at 64 voxels (the same box closed by a black wall:
+    0.95-0.98 x). Measured 2026-12-24: 1.01-1.02 x. (Probes whose gather would start less than
+    a voxel from the opening are left out: at 32 voxels the one 5 cm from it starts outside.)"""
+    voxel = 2.0 / res
+    probes = [(p, n) for p, n in OPEN_BOX_PROBES if np.abs(np.add(p, np.multiply(n, voxel))).max() < 1.0 - voxel]
+    got, voxel = _open_box_gather(renderer, cones, probes, res)
+    truth = open_box_truth(probes, voxel)
+    assert abs(got.mean() / truth.mean() - 1.0) <= 0.05, (got.mean() / truth.mean(), np.round(got / truth, 2).tolist())
+
+
 @pytest.mark.xfail(strict=True, reason=(
     "cones see walls they do not reach: extinction is filtered (trilinear and mips), and a "
     "wall's optical depth spread over the cells beside it absorbs part of a cone that passes the "
     "wall without crossing it (docs/accuracy.md, 'Fifth session' and 'Tenth session'). Measured "
-    "2026-12-23 at 64 voxels: |gather - L (1 - F)| up to 0.24 L at 16 cones, 0.37 L at 9 (0.26 "
-    "and 0.38 before the open-side share of the cones), 1.10 x on the floor at the box's centre"))
+    "2026-12-24 at 64 voxels, since the rays bound for the opening are set aside: |gather - "
+    "L (1 - F)| up to 0.047 L at 5 cones, 0.085 L at 9, 0.034 L at 16 (0.26, 0.36 and 0.21 L "
+    "before), the worst at free points facing the opening"))
 @pytest.mark.parametrize("cones", [5, 9, 16])
 def test_open_box_gather_sees_the_opening(renderer, cones):
     """The goal of issue 7's closed furnace (3 %) in an open room, on the absolute scale of L
@@ -355,11 +372,9 @@ def test_lit_floor_keeps_its_light_over_the_probes(renderer, cones, res):
         "the 5 cones (70 degrees) seen from the ceiling: 1.7-1.8 x L F, 0.18 L too bright; on the "
         "upper wall 0.7-0.8 x (measured 2026-12-24, docs/accuracy.md 'Fourteenth session')"))),
     9,
-    pytest.param(16, marks=pytest.mark.xfail(strict=True, reason=(
-        "a cone whose axis meets a black wall before the floor gives its whole cross-section the "
-        "wall (the samples absorb it uniformly), though part of its rays reach the floor first: "
-        "from the ceiling 0.72-0.87 x L F, up to 0.07 L too dark (measured 2026-12-24, "
-        "docs/accuracy.md 'Fourteenth session')"))),
+    # (16: 0.071 L with the 40-degree cones, 0.043 L since they are 45 degrees wide, docs/gi.md
+    # "Cone sets")
+    16,
 ])
 def test_lit_floor_gather_at_each_probe(renderer, cones):
     """Each probe within 5 % of L of L F (the tray's tolerance, on the absolute scale of L: near

@@ -102,6 +102,7 @@ def _interop_define(name):
 SIGMA_MAX = _interop_define("VCT_SIGMA_MAX")  # (the renderer's constant, read from shaders/interop.h)
 CONE_MIP_OFFSET = _interop_define("VCT_CONE_MIP_OFFSET")
 CLOSED_READ = _interop_define("VCT_CLOSED_READ")
+OPEN_STEPS = int(_interop_define("VCT_OPEN_STEPS"))
 
 
 def to_extinction(level):
@@ -191,6 +192,14 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             if sv[3] > 0 and 1.0 - math.exp(-SIGMA_MAX * sv[3]) > 1e-4:
                 lights[(a_, low)] = sv[:3] / sv[3]
 
+    # where the disc first reaches a side's plane (t_first)
+    t_first = math.inf
+    for a_ in range(3):
+        for low in (True, False):
+            toward = 0.5 * ratio * spread[a_] + (-d[a_] if low else d[a_])
+            if toward > 1e-6:
+                t_first = min(t_first, max(origin[a_] - blo[a_] if low else bhi[a_] - origin[a_], 0.0) / toward)
+
     def beyond(q, r):  # cone_footprint_beyond: the disc's shares beyond each side (None: inside)
         ext = np.maximum(r * spread, 1e-6)
         shares, crossed = {}, False
@@ -202,7 +211,54 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
                 shares[(a_, low)] = u * u * (3.0 - 2.0 * u) + 0.419 * u * (1.0 - u) * (1.0 - 2.0 * u)
         return shares if crossed else None
 
-    rad, op, outside, inside = np.zeros(3), 0.0, 0.0, 1.0
+    def open_first_share():  # cone_open_first_share: the rays that cross an open side first
+        if not (max_dist > t_first):
+            return 0.0
+        sides = [(a_, low) for a_ in range(3) for low in (True, False)]
+        gone, gone_all, share = {k: 0.0 for k in sides}, 0.0, 0.0
+        ratio_step, t = 2.0 ** (math.log2(max_dist / t_first) / OPEN_STEPS), t_first
+        for _ in range(OPEN_STEPS):
+            if gone_all >= 0.995:
+                break
+            t *= ratio_step
+            sh = beyond(origin + d * t, 0.5 * t * ratio)
+            if sh is None:
+                continue
+            grow = {k: max(sh[k] - gone[k], 0.0) for k in sides}
+            all_beyond = 1.0 - math.prod(1.0 - sh[k] for k in sides)
+            if all_beyond > gone_all and sum(grow.values()) > 0:
+                share += (all_beyond - gone_all) * sum(grow[k] * opens[k] for k in sides) / sum(grow.values())
+            gone = {k: max(gone[k], sh[k]) for k in sides}
+            gone_all = max(gone_all, all_beyond)
+        return share
+
+    def closing_density(tc, level):  # voxel_closing_density_mip: the closing surfaces' part of a sample
+        n_k = np.maximum(np.array(info["dims"]) >> level, 1).astype(float)
+        c = np.clip(tc, 0.5 / n_k, 1.0 - 0.5 / n_k)
+        w = np.abs(d) / max(np.abs(d).sum(), 1e-6)
+        lo_k, hi_k = cells(level)
+        total = 0.0
+        for a_ in range(3):
+            low = d[a_] < 0
+            closed = 1.0 - opens[(a_, low)]
+            if closed <= 0.0:
+                continue
+            x = c[a_] * n_k[a_] - 0.5
+            weight = min(max(1.0 - ((x - lo_k[a_]) if low else (hi_k[a_] - x)), 0.0), 1.0)
+            cov = closed * (1.0 - math.exp(-SIGMA_MAX))
+            total += w[a_] * weight * min(-math.log(1.0 - cov) / SIGMA_MAX, 1.0)
+        return total
+
+    def closing_density_lod(tc, lod):
+        lo = math.floor(lod)
+        a = closing_density(tc, lo) * 2.0 ** -lo
+        return a if lo == lod else a + (closing_density(tc, lo + 1) * 2.0 ** (-lo - 1) - a) * (lod - lo)
+
+    share_open = open_first_share() if t_first < math.inf and max(opens.values()) > 0 else 0.0
+    sets_aside = share_open > 0.0
+    share_closed = 1.0 - share_open
+    t_open, t_closed = share_open, share_closed
+    rad, op, outside = np.zeros(3), 0.0, 0.0
     gone_open = gone_closed = 0.0
     for _ in range(512):
         if dist >= end:
@@ -214,9 +270,14 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         seg = min(max(dist * ratio, v) * step_scale, end - dist)
         mid = dist + 0.5 * seg
         lod = lod_at(mid)
-        s = sample(mips, (origin + d * mid - o) / extent, d, lod)
+        tc = (origin + d * mid - o) / extent
+        s = sample(mips, tc, d, lod)
         a = 1.0 - math.exp(-SIGMA_MAX * s[3] * seg / v)
         e = s[:3] * (a / s[3]) if s[3] > 1e-9 else np.zeros(3)
+        a_open = a
+        if sets_aside:  # the rays set aside see the sample without the closing surfaces
+            a_open = 1.0 - math.exp(-SIGMA_MAX * max(s[3] - closing_density_lod(tc, lod), 0.0) * seg / v)
+        e_open = s[:3] * (a_open / s[3]) if s[3] > 1e-9 else np.zeros(3)
         # (the shader skips this before the disc can reach a side's plane, t_first: the same result)
         shares = beyond(origin + d * mid, 0.5 * mid * ratio)
         if shares is not None:  # rays beyond an open side see the sky, beyond a closed one its surface
@@ -227,20 +288,46 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             o_, c_ = o_ * scale, c_ * scale
             d_open, d_closed = max(o_ - gone_open, 0.0), max(c_ - gone_closed, 0.0)
             if d_open + d_closed > 0.0:
-                frac = (1 - op - outside) / max(inside, 1e-6)
-                d_open = min(d_open, inside)
-                d_closed = min(d_closed, inside - d_open)
-                outside += frac * d_open
-                if d_closed > 0.0:
+                if d_open > 0.0 and share_open > 1e-6:  # the rays set aside leave
+                    take = min(d_open, share_open)
+                    left = t_open * take / share_open
+                    outside, t_open, share_open = outside + left, t_open - left, share_open - take
+                if d_closed > 0.0 and share_closed > 1e-6:  # the others meet the closed sides
+                    take = min(d_closed, share_closed)
+                    absorbed = t_closed * take / share_closed
                     light = sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
-                    rad += frac * d_closed * light
-                    op += frac * d_closed
-                inside -= d_open + d_closed
+                    rad += absorbed * light
+                    op += absorbed
+                    t_closed, share_closed = t_closed - absorbed, share_closed - take
                 gone_open, gone_closed = max(gone_open, o_), max(gone_closed, c_)
-        rad += (1 - op - outside) * e
-        op += (1 - op - outside) * a
+        rad += t_closed * e + t_open * e_open
+        op += t_closed * a + t_open * a_open
+        t_closed *= 1.0 - a
+        t_open *= 1.0 - a_open
         dist += seg
-    if dist >= exit_dist and exit_dist <= max_dist and op < 1.0:
+    escaped = dist >= exit_dist and exit_dist <= max_dist
+    if escaped and sets_aside:
+        # past the axis' exit, the disc's segments beyond the closed sides go on growing
+        t = max(dist, t_first)
+        for _ in range(OPEN_STEPS):
+            if share_closed <= 1e-3 or t >= max_dist:
+                break
+            t = min(1.25 * t, max_dist)
+            shares = beyond(origin + d * t, 0.5 * t * ratio)
+            if shares is None:
+                continue
+            o_ = sum(opens[k] * shares[k] for k in shares)
+            cl = {k: (1.0 - opens[k]) * shares[k] for k in shares}
+            c_ = sum(cl.values()) * min(1.0, 1.0 / max(o_ + sum(cl.values()), 1e-6))
+            if c_ - gone_closed <= 0.0:
+                continue
+            take = min(c_ - gone_closed, share_closed)
+            absorbed = t_closed * take / share_closed
+            rad += absorbed * sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
+            op += absorbed
+            t_closed, share_closed, gone_closed = t_closed - absorbed, share_closed - take, c_
+        outside, t_open = outside + t_open, 0.0
+    if escaped and op < 1.0:
         # the closing face of the content box's side the cone leaves through (at the mip it
         # samples there, clamped to the cells that hold the box), composited behind the rest
         tb = np.where(d >= 0, bhi - origin, origin - blo) * inv
@@ -249,8 +336,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         sv = closing_sample(origin + d * t_side, a_, d[a_] < 0, int(math.floor(lod_at(t_side))))
         alpha = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
         closing = sv[:3] * (alpha / sv[3]) if sv[3] > 1e-9 else np.zeros(3)
-        rad += (1 - op - outside) * closing
-        op += (1 - op - outside) * alpha
+        rad += t_closed * closing
+        op += t_closed * alpha
     return np.array([*rad, op])
 
 
