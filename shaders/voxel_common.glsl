@@ -310,6 +310,7 @@ float voxel_closing_density(vec3 tc, vec3 dir, float lod, vec3 closed_lo, vec3 c
 // growth, and counted for the open ones as far as they are open.
 float cone_open_first_share(vec3 origin, vec3 dir, vec3 spread, float cone_ratio, float t0, float t1,
                             vec3 open_lo, vec3 open_hi) {
+  t0 = max(t0, 0.25 * voxel.origin_voxel.w);  // (an origin on a side's plane: t0 = 0)
   if (!(t1 > t0)) return 0.0;
   float gone[6] = float[6](0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
   float gone_all = 0.0, share = 0.0;

@@ -212,11 +212,12 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         return shares if crossed else None
 
     def open_first_share():  # cone_open_first_share: the rays that cross an open side first
-        if not (max_dist > t_first):
+        t0 = max(t_first, 0.25 * v)
+        if not (max_dist > t0):
             return 0.0
         sides = [(a_, low) for a_ in range(3) for low in (True, False)]
         gone, gone_all, share = {k: 0.0 for k in sides}, 0.0, 0.0
-        ratio_step, t = 2.0 ** (math.log2(max_dist / t_first) / OPEN_STEPS), t_first
+        ratio_step, t = 2.0 ** (math.log2(max_dist / t0) / OPEN_STEPS), t0
         for _ in range(OPEN_STEPS):
             if gone_all >= 0.995:
                 break
