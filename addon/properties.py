@@ -51,7 +51,7 @@ DIFFUSE_CONE_ITEMS = (
     ('1', "1", "One 120 degree cone"),
     ('5', "5", "Five 70 degree cones"),
     ('9', "9", "Nine 55 degree cones"),
-    ('16', "16", "Sixteen 40 degree cones"),
+    ('16', "16", "Sixteen 45 degree cones"),
 )
 
 

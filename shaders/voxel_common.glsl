@@ -236,6 +236,7 @@ void content_sides_open(sampler3D tex, vec3 q, float lod, out vec3 open_lo, out 
     p[a] = low ? blo[a] : bhi[a];
     vec4 c = voxel_closing_sample(tex, p, a, low, int(lod));
     float open = 1.0 - min(c.a / (1.0 - exp(-VCT_SIGMA_MAX)), 1.0);  // a full wall: 0
+    if (open < 1e-3) open = 0.0;  // (a full wall read back a hair under full is closed)
     if (low) open_lo[a] = open; else open_hi[a] = open;
     light[i] = c.a > 1e-4 ? c.rgb / c.a : vec3(0.0);  // the closing surface's own light
   }
@@ -410,7 +411,8 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
   float share_open = 0.0;
   if (t_first < 1e29 && any(greaterThan(max(open_lo, open_hi), vec3(0.0))))
     share_open = cone_open_first_share(origin, dir, spread, cone_ratio, t_first, max_dist, open_lo, open_hi);
-  bool sets_aside = share_open > 0.0;
+  bool sets_aside = share_open > 1e-4;
+  if (!sets_aside) share_open = 0.0;
   float share_closed = 1.0 - share_open;
   float t_open = share_open, t_closed = share_closed;
   for (int i = 0; i < 512 && dist < end && r.opacity + r.outside < voxel.trace.y; ++i) {
@@ -487,11 +489,16 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     dist += seg;
   }
   r.escaped = dist >= exit_dist && exit_dist <= max_dist;
-  if (r.escaped && sets_aside) {
+  // (the side the axis leaves through, and how open it is there)
+  vec3 exit_sides = ray_box_side_dists(origin, dir, voxel_content_world_lo(), voxel_content_world_hi());
+  int exit_axis = exit_sides.x <= exit_sides.y && exit_sides.x <= exit_sides.z ? 0 : (exit_sides.y <= exit_sides.z ? 1 : 2);
+  float exit_open = dir[exit_axis] < 0.0 ? open_lo[exit_axis] : open_hi[exit_axis];
+  if (r.escaped && sets_aside && exit_open > 0.5) {
     // Left through an open side, the axis leaves rays inside that meet a closed side farther on
     // (the wall beside the opening): the disc goes on beyond the exit, without samples, while its
-    // segments beyond the closed sides grow.
-    float t = max(dist, t_first);
+    // segments beyond the closed sides grow. (Through a closed side, the closing read below
+    // takes them, as before.)
+    float t = max(max(dist, t_first), 0.25 * v);
     for (int k = 0; k < VCT_OPEN_STEPS && share_closed > 1e-3 && t < max_dist; ++k) {
       t = min(1.25 * t, max_dist);
       vec3 sl, sh;
@@ -510,7 +517,9 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
       share_closed -= take;
       gone_closed = c;
     }
-    // and what is left of the rays set aside has left
+  }
+  if (r.escaped || (dist < end && r.opacity > 0.0)) {
+    // What is left of the rays set aside has left (or, the trace stopped early, is bound to)
     r.outside += t_open;
     t_open = 0.0;
   }
@@ -521,9 +530,8 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // would let a share through. The closing face's coverage (and light) where the cone
     // leaves, at the mip it samples there, takes the rest; where nothing closes the side (an
     // open front, a courtyard under the sky) it is 0 and the cone sees the sky.
-    vec3 tb = ray_box_side_dists(origin, dir, voxel_content_world_lo(), voxel_content_world_hi());
-    int a = tb.x <= tb.y && tb.x <= tb.z ? 0 : (tb.y <= tb.z ? 1 : 2);
-    float t_side = max(tb[a], 0.0);
+    int a = exit_axis;
+    float t_side = max(exit_sides[a], 0.0);
     int level = int(floor(cone_lod(t_side, cone_ratio, max_lod)));
     vec4 closing = voxel_closing_sample(tex, origin + dir * t_side, a, dir[a] < 0.0, level);
     float t = t_closed;

@@ -174,6 +174,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             sv = closing_sample(p, a_, low, level)
             closed = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
             opens[(a_, low)] = 1.0 - min(closed / (1.0 - math.exp(-SIGMA_MAX)), 1.0)
+            if opens[(a_, low)] < 1e-3:  # (a full wall read back a hair under full is closed)
+                opens[(a_, low)] = 0.0
             lights[(a_, low)] = sv[:3] / sv[3] if closed > 1e-4 else np.zeros(3)
     # a closed side's light again where the disc first reaches it, times VCT_CLOSED_READ
     spread = np.sqrt(np.maximum(1.0 - d * d, 0.0))
@@ -256,7 +258,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         return a if lo == lod else a + (closing_density(tc, lo + 1) * 2.0 ** (-lo - 1) - a) * (lod - lo)
 
     share_open = open_first_share() if t_first < math.inf and max(opens.values()) > 0 else 0.0
-    sets_aside = share_open > 0.0
+    sets_aside = share_open > 1e-4
+    share_open = share_open if sets_aside else 0.0
     share_closed = 1.0 - share_open
     t_open, t_closed = share_open, share_closed
     rad, op, outside = np.zeros(3), 0.0, 0.0
@@ -265,7 +268,8 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         if dist >= end:
             break
         if op + outside >= threshold:
-            if op > 0:
+            if op > 0:  # (the rays set aside leave; the rest looks like what was seen)
+                outside, t_open = outside + t_open, 0.0
                 rad, op = rad * (1.0 - outside) / op, 1.0 - outside
             break
         seg = min(max(dist * ratio, v) * step_scale, end - dist)
@@ -307,9 +311,12 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         t_open *= 1.0 - a_open
         dist += seg
     escaped = dist >= exit_dist and exit_dist <= max_dist
-    if escaped and sets_aside:
-        # past the axis' exit, the disc's segments beyond the closed sides go on growing
-        t = max(dist, t_first)
+    tb = np.where(d >= 0, bhi - origin, origin - blo) * inv  # the side the axis leaves through
+    exit_axis = int(np.argmin(tb))
+    if escaped and sets_aside and opens[(exit_axis, bool(d[exit_axis] < 0))] > 0.5:
+        # past the axis' exit through an open side, the disc's segments beyond the closed sides
+        # go on growing
+        t = max(dist, t_first, 0.25 * v)
         for _ in range(OPEN_STEPS):
             if share_closed <= 1e-3 or t >= max_dist:
                 break
@@ -327,12 +334,12 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             rad += absorbed * sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
             op += absorbed
             t_closed, share_closed, gone_closed = t_closed - absorbed, share_closed - take, c_
+    if escaped:
         outside, t_open = outside + t_open, 0.0
     if escaped and op < 1.0:
         # the closing face of the content box's side the cone leaves through (at the mip it
         # samples there, clamped to the cells that hold the box), composited behind the rest
-        tb = np.where(d >= 0, bhi - origin, origin - blo) * inv
-        a_ = int(np.argmin(tb))
+        a_ = exit_axis
         t_side = max(float(tb[a_]), 0.0)
         sv = closing_sample(origin + d * t_side, a_, d[a_] < 0, int(math.floor(lod_at(t_side))))
         alpha = 1.0 - math.exp(-SIGMA_MAX * sv[3]) if sv[3] > 0 else 0.0
@@ -346,7 +353,7 @@ def test_cone_tracer_matches_cpu_reference(renderer, grid):
     info, mips = grid
     rng = np.random.default_rng(3)
     origins, dirs, ratios = [], [], []
-    for _ in range(48):
+    for _ in range(160):  # (48 until the open sides: more cones cross the set-aside bookkeeping)
         origins.append(rng.uniform([-0.8, -0.8, 0.1], [0.8, 0.8, 1.6]))
         d = rng.normal(size=3)
         dirs.append(d / np.linalg.norm(d))
