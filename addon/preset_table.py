@@ -19,14 +19,14 @@ PRESETS = {
     # relMSE 0.0128 / 0.0179 / 0.0762 (spot / area / atrium; the Draft before: 5 cones, the near
     # field, 2 x 2: 960-990 ms, 0.0310 / 0.0310 / 0.0741); since the closed sides (docs/gi.md)
     # 0.0109 / 0.0157 / 0.0793; since the open sides' rays are set aside (docs/gi.md, 2026-12-24,
-    # cold renders) 0.0134 / 0.0205 / 0.0767.
+    # cold renders) 0.0136 / 0.0208 / 0.0764.
     'DRAFT': dict(voxel_resolution=32, diffuse_cones=9, bounces=3, emittance_mode='chdr',
                   near_field_occlusion=False, indirect_specular=False, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                   shadow_filter='pcf', shadow_map_size=512),
     # Preview: the renderer's defaults with the gather sub-sampled 4 x 4: 870-1260 ms a frame,
     # relMSE 0.0132 / 0.0204 / 0.0413 (the Preview before: 5 cones, step 1.0, 2 x 2: 1200-1270 ms,
     # 0.0321 / 0.0351 / 0.0417); since the closed sides 0.0115 / 0.0183 / 0.0403; since the open
-    # sides' rays are set aside 0.0139 / 0.0222 / 0.0389.
+    # sides' rays are set aside 0.0140 / 0.0223 / 0.0386.
     'PREVIEW': dict(voxel_resolution=64, diffuse_cones=9, bounces=3, emittance_mode='chdr',
                     near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=0,
                     shadow_filter='pcss', shadow_map_size=1024),
@@ -46,8 +46,8 @@ PRESETS = {
     # docs/accuracy.md "Speed vs accuracy (2026-12-24, thirteenth session)") 0.0062 / 0.0121 /
     # 0.0257, still on the front; the 5th bounce buys 7 %, a 6th 1.5 %. Since the open sides' rays
     # are set aside and the 16 cones are 45 degrees wide (docs/accuracy.md "Speed vs accuracy
-    # (2026-12-24, fifteenth session)") 0.0079 / 0.0159 / 0.0256, still on the front; the 5th
-    # bounce buys 7 %, a 6th 3 %.
+    # (2026-12-24, fifteenth session)") 0.0079 / 0.0159 / 0.0257, still on the front; the 5th
+    # bounce buys 7 %, a 6th 2.4 %.
     # The bounce passes trace 9 of the 16 cones (VCT_BOUNCE_CONES_MAX)
     'FINAL': dict(voxel_resolution=64, diffuse_cones=16, bounces=5, emittance_mode='hdr',
                   near_field_occlusion=True, indirect_specular=True, step_scale=0.5, gi_subsample=4, gi_subsample_min_rows=180,

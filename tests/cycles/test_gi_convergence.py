@@ -11,7 +11,7 @@ as in test_gi_vs_cycles.py; the 2 % is the issue's, not a margin on today's outp
 
 Measured 2026-12-24 (2-core AMD EPYC, llvmpipe), since the rays bound for an open side are set
 aside from the cones and the 16 cones are 45 degrees wide (docs/gi.md "Open sides: the rays that
-leave are set aside", "Cone sets"): all 30 steps hold, the largest growth +1.2 % (the spot box's
+leave are set aside", "Cone sets"): all 30 steps hold, the largest growth +0.5 % (the spot box's
 defaults, 32 -> 64 voxels). Before, two did not: the spot box's Final 5 -> 6 bounces (+3.8 %:
 the walls beside its open front took the rays bound for it, so each bounce carried more light
 than Cycles') and the atrium's 9 -> 16 cones (+2.7 %). docs/accuracy.md "Fifteenth session" has
