@@ -337,11 +337,35 @@ float cone_open_first_share(vec3 origin, vec3 dir, vec3 spread, float cone_ratio
   return share;
 }
 
-// The light of the closed sides whose segments are cl (low sides) and ch (high ones), weighted by
-// those segments.
-vec3 closed_sides_light(vec3 cl, vec3 ch, vec3 side_light[6]) {
-  return (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
-          ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(dot(cl + ch, vec3(1.0)), 1e-6);
+// The disc's segments beyond the content box's sides (cone_footprint_beyond's sl, sh) split by how
+// open each side is: o the open share, c the closed one, cl / ch the closed segments per side;
+// where the sides' segments overlap (a corner) o and c are scaled to the disc.
+void content_sides_split(vec3 sl, vec3 sh, vec3 open_lo, vec3 open_hi, out vec3 cl, out vec3 ch,
+                         out float o, out float c) {
+  o = dot(open_lo, sl) + dot(open_hi, sh);
+  cl = (1.0 - open_lo) * sl;
+  ch = (1.0 - open_hi) * sh;
+  float c_all = dot(cl + ch, vec3(1.0));
+  float scale = min(1.0, 1.0 / max(o + c_all, 1e-6));
+  o *= scale;
+  c = c_all * scale;
+}
+
+// The closed sides' new share d of the disc (segments cl, ch) meets them at distance `at`: it is
+// taken from the cone's closed share (share_closed of the cross-section, t_closed of the
+// transmittance) and absorbed with the light of the surfaces that close them, weighted by
+// their segments.
+void cone_meet_closed(float d, vec3 cl, vec3 ch, vec3 side_light[6], float at, float ao_range,
+                      inout float share_closed, inout float t_closed, inout ConeResult r) {
+  if (d <= 0.0 || share_closed <= 1e-6) return;
+  float take = min(d, share_closed), absorbed = t_closed * take / share_closed;
+  vec3 light = (cl.x * side_light[0] + cl.y * side_light[2] + cl.z * side_light[4] +
+                ch.x * side_light[1] + ch.y * side_light[3] + ch.z * side_light[5]) / max(dot(cl + ch, vec3(1.0)), 1e-6);
+  r.radiance += absorbed * light;
+  r.occlusion += absorbed / (1.0 + at / ao_range);
+  r.opacity += absorbed;
+  t_closed -= absorbed;
+  share_closed -= take;
 }
 
 ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir, float cone_ratio,
@@ -453,12 +477,9 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
     // disc.
     vec3 sl, sh;
     if (mid >= t_first && cone_footprint_beyond(origin + dir * mid, spread, 0.5 * mid * cone_ratio, sl, sh)) {
-      float o = dot(open_lo, sl) + dot(open_hi, sh);
-      vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
-      float c_all = dot(cl + ch, vec3(1.0));
-      float scale = min(1.0, 1.0 / max(o + c_all, 1e-6));  // (the sides' segments overlap in corners)
-      o *= scale;
-      float c = c_all * scale;
+      vec3 cl, ch;
+      float o, c;
+      content_sides_split(sl, sh, open_lo, open_hi, cl, ch, o, c);
       float d_open = max(o - gone_open, 0.0), d_closed = max(c - gone_closed, 0.0);
       if (d_open + d_closed > 0.0) {
         // (each as far as its own share lasts)
@@ -468,14 +489,7 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
           t_open -= left;
           share_open -= take;
         }
-        if (d_closed > 0.0 && share_closed > 1e-6) {
-          float take = min(d_closed, share_closed), absorbed = t_closed * take / share_closed;
-          r.radiance += absorbed * closed_sides_light(cl, ch, side_light);
-          r.occlusion += absorbed / (1.0 + mid / ao_range);
-          r.opacity += absorbed;
-          t_closed -= absorbed;
-          share_closed -= take;
-        }
+        cone_meet_closed(d_closed, cl, ch, side_light, mid, ao_range, share_closed, t_closed, r);
         gone_open = max(gone_open, o);
         gone_closed = max(gone_closed, c);
       }
@@ -503,18 +517,11 @@ ConeResult cone_trace_from(sampler3D tex, vec3 origin, vec3 surface_n, vec3 dir,
       t = min(1.25 * t, max_dist);
       vec3 sl, sh;
       if (!cone_footprint_beyond(origin + dir * t, spread, 0.5 * t * cone_ratio, sl, sh)) continue;
-      float o = dot(open_lo, sl) + dot(open_hi, sh);
-      vec3 cl = (1.0 - open_lo) * sl, ch = (1.0 - open_hi) * sh;
-      float c_all = dot(cl + ch, vec3(1.0));
-      float c = c_all * min(1.0, 1.0 / max(o + c_all, 1e-6));
-      float d_closed = c - gone_closed;
-      if (d_closed <= 0.0) continue;
-      float take = min(d_closed, share_closed), absorbed = t_closed * take / share_closed;
-      r.radiance += absorbed * closed_sides_light(cl, ch, side_light);
-      r.occlusion += absorbed / (1.0 + t / ao_range);
-      r.opacity += absorbed;
-      t_closed -= absorbed;
-      share_closed -= take;
+      vec3 cl, ch;
+      float o, c;
+      content_sides_split(sl, sh, open_lo, open_hi, cl, ch, o, c);
+      if (c <= gone_closed) continue;
+      cone_meet_closed(c - gone_closed, cl, ch, side_light, t, ao_range, share_closed, t_closed, r);
       gone_closed = c;
     }
   }

@@ -264,6 +264,22 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
     t_open, t_closed = share_open, share_closed
     rad, op, outside = np.zeros(3), 0.0, 0.0
     gone_open = gone_closed = 0.0
+
+    def split(shares):  # content_sides_split: the closed segments, the open and closed shares
+        o_ = sum(opens[k] * shares[k] for k in shares)
+        cl = {k: (1.0 - opens[k]) * shares[k] for k in shares}
+        scale = min(1.0, 1.0 / max(o_ + sum(cl.values()), 1e-6))
+        return cl, o_ * scale, sum(cl.values()) * scale
+
+    def meet_closed(d_closed, cl):  # cone_meet_closed: the closed share meets the closing surfaces
+        nonlocal rad, op, t_closed, share_closed
+        if d_closed <= 0.0 or share_closed <= 1e-6:
+            return
+        take = min(d_closed, share_closed)
+        absorbed = t_closed * take / share_closed
+        rad += absorbed * sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
+        op += absorbed
+        t_closed, share_closed = t_closed - absorbed, share_closed - take
     for _ in range(512):
         if dist >= end:
             break
@@ -286,24 +302,14 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
         # (the shader skips this before the disc can reach a side's plane, t_first: the same result)
         shares = beyond(origin + d * mid, 0.5 * mid * ratio)
         if shares is not None:  # rays beyond an open side see the sky, beyond a closed one its surface
-            o_ = sum(opens[k] * shares[k] for k in shares)
-            cl = {k: (1.0 - opens[k]) * shares[k] for k in shares}
-            c_ = sum(cl.values())
-            scale = min(1.0, 1.0 / max(o_ + c_, 1e-6))
-            o_, c_ = o_ * scale, c_ * scale
+            cl, o_, c_ = split(shares)
             d_open, d_closed = max(o_ - gone_open, 0.0), max(c_ - gone_closed, 0.0)
             if d_open + d_closed > 0.0:
                 if d_open > 0.0 and share_open > 1e-6:  # the rays set aside leave
                     take = min(d_open, share_open)
                     left = t_open * take / share_open
                     outside, t_open, share_open = outside + left, t_open - left, share_open - take
-                if d_closed > 0.0 and share_closed > 1e-6:  # the others meet the closed sides
-                    take = min(d_closed, share_closed)
-                    absorbed = t_closed * take / share_closed
-                    light = sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
-                    rad += absorbed * light
-                    op += absorbed
-                    t_closed, share_closed = t_closed - absorbed, share_closed - take
+                meet_closed(d_closed, cl)  # the others meet the closed sides
                 gone_open, gone_closed = max(gone_open, o_), max(gone_closed, c_)
         rad += t_closed * e + t_open * e_open
         op += t_closed * a + t_open * a_open
@@ -324,16 +330,11 @@ def cpu_cone_trace(info, mips, origin, d, ratio, max_dist, step_scale=0.5, thres
             shares = beyond(origin + d * t, 0.5 * t * ratio)
             if shares is None:
                 continue
-            o_ = sum(opens[k] * shares[k] for k in shares)
-            cl = {k: (1.0 - opens[k]) * shares[k] for k in shares}
-            c_ = sum(cl.values()) * min(1.0, 1.0 / max(o_ + sum(cl.values()), 1e-6))
-            if c_ - gone_closed <= 0.0:
+            cl, _, c_ = split(shares)
+            if c_ <= gone_closed:
                 continue
-            take = min(c_ - gone_closed, share_closed)
-            absorbed = t_closed * take / share_closed
-            rad += absorbed * sum(cl[k] * lights[k] for k in cl) / max(sum(cl.values()), 1e-6)
-            op += absorbed
-            t_closed, share_closed, gone_closed = t_closed - absorbed, share_closed - take, c_
+            meet_closed(c_ - gone_closed, cl)
+            gone_closed = c_
     if escaped:
         outside, t_open = outside + t_open, 0.0
     if escaped and op < 1.0:
